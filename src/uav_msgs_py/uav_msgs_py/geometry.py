@@ -1,0 +1,49 @@
+"""Planar geometry shared by the world and the policies: angles and continuous-time disc contact.
+
+Collision is checked continuously: two discs moving at constant velocity over one step touch if
+their centre distance, minimised over the whole step (not only at its ends), reaches r_i + r_j.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def wrap_angle(angle: np.ndarray) -> np.ndarray:
+    """Wrap radians into [-pi, pi)."""
+    return (np.asarray(angle) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def min_distance_in_step(rel_pos: np.ndarray, rel_vel: np.ndarray, duration: float) -> np.ndarray:
+    """Minimum of |rel_pos + rel_vel * tau| over tau in [0, duration], element-wise over (..., 2)."""
+    vv = np.einsum("...i,...i->...", rel_vel, rel_vel)
+    pv = np.einsum("...i,...i->...", rel_pos, rel_vel)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tau = np.where(vv > 1e-12, np.clip(-pv / vv, 0.0, duration), 0.0)
+    closest = rel_pos + rel_vel * tau[..., None]
+    return np.sqrt(np.einsum("...i,...i->...", closest, closest))
+
+
+def first_contact_time(rel_pos: np.ndarray, rel_vel: np.ndarray, contact: np.ndarray,
+                       duration: float) -> np.ndarray:
+    """First tau in [0, duration] with |rel_pos + rel_vel tau| <= contact; +inf if none.
+
+    Already-overlapping pairs return 0. Solves the quadratic |p + v tau|^2 = R^2 for its
+    smaller root.
+    """
+    contact = np.asarray(contact, dtype=float)
+    pp = np.einsum("...i,...i->...", rel_pos, rel_pos)
+    pv = np.einsum("...i,...i->...", rel_pos, rel_vel)
+    vv = np.einsum("...i,...i->...", rel_vel, rel_vel)
+    c = pp - contact ** 2
+    disc = pv ** 2 - vv * c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        root = (-pv - np.sqrt(np.maximum(disc, 0.0))) / vv
+    hit = (disc >= 0.0) & (vv > 1e-12) & (root >= 0.0) & (root <= duration)
+    tau = np.where(hit, root, np.inf)
+    return np.where(c <= 0.0, 0.0, tau)
+
+
+def headings(velocity: np.ndarray) -> np.ndarray:
+    """Heading (rad, ENU: 0 along +x, counter-clockwise) of each velocity (..., 2)."""
+    return np.arctan2(velocity[..., 1], velocity[..., 0])

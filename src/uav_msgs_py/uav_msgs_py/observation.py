@@ -1,0 +1,89 @@
+"""What one UAV may know at a decision: its own state, nearby agents' observable states, GBSs, SINR.
+
+This is the contract between a world (the batched simulator, or the ROS topics of a real fleet)
+and a policy. Arrays carry leading batch dimensions (B, J): episode and UAV. Each UAV sees only
+the observable state [p, v, r] of its J_n nearest neighbours within sensing range, never their
+destinations or intents, and the positions of its K_n nearest active GBSs. Static obstacles are
+observed as non-moving agents with ids from ``OBSTACLE_ID_BASE`` on.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+OBSTACLE_ID_BASE = 1_000_000
+"""Neighbour ids at or above this mark static obstacles (non-moving agents)."""
+
+PAD_ID = -1
+"""Neighbour id of an empty (masked) slot."""
+
+
+@dataclass
+class Observation:
+    """Batched per-UAV observation; shapes use B episodes, J UAVs, Jn neighbours, Kn GBSs."""
+
+    step: int
+    time_s: float
+    position: np.ndarray           # (B, J, 2) own position, map frame
+    velocity: np.ndarray           # (B, J, 2) own velocity
+    heading: np.ndarray            # (B, J) own orientation phi (rad)
+    goal: np.ndarray               # (B, J, 2) own destination (hidden from others)
+    radius: np.ndarray             # (B, J)
+    max_speed: np.ndarray          # (B, J)
+    active: np.ndarray             # (B, J) bool: still flying
+    neighbour_position: np.ndarray  # (B, J, Jn, 2)
+    neighbour_velocity: np.ndarray  # (B, J, Jn, 2) as observed (not filtered)
+    neighbour_radius: np.ndarray    # (B, J, Jn)
+    neighbour_id: np.ndarray        # (B, J, Jn) int, PAD_ID where masked
+    neighbour_mask: np.ndarray      # (B, J, Jn) bool
+    gbs_position: np.ndarray        # (B, J, Kn, 2) nearest active GBSs, nearest first
+    sinr_db: np.ndarray             # (B, J) last measured SINR, NaN before the first
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.position.shape[:2]
+
+
+def select_neighbours(own_xy: np.ndarray, other_xy: np.ndarray, other_vel: np.ndarray,
+                      other_radius: np.ndarray, other_id: np.ndarray, other_valid: np.ndarray,
+                      count: int, sensing_range_m: float):
+    """Pick, for each own agent, the ``count`` nearest valid others within range (edge distance).
+
+    own_xy (..., 2); other_* (..., M, ...) aligned with own's leading dims; other_valid masks out
+    the agent itself, departed agents and padding. Returns (pos, vel, radius, id, mask) with a
+    slot axis of length ``count``, nearest first, masked slots zeroed.
+    """
+    diff = other_xy - own_xy[..., None, :]
+    edge = np.sqrt(np.einsum("...i,...i->...", diff, diff)) - other_radius
+    valid = other_valid & (edge <= sensing_range_m)
+    key = np.where(valid, edge, np.inf)
+    m = key.shape[-1]
+    take = min(count, m)
+    order = np.argsort(key, axis=-1, kind="stable")[..., :take]
+    mask = np.take_along_axis(valid, order, axis=-1)
+    pos = np.take_along_axis(other_xy, order[..., None], axis=-2)
+    vel = np.take_along_axis(other_vel, order[..., None], axis=-2)
+    rad = np.take_along_axis(other_radius, order, axis=-1)
+    ids = np.take_along_axis(other_id, order, axis=-1)
+    if take < count:
+        pad = count - take
+        pos = np.concatenate([pos, np.zeros(pos.shape[:-2] + (pad, 2))], axis=-2)
+        vel = np.concatenate([vel, np.zeros(vel.shape[:-2] + (pad, 2))], axis=-2)
+        rad = np.concatenate([rad, np.zeros(rad.shape[:-1] + (pad,))], axis=-1)
+        ids = np.concatenate([ids, np.full(ids.shape[:-1] + (pad,), PAD_ID)], axis=-1)
+        mask = np.concatenate([mask, np.zeros(mask.shape[:-1] + (pad,), dtype=bool)], axis=-1)
+    pos = np.where(mask[..., None], pos, 0.0)
+    vel = np.where(mask[..., None], vel, 0.0)
+    rad = np.where(mask, rad, 0.0)
+    ids = np.where(mask, ids, PAD_ID)
+    return pos, vel, rad, ids, mask
+
+
+def nearest_gbs(own_xy: np.ndarray, gbs_xy: np.ndarray, count: int) -> np.ndarray:
+    """The ``count`` nearest GBS positions (..., count, 2) to each own position, nearest first."""
+    diff = gbs_xy - own_xy[..., None, :]
+    dist = np.einsum("...i,...i->...", diff, diff)
+    order = np.argsort(dist, axis=-1, kind="stable")[..., :count]
+    return gbs_xy[order]

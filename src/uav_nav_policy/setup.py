@@ -1,0 +1,34 @@
+from setuptools import find_packages, setup
+
+package_name = 'uav_nav_policy'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    # Ship data files that live inside the python package (scenarios, models, ...).
+    package_data={
+        package_name: [
+            '*.yaml', '*.json', '*.pt',
+            '**/*.yaml', '**/*.json', '**/*.pt',
+            'scenarios/*.yaml',
+            'models/*',
+        ],
+    },
+    zip_safe=True,
+    maintainer='UAV Nav Team',
+    maintainer_email='team@example.com',
+    description='Connectivity-aware multi-UAV navigation policies (ORCA baseline and learned policies).',
+    license='Apache-2.0',
+    python_requires='>=3.11',
+    extras_require={'test': ['pytest']},
+    entry_points={
+        'console_scripts': [
+            'policy_node = uav_nav_policy.policy_node:main',
+        ],
+    },
+)

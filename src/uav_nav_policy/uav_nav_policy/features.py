@@ -1,0 +1,121 @@
+"""Agent-centric parameterisation of the joint state (Section V-A).
+
+The agent sits at the origin with the x axis pointing at its destination, so the features do not
+change when the whole world is rotated or translated. Layout of one value-network input row:
+
+- own state s~ (6): d_g, v_max, v~_x, v~_y, r, phi~ (heading relative to the goal direction);
+- J_n neighbours (8 each, nearest first): p~_x, p~_y, H_V, v~_x, v~_y, r_j, d_j, present.
+  Empty slots are padded with a virtual agent at rest ``PAD_DISTANCE_FACTOR`` x sensing range
+  behind the agent, radius 0, and ``present`` = 0 (the paper's seven features plus this mask bit);
+- K_n GBSs (3 each, nearest first): d_B (3-D distance), phi_B (bearing in the goal frame),
+  theta_B (elevation of the UAV seen from the GBS, radians). Omitted for ``cadrl``.
+
+The SINR-prediction input is [d_B, phi_B, theta_B] x K_n with the bearings measured from the
+nearest GBS's bearing instead of the goal direction: SINR does not depend on the destination.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from uav_msgs_py.geometry import wrap_angle
+
+FEATURE_LAYOUT_VERSION = 1
+OWN_FEATURES = 6
+NEIGHBOUR_FEATURES = 8
+GBS_FEATURES = 3
+PAD_DISTANCE_FACTOR = 2.0
+
+
+@dataclass(frozen=True)
+class FeatureLayout:
+    """Sizes that fix the network input; saved with every model and checked on load."""
+
+    neighbours: int
+    gbs: int
+    include_gbs: bool
+    altitude_m: float
+    gbs_height_m: float
+    sensing_range_m: float
+    version: int = FEATURE_LAYOUT_VERSION
+
+    @property
+    def value_size(self) -> int:
+        return (OWN_FEATURES + NEIGHBOUR_FEATURES * self.neighbours
+                + (GBS_FEATURES * self.gbs if self.include_gbs else 0))
+
+    @property
+    def sinr_size(self) -> int:
+        return GBS_FEATURES * self.gbs
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def _rotate(vec: np.ndarray, cos: np.ndarray, sin: np.ndarray) -> np.ndarray:
+    """Express world vectors (..., 2) in a frame rotated by the angle (cos, sin)."""
+    x, y = vec[..., 0], vec[..., 1]
+    return np.stack([cos * x + sin * y, -sin * x + cos * y], axis=-1)
+
+
+def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray,
+              layout: FeatureLayout) -> np.ndarray:
+    """[d_B, phi_B, theta_B] of the K_n GBSs (..., K, 2) nearest ``position`` (..., 2), nearest first.
+
+    Bearings are relative to ``reference`` (..., ) radians; GBSs are re-sorted by distance here.
+    """
+    diff = gbs_xy - position[..., None, :]
+    horizontal = np.hypot(diff[..., 0], diff[..., 1])
+    order = np.argsort(horizontal, axis=-1, kind="stable")
+    horizontal = np.take_along_axis(horizontal, order, axis=-1)
+    diff = np.take_along_axis(diff, order[..., None], axis=-2)
+    dh = layout.altitude_m - layout.gbs_height_m
+    distance = np.sqrt(horizontal ** 2 + dh ** 2)
+    bearing = wrap_angle(np.arctan2(diff[..., 1], diff[..., 0]) - reference[..., None])
+    elevation = np.arctan2(dh, horizontal)
+    return np.stack([distance, bearing, elevation], axis=-1).reshape(*position.shape[:-1], -1)
+
+
+def sinr_features(position: np.ndarray, gbs_xy: np.ndarray, layout: FeatureLayout) -> np.ndarray:
+    """SINR-network input at positions (..., 2) given the observed GBSs (..., K, 2)."""
+    diff = gbs_xy - position[..., None, :]
+    nearest = np.argmin(np.hypot(diff[..., 0], diff[..., 1]), axis=-1)
+    near = np.take_along_axis(diff, nearest[..., None, None], axis=-2)[..., 0, :]
+    reference = np.arctan2(near[..., 1], near[..., 0])
+    return gbs_block(position, gbs_xy, reference, layout)
+
+
+def value_features(position: np.ndarray, velocity: np.ndarray, heading: np.ndarray,
+                   goal: np.ndarray, radius: np.ndarray, max_speed: np.ndarray,
+                   nb_position: np.ndarray, nb_velocity: np.ndarray, nb_radius: np.ndarray,
+                   nb_mask: np.ndarray, gbs_xy: np.ndarray, layout: FeatureLayout) -> np.ndarray:
+    """Value-network input rows (..., F) for agents with leading shape (...).
+
+    Neighbour arrays carry a slot axis (..., J_n[, 2]); GBS positions (..., K_n, 2).
+    """
+    to_goal = goal - position
+    d_goal = np.hypot(to_goal[..., 0], to_goal[..., 1])
+    goal_angle = np.arctan2(to_goal[..., 1], to_goal[..., 0])
+    cos, sin = np.cos(goal_angle), np.sin(goal_angle)
+    own_v = _rotate(velocity, cos, sin)
+    own = np.stack([d_goal, max_speed, own_v[..., 0], own_v[..., 1], radius,
+                    wrap_angle(heading - goal_angle)], axis=-1)
+    c, s = cos[..., None], sin[..., None]
+    rel = _rotate(nb_position - position[..., None, :], c, s)
+    nb_v = _rotate(nb_velocity, c, s)
+    dist = np.hypot(rel[..., 0], rel[..., 1])
+    pad = PAD_DISTANCE_FACTOR * layout.sensing_range_m
+    mask = nb_mask.astype(bool)
+    rel = np.where(mask[..., None], rel, np.array([-pad, 0.0]))
+    nb_v = np.where(mask[..., None], nb_v, 0.0)
+    dist = np.where(mask, dist, pad)
+    rad = np.where(mask, nb_radius, 0.0)
+    altitude = np.full(dist.shape, layout.altitude_m)
+    neighbours = np.stack([rel[..., 0], rel[..., 1], altitude, nb_v[..., 0], nb_v[..., 1], rad,
+                           dist, mask.astype(float)], axis=-1)
+    parts = [own, neighbours.reshape(*own.shape[:-1], -1)]
+    if layout.include_gbs:
+        parts.append(gbs_block(position, gbs_xy, goal_angle, layout))
+    return np.concatenate(parts, axis=-1)

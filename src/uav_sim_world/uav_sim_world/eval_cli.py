@@ -1,0 +1,85 @@
+"""``uav-eval``: fly a policy on seeded cases with the batched world and print Section VI metrics."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from uav_msgs_py.scenario import ScenarioError, load_scenario
+from uav_nav_policy.registry import make_policy, policy_names
+from uav_sim_world.cases import KINDS, SPLITS, CaseError, CaseGenerator
+from uav_sim_world.evaluate import EvalResult, run_policy
+from uav_sim_world.plotting import save_trajectory_png
+
+JSON_KEYS = ("policy", "scenario", "agents", "episodes", "seed", "success_rate", "collision_rate",
+             "disconnection_rate", "stuck_rate", "amt_s", "extra_time_p50_s", "extra_time_p90_s",
+             "min_separation_m", "wall_time_s")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="uav-eval", description=__doc__)
+    p.add_argument("--scenario", default="paper", help="shipped scenario name or YAML path")
+    p.add_argument("--agents", type=int, default=2, help="UAVs per episode")
+    p.add_argument("--episodes", type=int, default=100, help="number of test cases")
+    p.add_argument("--seed", type=int, default=SPLITS["test"][0],
+                   help="first case seed (episode e uses seed + e); default: start of the test range")
+    p.add_argument("--policy", default="orca", help="policy name")
+    p.add_argument("--cases", choices=KINDS, default="random", help="case generator")
+    p.add_argument("--model", default=None, help="model file for learned policies")
+    p.add_argument("--batch", type=int, default=256, help="episodes simulated together")
+    p.add_argument("--json", type=Path, help="write the metrics as JSON here")
+    p.add_argument("--plot", type=Path, help="draw the first episodes' trajectories to this PNG")
+    p.add_argument("--plot-episodes", type=int, default=6, help="episodes drawn by --plot")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    return p
+
+
+def report(result: EvalResult, args: argparse.Namespace, wall: float) -> dict:
+    m = result.metrics
+    return {"policy": args.policy, "scenario": args.scenario, "agents": args.agents,
+            "episodes": args.episodes, "seed": args.seed, **m.as_dict(), "wall_time_s": wall}
+
+
+def print_table(row: dict) -> None:
+    print(f"{'policy':<10} {'scenario':<10} {'J':>2} {'eps':>5} {'SR':>6} {'CR':>6} {'DR':>6} "
+          f"{'stuck':>6} {'AMT s':>6} {'p50 s':>6} {'p90 s':>6} {'minsep':>7} {'wall s':>7}")
+    print(f"{row['policy']:<10} {Path(str(row['scenario'])).stem:<10} {row['agents']:>2} "
+          f"{row['episodes']:>5} {row['success_rate']:>6.3f} {row['collision_rate']:>6.3f} "
+          f"{row['disconnection_rate']:>6.3f} {row['stuck_rate']:>6.3f} {row['amt_s']:>6.2f} "
+          f"{row['extra_time_p50_s']:>6.2f} {row['extra_time_p90_s']:>6.2f} "
+          f"{row['min_separation_m']:>7.2f} {row['wall_time_s']:>7.1f}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.agents < 1 or args.episodes < 1:
+        print("uav-eval: error: --agents and --episodes must be >= 1", file=sys.stderr)
+        return 2
+    try:
+        scenario = load_scenario(args.scenario)
+        policy = make_policy(args.policy, model=args.model, agents=args.agents)
+        generator = CaseGenerator(scenario)
+        cases = generator.make_many(args.cases, args.agents, args.seed, args.episodes)
+    except (ScenarioError, CaseError, ValueError, FileNotFoundError) as exc:
+        print(f"uav-eval: error: {exc}", file=sys.stderr)
+        return 2
+    started = time.perf_counter()
+    result = run_policy(scenario, policy, cases, batch_size=args.batch,
+                        record=args.plot_episodes if args.plot else 0,
+                        progress=not args.no_progress and sys.stderr.isatty())
+    row = report(result, args, time.perf_counter() - started)
+    print_table(row)
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps({k: row[k] for k in JSON_KEYS}, indent=2) + "\n")
+    if args.plot:
+        save_trajectory_png(scenario, cases, result.trajectories, args.plot,
+                            title=f"{args.policy} on {scenario.name}, {args.agents} UAVs")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

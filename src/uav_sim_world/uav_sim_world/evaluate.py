@@ -1,0 +1,54 @@
+"""Closed-loop evaluation of a policy on many cases with the batched world."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from tqdm import tqdm
+
+from uav_msgs_py.scenario import Scenario
+from uav_nav_policy.policy import Policy
+from uav_sim_world.cases import Case
+from uav_sim_world.metrics import Metrics, summarise
+from uav_sim_world.world import BatchedWorld
+
+
+@dataclass
+class EvalResult:
+    """Per-UAV outcomes of every case, their metrics, and recorded trajectories if asked."""
+
+    cases: list[Case]
+    outcome: np.ndarray         # (E, J)
+    end_time: np.ndarray        # (E, J)
+    straight_time: np.ndarray   # (E, J)
+    min_separation: np.ndarray  # (E, J)
+    trajectories: list[np.ndarray]  # per recorded case: (T+1, J, 2)
+    metrics: Metrics
+
+
+def run_policy(scenario: Scenario, policy: Policy, cases: list[Case], batch_size: int = 256,
+               record: int = 0, progress: bool = False) -> EvalResult:
+    """Fly ``policy`` on every case, ``batch_size`` episodes at a time; record the first ``record``."""
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in ("outcome", "end", "straight", "sep")}
+    trajectories: list[np.ndarray] = []
+    bar = tqdm(total=len(cases), unit="episode", disable=not progress, desc=policy.name)
+    for first in range(0, len(cases), batch_size):
+        chunk = cases[first:first + batch_size]
+        keep = max(0, min(record - first, len(chunk)))
+        world = BatchedWorld(scenario, chunk, record=keep > 0)
+        policy.reset(scenario, *world.shape)
+        while not world.done:
+            world.step(policy.act(world.observe()))
+        parts["outcome"].append(world.outcome)
+        parts["end"].append(world.end_time)
+        parts["straight"].append(world.straight_time)
+        parts["sep"].append(world.min_separation)
+        if keep:
+            stacked = np.stack(world.trajectory)
+            trajectories += [stacked[:, b] for b in range(keep)]
+        bar.update(len(chunk))
+    bar.close()
+    outcome, end, straight, sep = (np.concatenate(parts[k]) for k in ("outcome", "end", "straight", "sep"))
+    return EvalResult(cases, outcome, end, straight, sep, trajectories,
+                      summarise(outcome, end, straight, sep))

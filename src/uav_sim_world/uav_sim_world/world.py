@@ -1,0 +1,201 @@
+"""The batched world: B episodes x J UAVs advanced together with numpy.
+
+This is the engine of evaluation and training, and the ROS simulator node wraps the same
+``step``. Each step: clip commands to the kinematic limits, detect collisions and arrivals
+continuously inside the step, move, measure every UAV's SINR (N_m faded draws), check
+connectivity at the check instants (t divisible by n_t) and the stuck limit. A UAV leaves the
+world at its first terminal event: it is no longer moved, observed or measured.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+
+from uav_msgs_py.geometry import first_contact_time, min_distance_in_step
+from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation, nearest_gbs, select_neighbours
+from uav_msgs_py.scenario import Scenario
+from uav_cellular_model.radio import RadioModel, to_db
+from uav_sim_world.cases import Case
+from uav_sim_world.kinematics import apply_limits
+
+
+class Outcome(IntEnum):
+    """A UAV's state: flying, or the terminal event that ended its flight (Section VI)."""
+
+    FLYING = 0
+    SUCCESS = 1
+    COLLISION = 2
+    DISCONNECTION = 3
+    STUCK = 4
+
+
+@dataclass
+class StepReport:
+    """What happened in one step: executed velocities and each UAV's new terminal events."""
+
+    velocity: np.ndarray   # (B, J, 2) executed (after limits); zero for UAVs not flying
+    events: np.ndarray     # (B, J) Outcome reached in this step, FLYING if none
+    min_gap: np.ndarray    # (B, J) smallest distance minus r_i + r_j to any UAV or obstacle in the step
+
+
+class BatchedWorld:
+    """B episodes sharing one scenario, each with its own case; J UAVs per episode."""
+
+    def __init__(self, scenario: Scenario, cases: list[Case], record: bool = False,
+                 disconnection_ends_flight: bool = True):
+        if not cases:
+            raise ValueError("need at least one case")
+        agents = {c.agents for c in cases}
+        if len(agents) != 1:
+            raise ValueError(f"all cases of a batch need the same number of UAVs, got {sorted(agents)}")
+        self.scenario = scenario
+        self.cases = cases
+        self.disconnection_ends_flight = disconnection_ends_flight
+        self.disconnected_checks = np.zeros((len(cases), cases[0].agents), dtype=np.int64)
+        self.radio = RadioModel(scenario)
+        self.seeds = np.array([c.seed for c in cases], dtype=np.int64)
+        uav, timing = scenario.uav, scenario.timing
+        self.dt = timing.step_s
+        self.max_turn = np.radians(uav.max_turn_rate_dps) * self.dt
+        self.check_every = timing.check_every
+        b, j = len(cases), agents.pop()
+        self.shape = (b, j)
+        self.position = np.stack([c.starts for c in cases]).astype(float)
+        self.goal = np.stack([c.goals for c in cases]).astype(float)
+        self.start = self.position.copy()
+        self.velocity = np.zeros((b, j, 2))
+        to_goal = self.goal - self.position
+        self.heading = np.arctan2(to_goal[..., 1], to_goal[..., 0])
+        self.radius = np.full((b, j), uav.radius_m)
+        self.max_speed = np.full((b, j), uav.max_speed_mps)
+        distance = np.hypot(to_goal[..., 0], to_goal[..., 1])
+        self.straight_time = np.maximum(distance - self.radius, 0.0) / self.max_speed
+        self.time_limit = timing.stuck_factor * distance / self.max_speed
+        self.outcome = np.full((b, j), Outcome.FLYING, dtype=np.int8)
+        self.end_time = np.full((b, j), np.nan)
+        self.min_separation = np.full((b, j), np.inf)  # smallest centre distance to another UAV
+        self.step_index = 0
+        self.sinr_db = to_db(self.radio.measure_episodes(self.position, self.seeds, 0)[0])
+        self.serving = np.zeros((b, j), dtype=np.int64)
+        self.trajectory = [self.position.copy()] if record else None
+        self._ids = np.broadcast_to(np.arange(j), (b, j))
+        obst = scenario.obstacles
+        self._obst_xy = obst[:, :2]
+        self._obst_r = obst[:, 2]
+
+    @property
+    def active(self) -> np.ndarray:
+        return self.outcome == Outcome.FLYING
+
+    @property
+    def done(self) -> bool:
+        return not self.active.any()
+
+    @property
+    def time_s(self) -> float:
+        return self.step_index * self.dt
+
+    def observe(self) -> Observation:
+        """Each UAV's own observation: itself, J_n nearest observable neighbours, K_n nearest GBSs."""
+        b, j = self.shape
+        uav = self.scenario.uav
+        m = len(self._obst_r)
+        others_xy = np.broadcast_to(self.position[:, None], (b, j, j, 2))
+        others_v = np.broadcast_to(self.velocity[:, None], (b, j, j, 2))
+        others_r = np.broadcast_to(self.radius[:, None], (b, j, j))
+        others_id = np.broadcast_to(self._ids[:, None], (b, j, j))
+        valid = self.active[:, None, :] & ~np.eye(j, dtype=bool)[None]
+        if m:
+            others_xy = np.concatenate([others_xy, np.broadcast_to(self._obst_xy, (b, j, m, 2))], axis=2)
+            others_v = np.concatenate([others_v, np.zeros((b, j, m, 2))], axis=2)
+            others_r = np.concatenate([others_r, np.broadcast_to(self._obst_r, (b, j, m))], axis=2)
+            others_id = np.concatenate(
+                [others_id, np.broadcast_to(OBSTACLE_ID_BASE + np.arange(m), (b, j, m))], axis=2)
+            valid = np.concatenate([valid, np.ones((b, j, m), dtype=bool)], axis=2)
+        pos, vel, rad, ids, mask = select_neighbours(
+            self.position, others_xy, others_v, others_r, others_id, valid,
+            uav.observed_neighbours, uav.sensing_range_m)
+        gbs = nearest_gbs(self.position, self.scenario.active_gbs_xy, self.scenario.radio.observed_gbs)
+        return Observation(
+            step=self.step_index, time_s=self.time_s, position=self.position.copy(),
+            velocity=self.velocity.copy(), heading=self.heading.copy(), goal=self.goal,
+            radius=self.radius, max_speed=self.max_speed, active=self.active,
+            neighbour_position=pos, neighbour_velocity=vel, neighbour_radius=rad,
+            neighbour_id=ids, neighbour_mask=mask, gbs_position=gbs,
+            sinr_db=np.where(self.active, self.sinr_db, np.nan))
+
+    def step(self, command: np.ndarray) -> StepReport:
+        """Advance every episode by one Δt under world-frame velocity commands (B, J, 2)."""
+        active = self.active
+        velocity, heading = apply_limits(np.asarray(command, dtype=float), self.heading,
+                                         self.max_speed, self.max_turn)
+        velocity = np.where(active[..., None], velocity, 0.0)
+        self.heading = np.where(active, heading, self.heading)
+        t0 = self.time_s
+        arrival = first_contact_time(self.position - self.goal, velocity, self.radius, self.dt)
+        arrival = np.where(active, arrival, np.inf)
+        hit_time, gap = self._contacts(velocity, active, arrival)
+        events = np.full(self.shape, Outcome.FLYING, dtype=np.int8)
+        succeeded = active & (arrival <= hit_time) & np.isfinite(arrival)
+        collided = active & ~succeeded & np.isfinite(hit_time)
+        events[succeeded] = Outcome.SUCCESS
+        events[collided] = Outcome.COLLISION
+        event_time = np.where(succeeded, arrival, np.where(collided, hit_time, self.dt))
+        self.position = self.position + velocity * event_time[..., None]
+        self.velocity = velocity
+        self.end_time = np.where(succeeded | collided, t0 + event_time, self.end_time)
+        self.step_index += 1
+        still = active & (events == Outcome.FLYING)
+        sinr, serving = self.radio.measure_episodes(self.position, self.seeds, self.step_index)
+        self.sinr_db = np.where(still, to_db(sinr), self.sinr_db)
+        self.serving = np.where(still, serving, self.serving)
+        if self.step_index % self.check_every == 0:
+            lost = still & (self.sinr_db < self.scenario.radio.sinr_threshold_db)
+            self.disconnected_checks += lost
+            if self.disconnection_ends_flight:
+                events[lost] = Outcome.DISCONNECTION
+                still &= ~lost
+        stuck = still & (self.time_s >= self.time_limit - 1e-9)
+        events[stuck] = Outcome.STUCK
+        timed = (events == Outcome.DISCONNECTION) | (events == Outcome.STUCK)
+        self.end_time = np.where(timed, self.time_s, self.end_time)
+        self.outcome = np.where(events != Outcome.FLYING, events, self.outcome).astype(np.int8)
+        self.velocity = np.where(self.active[..., None], self.velocity, 0.0)
+        if self.trajectory is not None:
+            self.trajectory.append(self.position.copy())
+        return StepReport(velocity, events, gap)
+
+    def _contacts(self, velocity: np.ndarray, active: np.ndarray,
+                  arrival: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Earliest contact time of each UAV with another UAV or an obstacle inside the step.
+
+        A contact counts only if it happens before either UAV of the pair arrives. Also returns
+        each UAV's smallest gap (centre distance minus the sum of radii) over the step, and
+        updates the smallest centre distance to another UAV seen so far.
+        """
+        b, j = self.shape
+        rel_p = self.position[:, :, None] - self.position[:, None]
+        rel_v = velocity[:, :, None] - velocity[:, None]
+        reach = self.radius[:, :, None] + self.radius[:, None]
+        pair = active[:, :, None] & active[:, None] & ~np.eye(j, dtype=bool)
+        touch = first_contact_time(rel_p, rel_v, reach, self.dt)
+        touch = np.where(pair & (touch < np.minimum(arrival[:, :, None], arrival[:, None])), touch, np.inf)
+        hit = touch.min(axis=2)
+        closest = min_distance_in_step(rel_p, rel_v, self.dt)
+        self.min_separation = np.minimum(self.min_separation,
+                                         np.where(pair, closest, np.inf).min(axis=2))
+        gap = np.where(pair, closest - reach, np.inf).min(axis=2)
+        if len(self._obst_r):
+            rel_o = self.position[:, :, None] - self._obst_xy
+            vel_o = np.broadcast_to(velocity[:, :, None], rel_o.shape)
+            reach_o = self.radius[:, :, None] + self._obst_r
+            touch_o = first_contact_time(rel_o, vel_o, reach_o, self.dt)
+            touch_o = np.where(active[..., None] & (touch_o < arrival[..., None]), touch_o, np.inf)
+            hit = np.minimum(hit, touch_o.min(axis=2))
+            gap_o = np.where(active[..., None], min_distance_in_step(rel_o, vel_o, self.dt) - reach_o,
+                             np.inf)
+            gap = np.minimum(gap, gap_o.min(axis=2))
+        return hit, gap

@@ -1,0 +1,31 @@
+"""ORCA through the real RVO2 library: swap cases with 2 UAVs avoid each other and arrive."""
+
+import numpy as np
+
+from uav_msgs_py.scenario import load_scenario
+from uav_nav_policy.baselines import OrcaPolicy
+from uav_sim_world.cases import SPLITS, CaseGenerator
+from uav_sim_world.evaluate import run_policy
+from uav_sim_world.metrics import summarise
+from uav_sim_world.world import BatchedWorld, Outcome
+
+
+def test_orca_swaps_succeed_when_connectivity_is_not_enforced():
+    scenario = load_scenario("paper")
+    cases = CaseGenerator(scenario).make_many("swap", 2, SPLITS["test"][0], 60)
+    world = BatchedWorld(scenario, cases, disconnection_ends_flight=False)
+    policy = OrcaPolicy()
+    policy.reset(scenario, *world.shape)
+    while not world.done:
+        world.step(policy.act(world.observe()))
+    m = summarise(world.outcome, world.end_time, world.straight_time, world.min_separation)
+    print(f"ORCA swaps, connectivity not enforced: SR {m.success_rate:.3f} CR {m.collision_rate:.3f}"
+          f" min separation {m.min_separation_m:.2f} m; failed checks in"
+          f" {np.mean(world.disconnected_checks > 0):.1%} of flights")
+    assert m.success_rate >= 0.9
+    assert m.collision_rate <= 0.05
+    enforced = run_policy(scenario, OrcaPolicy(), cases).metrics
+    print(f"ORCA swaps, connectivity enforced: SR {enforced.success_rate:.3f}"
+          f" DR {enforced.disconnection_rate:.3f}")
+    assert enforced.disconnection_rate > 0.0  # ORCA ignores the network, and pays for it
+    assert (world.outcome == Outcome.SUCCESS).sum() >= (enforced.success_rate * world.outcome.size)

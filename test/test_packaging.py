@@ -1,0 +1,112 @@
+"""Packaging checks: ament_python layout of src/<pkg> and the develop prefix.
+
+The develop prefix (.venv/ament_prefix) is built by scripts/ament_prefix.sh,
+which scripts/bootstrap.sh runs; it mirrors `colcon build --symlink-install`
+so ament_index_python resolves <prefix>/lib/<pkg>/<exe>.
+"""
+import configparser
+import os
+import re
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PREFIX = ROOT / '.venv' / 'ament_prefix'
+
+EXPECTED_EXECUTABLES = {
+    'uav_msgs_py': {},
+    'uav_cellular_model': {
+        'uav-coverage': 'uav_cellular_model.coverage_cli:main',
+        'cellular_node': 'uav_cellular_model.cellular_node:main',
+    },
+    'uav_nav_policy': {
+        'policy_node': 'uav_nav_policy.policy_node:main',
+    },
+    'uav_sim_world': {
+        'uav-eval': 'uav_sim_world.eval_cli:main',
+        'uav-train': 'uav_sim_world.train_cli:main',
+        'sim_world_node': 'uav_sim_world.sim_world_node:main',
+    },
+}
+PACKAGES = sorted(EXPECTED_EXECUTABLES)
+EXES = [(p, e) for p in PACKAGES for e in sorted(EXPECTED_EXECUTABLES[p])]
+
+
+@pytest.mark.parametrize('pkg', PACKAGES)
+def test_package_xml_is_format3_ament_python(pkg):
+    root = ET.parse(ROOT / 'src' / pkg / 'package.xml').getroot()
+    assert root.tag == 'package'
+    assert root.get('format') == '3'
+    assert root.findtext('name') == pkg
+    assert root.findtext('license') == 'Apache-2.0'
+    maint = root.find('maintainer')
+    assert maint is not None and maint.text == 'UAV Nav Team'
+    assert maint.get('email') == 'team@example.com'
+    assert root.findtext('export/build_type') == 'ament_python'
+    deps = {e.text for e in root.findall('exec_depend')}
+    assert 'rclpy' in deps
+    if pkg != 'uav_msgs_py':
+        assert 'uav_msgs_py' in deps
+
+
+@pytest.mark.parametrize('pkg', PACKAGES)
+def test_setup_cfg_script_dirs(pkg):
+    cfg = configparser.ConfigParser(interpolation=None)
+    cfg.read(ROOT / 'src' / pkg / 'setup.cfg')
+    assert cfg.get('develop', 'script_dir') == f'$base/lib/{pkg}'
+    assert cfg.get('install', 'install_scripts') == f'$base/lib/{pkg}'
+
+
+@pytest.mark.parametrize('pkg', PACKAGES)
+def test_resource_marker_and_python_package(pkg):
+    assert (ROOT / 'src' / pkg / 'resource' / pkg).is_file()
+    assert (ROOT / 'src' / pkg / pkg / '__init__.py').is_file()
+
+
+@pytest.mark.parametrize('pkg', PACKAGES)
+def test_setup_py_declares_console_scripts(pkg):
+    text = (ROOT / 'src' / pkg / 'setup.py').read_text()
+    declared = dict(re.findall(r"'([\w.-]+)\s*=\s*([\w.]+:[\w.]+)'", text))
+    assert declared == EXPECTED_EXECUTABLES[pkg]
+
+
+@pytest.fixture
+def ament_env(monkeypatch):
+    ament_index_python = pytest.importorskip('ament_index_python')
+    assert (PREFIX / 'share' / 'ament_index').is_dir(), (
+        f'{PREFIX} missing: run bash scripts/bootstrap.sh')
+    paths = [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+    if not any(Path(p).resolve() == PREFIX.resolve() for p in paths):
+        monkeypatch.setenv('AMENT_PREFIX_PATH', os.pathsep.join([str(PREFIX)] + paths))
+    return ament_index_python
+
+
+@pytest.mark.parametrize('pkg', PACKAGES)
+def test_ament_index_resolves_package(ament_env, pkg):
+    prefix = Path(ament_env.get_package_prefix(pkg))
+    assert prefix.resolve() == PREFIX.resolve()
+    share = Path(ament_env.get_package_share_directory(pkg))
+    assert (share / 'package.xml').is_file()
+    assert pkg in ament_env.get_packages_with_prefixes()
+
+
+@pytest.mark.parametrize('pkg,exe', EXES)
+def test_ament_executable_resolves(ament_env, pkg, exe):
+    path = Path(ament_env.get_package_prefix(pkg)) / 'lib' / pkg / exe
+    assert path.is_file(), path
+    assert os.access(path, os.X_OK), path
+    text = path.read_text()
+    interpreter = text.splitlines()[0][2:].strip()
+    assert os.access(interpreter, os.X_OK), interpreter
+    module, func = EXPECTED_EXECUTABLES[pkg][exe].split(':')
+    assert f'from {module} import {func.split(".")[0]}' in text
+
+
+@pytest.mark.parametrize('pkg,exe', EXES)
+def test_console_script_on_venv_path(pkg, exe):
+    venv_bin = ROOT / '.venv' / 'bin'
+    if not venv_bin.is_dir():
+        pytest.skip('no .venv (run bash scripts/bootstrap.sh)')
+    assert os.access(venv_bin / exe, os.X_OK), venv_bin / exe
