@@ -39,7 +39,7 @@ class Observation:
     neighbour_id: np.ndarray        # (B, J, Jn) int, PAD_ID where masked
     neighbour_mask: np.ndarray      # (B, J, Jn) bool
     gbs_position: np.ndarray        # (B, J, Kn, 2) nearest active GBSs, nearest first
-    sinr_db: np.ndarray             # (B, J) last measured SINR, NaN before the first
+    sinr_db: np.ndarray             # (B, J) last measured SINR (dB), NaN before the first
 
     @property
     def shape(self) -> tuple[int, int]:

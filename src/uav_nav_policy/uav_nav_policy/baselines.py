@@ -8,6 +8,8 @@ neighbour search gives them; obstacles become polygon obstacles.
 
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 import pyrvo
 
@@ -45,7 +47,11 @@ class OrcaPolicy:
     name = "orca"
 
     def __init__(self, time_horizon_s: float = 5.0, obstacle_horizon_s: float = 2.0,
-                 safety_m: float = 0.5):
+                 safety_m: float = 0.5,
+                 preferred: Callable[[Observation, float], np.ndarray] | None = None):
+        """``preferred`` maps (observation, Δt) to preferred velocities (B, J, 2); by default
+        v_max straight at the destination. Training passes a coverage-aware route instead."""
+        self.preferred = preferred or goal_velocity
         self.time_horizon_s = time_horizon_s
         self.obstacle_horizon_s = obstacle_horizon_s
         self.safety_m = safety_m
@@ -72,7 +78,7 @@ class OrcaPolicy:
 
     def act(self, obs: Observation) -> np.ndarray:
         batch, agents = obs.shape
-        pref = goal_velocity(obs, self.dt)
+        pref = self.preferred(obs, self.dt)
         out = np.zeros((batch, agents, 2))
         for b, sim in enumerate(self._sims):
             if not obs.active[b].any():

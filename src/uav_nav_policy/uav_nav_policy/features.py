@@ -75,7 +75,8 @@ def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray,
     distance = np.sqrt(horizontal ** 2 + dh ** 2)
     bearing = wrap_angle(np.arctan2(diff[..., 1], diff[..., 0]) - reference[..., None])
     elevation = np.arctan2(dh, horizontal)
-    return np.stack([distance, bearing, elevation], axis=-1).reshape(*position.shape[:-1], -1)
+    return np.stack([distance, bearing, elevation], axis=-1).reshape(
+        *position.shape[:-1], GBS_FEATURES * gbs_xy.shape[-2])
 
 
 def sinr_features(position: np.ndarray, gbs_xy: np.ndarray, layout: FeatureLayout) -> np.ndarray:

@@ -2,14 +2,40 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Callable
 
 from uav_nav_policy.baselines import OrcaPolicy, StraightPolicy
+from uav_nav_policy.networks import RltcwModel
 from uav_nav_policy.policy import Policy
+from uav_nav_policy.rltcw import VARIANTS, RltcwPolicy
+
+MODEL_DIR = Path(__file__).resolve().parent / "models"
+SHIPPED_MODELS = {
+    # variant: (model for one or two UAVs, model for more UAVs)
+    "rltcw-sp": ("rltcw_sp_2uav.pt", "rltcw_sp_multi.pt"),
+    "rltcw-aw": ("rltcw_sp_2uav.pt", "rltcw_sp_multi.pt"),
+    "rltcw": ("rltcw_2uav.pt", "rltcw_2uav.pt"),
+    "cadrl": ("cadrl_2uav.pt", "cadrl_2uav.pt"),
+}
+
+
+def shipped_model(variant: str, agents: int) -> Path:
+    """The shipped weights a variant uses for ``agents`` UAVs (2-UAV networks for 1-2)."""
+    two, multi = SHIPPED_MODELS[variant]
+    return MODEL_DIR / (two if agents <= 2 else multi)
+
+
+def _learned(variant: str):
+    def factory(model: str | Path | None = None, agents: int = 2, **options) -> Policy:
+        path = Path(model) if model else shipped_model(variant, agents)
+        return RltcwPolicy(RltcwModel.load(path), variant, **options)
+    return factory
 
 _FACTORIES: dict[str, Callable[..., Policy]] = {
     "straight": lambda **_: StraightPolicy(),
     "orca": lambda **_: OrcaPolicy(),
+    **{variant: _learned(variant) for variant in VARIANTS},
 }
 
 

@@ -28,15 +28,20 @@ class EvalResult:
 
 
 def run_policy(scenario: Scenario, policy: Policy, cases: list[Case], batch_size: int = 256,
-               record: int = 0, progress: bool = False) -> EvalResult:
-    """Fly ``policy`` on every case, ``batch_size`` episodes at a time; record the first ``record``."""
+               record: int = 0, progress: bool = False,
+               disconnection_ends_flight: bool = True) -> EvalResult:
+    """Fly ``policy`` on every case, ``batch_size`` episodes at a time; record the first ``record``.
+
+    ``disconnection_ends_flight=False`` measures collision avoidance alone (CADRL's setting).
+    """
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ("outcome", "end", "straight", "sep")}
     trajectories: list[np.ndarray] = []
     bar = tqdm(total=len(cases), unit="episode", disable=not progress, desc=policy.name)
     for first in range(0, len(cases), batch_size):
         chunk = cases[first:first + batch_size]
         keep = max(0, min(record - first, len(chunk)))
-        world = BatchedWorld(scenario, chunk, record=keep > 0)
+        world = BatchedWorld(scenario, chunk, record=keep > 0,
+                             disconnection_ends_flight=disconnection_ends_flight)
         policy.reset(scenario, *world.shape)
         while not world.done:
             world.step(policy.act(world.observe()))

@@ -125,7 +125,7 @@ class BatchedWorld:
             radius=self.radius, max_speed=self.max_speed, active=self.active,
             neighbour_position=pos, neighbour_velocity=vel, neighbour_radius=rad,
             neighbour_id=ids, neighbour_mask=mask, gbs_position=gbs,
-            sinr_db=np.where(self.active, self.sinr_db, np.nan))
+            sinr_db=self.sinr_db.copy())
 
     def step(self, command: np.ndarray) -> StepReport:
         """Advance every episode by one Δt under world-frame velocity commands (B, J, 2)."""

@@ -1,0 +1,157 @@
+"""The value network and the SINR-prediction network (Section VI-A sizes), and their model files.
+
+Both start with a standardisation layer whose statistics are fitted on data and saved with the
+weights. A model file holds everything needed to run the networks: the feature layout (checked
+on load), the SINR level edges, the scenario assumptions they were trained under and how they
+were trained.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+from uav_nav_policy.features import FEATURE_LAYOUT_VERSION, FeatureLayout
+
+MODEL_FORMAT = "uav-rltcw-model"
+VALUE_HIDDEN = (64, 32, 16)
+SINR_HIDDEN = (32, 16, 8)
+
+
+class ModelFileError(ValueError):
+    """A model file is missing, of another format, or built for another feature layout."""
+
+
+class Standardise(nn.Module):
+    """(x - mean) / std with statistics stored as buffers (saved with the weights)."""
+
+    def __init__(self, size: int):
+        super().__init__()
+        self.register_buffer("mean", torch.zeros(size))
+        self.register_buffer("std", torch.ones(size))
+
+    def fit(self, data: np.ndarray) -> None:
+        x = torch.as_tensor(np.asarray(data), dtype=torch.float32)
+        self.mean.copy_(x.mean(dim=0))
+        self.std.copy_(x.std(dim=0).clamp_min(1e-3))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return (x - self.mean) / self.std
+
+
+def mlp(inputs: int, hidden: tuple[int, ...], outputs: int) -> nn.Sequential:
+    layers: list[nn.Module] = [Standardise(inputs)]
+    width = inputs
+    for h in hidden:
+        layers += [nn.Linear(width, h), nn.ReLU()]
+        width = h
+    layers.append(nn.Linear(width, outputs))
+    return nn.Sequential(*layers)
+
+
+class ValueNetwork(nn.Module):
+    """V(s^jn): the joint state's value (discounted return to go)."""
+
+    def __init__(self, inputs: int, hidden: tuple[int, ...] = VALUE_HIDDEN):
+        super().__init__()
+        self.hidden = tuple(hidden)
+        self.net = mlp(inputs, self.hidden, 1)
+
+    @property
+    def standardise(self) -> Standardise:
+        return self.net[0]
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.net(x).squeeze(-1)
+
+
+class SinrNetwork(nn.Module):
+    """L_w(s_B^jn): logits over the quantised SINR levels at a position."""
+
+    def __init__(self, inputs: int, levels: int, hidden: tuple[int, ...] = SINR_HIDDEN):
+        super().__init__()
+        self.hidden = tuple(hidden)
+        self.net = mlp(inputs, self.hidden, levels)
+
+    @property
+    def standardise(self) -> Standardise:
+        return self.net[0]
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.net(x)
+
+
+@dataclass
+class RltcwModel:
+    """The pair of networks with the metadata needed to use them correctly."""
+
+    layout: FeatureLayout
+    level_edges_linear: tuple[float, ...]
+    value: ValueNetwork
+    sinr: SinrNetwork
+    assumptions: dict = field(default_factory=dict)
+    training: dict = field(default_factory=dict)
+
+    @classmethod
+    def fresh(cls, layout: FeatureLayout, level_edges_linear: tuple[float, ...], assumptions: dict,
+              seed: int, value_hidden: tuple[int, ...] = VALUE_HIDDEN,
+              sinr_hidden: tuple[int, ...] = SINR_HIDDEN) -> "RltcwModel":
+        torch.manual_seed(seed)
+        return cls(layout, tuple(level_edges_linear), ValueNetwork(layout.value_size, value_hidden),
+                   SinrNetwork(layout.sinr_size, len(level_edges_linear) + 1, sinr_hidden),
+                   dict(assumptions))
+
+    def save(self, path: str | Path) -> Path:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        torch.save({
+            "format": MODEL_FORMAT,
+            "layout": self.layout.as_dict(),
+            "level_edges_linear": list(self.level_edges_linear),
+            "value_hidden": list(self.value.hidden),
+            "sinr_hidden": list(self.sinr.hidden),
+            "value": self.value.state_dict(),
+            "sinr": self.sinr.state_dict(),
+            "assumptions": self.assumptions,
+            "training": self.training,
+        }, path)
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path, expect: FeatureLayout | None = None) -> "RltcwModel":
+        """Load a model file; ``expect`` (if given) must match the file's feature layout."""
+        path = Path(path)
+        if not path.is_file():
+            raise ModelFileError(f"{path}: model file not found")
+        try:
+            blob = torch.load(path, map_location="cpu", weights_only=True)
+        except Exception as exc:  # torch raises many types for a corrupt file
+            raise ModelFileError(f"{path}: not a readable model file ({exc})") from exc
+        if not isinstance(blob, dict) or blob.get("format") != MODEL_FORMAT:
+            raise ModelFileError(f"{path}: not a {MODEL_FORMAT} file")
+        layout_dict = blob["layout"]
+        if layout_dict.get("version") != FEATURE_LAYOUT_VERSION:
+            raise ModelFileError(f"{path}: feature layout version {layout_dict.get('version')} "
+                                 f"but this code reads version {FEATURE_LAYOUT_VERSION}")
+        layout = FeatureLayout(**layout_dict)
+        if expect is not None and (expect.neighbours, expect.gbs, expect.include_gbs) != (
+                layout.neighbours, layout.gbs, layout.include_gbs):
+            raise ModelFileError(
+                f"{path}: built for {layout.neighbours} neighbours, {layout.gbs} GBSs, "
+                f"GBS features {'on' if layout.include_gbs else 'off'}; this policy needs "
+                f"{expect.neighbours}, {expect.gbs}, {'on' if expect.include_gbs else 'off'}")
+        edges = tuple(blob["level_edges_linear"])
+        model = cls(layout, edges,
+                    ValueNetwork(layout.value_size, tuple(blob.get("value_hidden", VALUE_HIDDEN))),
+                    SinrNetwork(layout.sinr_size, len(edges) + 1,
+                                tuple(blob.get("sinr_hidden", SINR_HIDDEN))),
+                    blob.get("assumptions", {}), blob.get("training", {}))
+        model.value.load_state_dict(blob["value"])
+        model.sinr.load_state_dict(blob["sinr"])
+        model.value.eval()
+        model.sinr.eval()
+        return model

@@ -1,0 +1,197 @@
+"""RLTCW decision (Algorithm 2): one-step lookahead over the action set with the value network.
+
+For every candidate velocity the UAV propagates itself, propagates each observed neighbour with
+its *filtered* velocity for Δt (eq. Eq:filter_v; never a neighbour's true next state), scores the
+step with R = R_c + R_s + R_t and adds γ^Δt V(ŝ'). All candidates of all UAVs of all episodes go
+through the value network in one batched forward pass. Variants:
+
+- ``rltcw-sp``: R_s from the SINR-prediction network (the paper's method);
+- ``rltcw-aw``: R_s from the true antenna model without fading ("antenna pattern aware");
+- ``rltcw``: no R_s in the lookahead; the value network alone must encode connectivity;
+- ``cadrl``: connectivity ignored: no R_s and no GBS features.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from uav_msgs_py.geometry import first_contact_time, min_distance_in_step
+from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation
+from uav_msgs_py.scenario import Scenario
+from uav_cellular_model.levels import DISCONNECTED, SinrLevels
+from uav_cellular_model.radio import received_power, serving_sinr
+from uav_nav_policy.actions import ActionSpace
+from uav_nav_policy.features import FeatureLayout, sinr_features, value_features
+from uav_nav_policy.networks import RltcwModel
+from uav_nav_policy.reward import RewardConfig, collision_reward, sinr_reward
+from uav_nav_policy.velocity_filter import BatchedVelocityFilter, FilterConfig, NeighbourTracker
+
+VARIANTS = ("rltcw-sp", "rltcw-aw", "rltcw", "cadrl")
+
+
+def layout_for(scenario: Scenario, variant: str) -> FeatureLayout:
+    """The feature layout a variant uses in a scenario."""
+    return FeatureLayout(neighbours=scenario.uav.observed_neighbours, gbs=scenario.radio.observed_gbs,
+                         include_gbs=variant != "cadrl", altitude_m=scenario.uav.altitude_m,
+                         gbs_height_m=scenario.radio.gbs_height_m,
+                         sensing_range_m=scenario.uav.sensing_range_m)
+
+
+@dataclass
+class Lookahead:
+    """Everything the lookahead computed for each candidate (B, J, A)."""
+
+    velocity: np.ndarray   # (B, J, A, 2)
+    reward: np.ndarray     # (B, J, A)
+    terminal: np.ndarray   # (B, J, A)
+    next_value: np.ndarray  # (B, J, A)
+    score: np.ndarray      # (B, J, A): R + γ^Δt V(ŝ') (V dropped at terminal candidates)
+
+
+class TrackerFilter:
+    """filterpy trackers, one per (episode, UAV): the node's filter, same interface as the batched one."""
+
+    def __init__(self, batch: int, agents: int, cfg: FilterConfig):
+        self.trackers = [[NeighbourTracker(cfg) for _ in range(agents)] for _ in range(batch)]
+
+    def update(self, ids, mask, position, velocity, stamp_s):
+        out = np.zeros(mask.shape + (2,))
+        for b, row in enumerate(self.trackers):
+            for j, tracker in enumerate(row):
+                for s in np.flatnonzero(mask[b, j]):
+                    out[b, j, s] = tracker.update(int(ids[b, j, s]), position[b, j, s],
+                                                  velocity[b, j, s], stamp_s)
+                tracker.prune(stamp_s)
+        return out
+
+
+class RltcwPolicy:
+    """The learned navigator; ``epsilon`` > 0 makes it ε-greedy (training)."""
+
+    def __init__(self, model: RltcwModel, variant: str = "rltcw-sp", reward: RewardConfig | None = None,
+                 epsilon: float = 0.0, seed: int = 0, filter_backend: str = "batched",
+                 filter_config: FilterConfig = FilterConfig(), speeds: int = 5, headings: int = 9):
+        if variant not in VARIANTS:
+            raise ValueError(f"unknown variant {variant!r}; choose from {', '.join(VARIANTS)}")
+        if model.layout.include_gbs != (variant != "cadrl"):
+            raise ValueError(f"model built with GBS features {'on' if model.layout.include_gbs else 'off'}"
+                             f" cannot run variant {variant}")
+        if filter_backend not in ("batched", "filterpy"):
+            raise ValueError("filter_backend must be 'batched' or 'filterpy'")
+        self.name = variant
+        self.variant = variant
+        self.model = model
+        self.reward = reward or RewardConfig()
+        self.epsilon = epsilon
+        self.rng = np.random.default_rng(seed)
+        self.filter_backend = filter_backend
+        self.filter_config = filter_config
+        self.speeds, self.headings = speeds, headings
+
+    def reset(self, scenario: Scenario, batch: int, agents: int) -> None:
+        self.scenario = scenario
+        self.dt = scenario.timing.step_s
+        self.check_every = scenario.timing.check_every
+        self.actions = ActionSpace.build(np.radians(scenario.uav.max_turn_rate_dps) * self.dt,
+                                         self.speeds, self.headings)
+        self.levels = SinrLevels(self.model.level_edges_linear)
+        self.discount = self.reward.gamma_per_s ** self.dt
+        if self.filter_backend == "filterpy":
+            self.filter = TrackerFilter(batch, agents, self.filter_config)
+        else:
+            self.filter = BatchedVelocityFilter(batch, agents, max(agents, 1), self.filter_config)
+
+    def filtered_velocity(self, obs: Observation) -> np.ndarray:
+        """Filtered velocities (B, J, S, 2) of the observed neighbours; obstacles are at rest."""
+        uav = obs.neighbour_mask & (obs.neighbour_id < OBSTACLE_ID_BASE)
+        if isinstance(self.filter, BatchedVelocityFilter):
+            self._grow_filter(obs.neighbour_id[uav])
+        v_hat = self.filter.update(obs.neighbour_id, uav, obs.neighbour_position,
+                                   obs.neighbour_velocity, obs.time_s)
+        return np.where(uav[..., None], v_hat, 0.0)
+
+    def _grow_filter(self, ids: np.ndarray) -> None:
+        need = int(ids.max()) + 1 if ids.size else 0
+        f = self.filter
+        if need > f.x.shape[2]:
+            extra = need - f.x.shape[2]
+            f.x = np.concatenate([f.x, np.zeros(f.x.shape[:2] + (extra, 4))], axis=2)
+            f.p = np.concatenate([f.p, np.zeros(f.p.shape[:2] + (extra, 4, 4))], axis=2)
+            f.last = np.concatenate([f.last, np.full(f.last.shape[:2] + (extra,), -np.inf)], axis=2)
+
+    def predict_levels(self, position: np.ndarray, gbs_xy: np.ndarray) -> np.ndarray:
+        """SINR level expected at positions (..., 2): by the network (sp) or the antenna model (aw)."""
+        if self.variant == "rltcw-aw":
+            power = received_power(position, gbs_xy, self.scenario.radio, self.scenario.uav.altitude_m)
+            sinr, _ = serving_sinr(power, self.scenario.radio.noise_power_w)
+            return self.levels.quantise(sinr)
+        x = sinr_features(position, gbs_xy, self.model.layout)
+        with torch.no_grad():
+            logits = self.model.sinr(torch.as_tensor(x.reshape(-1, x.shape[-1]), dtype=torch.float32))
+        return logits.argmax(dim=-1).numpy().reshape(position.shape[:-1])
+
+    def values(self, features: np.ndarray) -> np.ndarray:
+        """V for feature rows (..., F) in one forward pass."""
+        with torch.no_grad():
+            v = self.model.value(torch.as_tensor(features.reshape(-1, features.shape[-1]),
+                                                 dtype=torch.float32))
+        return v.numpy().reshape(features.shape[:-1])
+
+    def lookahead(self, obs: Observation, v_hat: np.ndarray) -> Lookahead:
+        """Score every candidate action of every UAV (Algorithm 2, lines 5-10)."""
+        cfg = self.reward
+        vel, head = self.actions.candidates(obs.heading, obs.max_speed)
+        pos = obs.position[..., None, :]
+        nxt = pos + vel * self.dt
+        radius = obs.radius[..., None]
+        arrival = first_contact_time((obs.position - obs.goal)[..., None, :], vel, radius, self.dt)
+        arrived = np.isfinite(arrival)
+        rel_p = (obs.position[..., None, :] - obs.neighbour_position)[..., None, :, :]
+        rel_v = vel[..., :, None, :] - v_hat[..., None, :, :]
+        reach = (obs.radius[..., None] + obs.neighbour_radius)[..., None, :]
+        gap = min_distance_in_step(rel_p, rel_v, self.dt) - reach
+        gap = np.where(obs.neighbour_mask[..., None, :], gap, np.inf).min(axis=-1)
+        reward = collision_reward(gap, cfg)
+        reward = np.where(arrived & (gap > 0), cfg.arrival, reward)
+        terminal = arrived | (gap <= 0)
+        if self.variant in ("rltcw-sp", "rltcw-aw") and (obs.step + 1) % self.check_every == 0:
+            gbs = np.broadcast_to(obs.gbs_position[..., None, :, :],
+                                  nxt.shape[:-1] + obs.gbs_position.shape[-2:])
+            level = self.predict_levels(nxt, gbs)
+            reward = reward + np.where(arrived, 0.0, sinr_reward(level, cfg))
+            terminal |= level == DISCONNECTED
+        reward = reward + cfg.per_step
+        expand = (slice(None), slice(None), None)
+        nb_next = obs.neighbour_position + v_hat * self.dt
+        feats = value_features(
+            nxt, vel, head, np.broadcast_to(obs.goal[..., None, :], nxt.shape),
+            np.broadcast_to(radius, head.shape), np.broadcast_to(obs.max_speed[..., None], head.shape),
+            np.broadcast_to(nb_next[expand], nxt.shape[:-1] + nb_next.shape[-2:]),
+            np.broadcast_to(v_hat[expand], nxt.shape[:-1] + v_hat.shape[-2:]),
+            np.broadcast_to(obs.neighbour_radius[expand], head.shape + obs.neighbour_radius.shape[-1:]),
+            np.broadcast_to(obs.neighbour_mask[expand], head.shape + obs.neighbour_mask.shape[-1:]),
+            np.broadcast_to(obs.gbs_position[expand], head.shape + obs.gbs_position.shape[-2:]),
+            self.model.layout)
+        next_value = self.values(feats)
+        score = reward + np.where(terminal, 0.0, self.discount * next_value)
+        return Lookahead(vel, reward, terminal, next_value, score)
+
+    def act(self, obs: Observation) -> np.ndarray:
+        v_hat = self.filtered_velocity(obs)
+        look = self.lookahead(obs, v_hat)
+        choice = np.argmax(look.score, axis=-1)
+        if self.epsilon > 0:
+            explore = self.rng.random(choice.shape) < self.epsilon
+            choice = np.where(explore, self.rng.integers(look.score.shape[-1], size=choice.shape), choice)
+        command = np.take_along_axis(look.velocity, choice[..., None, None], axis=-2)[..., 0, :]
+        return np.where(obs.active[..., None], command, 0.0)
+
+    def state_features(self, obs: Observation) -> np.ndarray:
+        """Value-network features (B, J, F) of the observed joint state s_t (training targets)."""
+        return value_features(obs.position, obs.velocity, obs.heading, obs.goal, obs.radius,
+                              obs.max_speed, obs.neighbour_position, obs.neighbour_velocity,
+                              obs.neighbour_radius, obs.neighbour_mask, obs.gbs_position,
+                              self.model.layout)

@@ -1,0 +1,76 @@
+"""Model cards: how a shipped model was trained and what it measured on held-out test cases."""
+
+from __future__ import annotations
+
+import csv
+import json
+import platform
+from pathlib import Path
+
+from uav_msgs_py.scenario import load_scenario
+from uav_nav_policy.learning import TrainConfig
+from uav_nav_policy.networks import RltcwModel
+from uav_nav_policy.rltcw import RltcwPolicy
+from uav_sim_world.cases import SPLITS, CaseGenerator
+from uav_sim_world.evaluate import run_policy
+
+
+def evaluate_model(model_path: Path, variant: str, scenario_name: str, agents: int, episodes: int,
+                   seed: int = SPLITS["test"][0], connectivity: bool = True) -> dict:
+    """Metrics of a model file on ``episodes`` test cases (the uav-eval measurement)."""
+    scenario = load_scenario(scenario_name)
+    cases = CaseGenerator(scenario).make_many("random", agents, seed, episodes)
+    policy = RltcwPolicy(RltcwModel.load(model_path), variant)
+    result = run_policy(scenario, policy, cases, disconnection_ends_flight=connectivity)
+    return {"scenario": scenario_name, "agents": agents, "episodes": episodes, "seed": seed,
+            "variant": variant, **result.metrics.as_dict()}
+
+
+def evaluate_and_write_card(model_path: Path, cfg: TrainConfig, episodes: int, log: Path) -> Path:
+    """Evaluate the model on the test split and write ``<model>.md`` beside it."""
+    model = RltcwModel.load(model_path)
+    rows = [evaluate_model(model_path, cfg.variant, cfg.scenario, cfg.agents, episodes,
+                           connectivity=cfg.variant != "cadrl")]
+    history = list(csv.DictReader(log.open())) if log.is_file() else []
+    validations = [r for r in history if r.get("val_sr")]
+    card = model_path.with_suffix(".md")
+    training = model.training
+    lines = [
+        f"# Model card: `{model_path.name}`",
+        "",
+        f"RLTCW networks (variant `{cfg.variant}`) for {cfg.agents} UAV(s), trained by this project's "
+        "own `uav-train` (Algorithm 1 of the paper) on the batched world.",
+        "",
+        "## How it was made",
+        "",
+        f"- command: `{training.get('command', 'uav-train --config ...')}`",
+        f"- seed: {cfg.seed}; training scenario: `{cfg.scenario}`; random GBS layouts: "
+        f"{'yes' if cfg.randomise_gbs else 'no'}",
+        f"- episodes: {training.get('episodes')} x {cfg.cases_per_episode} cases; "
+        f"wall time on this machine: {training.get('wall_time_s')} s "
+        f"({platform.processor() or platform.machine()}, torch threads {cfg.torch_threads})",
+        f"- value network {list(model.value.hidden)}, SINR network {list(model.sinr.hidden)}, "
+        f"Adam lr {cfg.learning_rate}, batch {cfg.batch_size}, L2 {cfg.weight_decay}, "
+        f"epsilon {cfg.epsilon_start} -> {cfg.epsilon_end} over {cfg.epsilon_decay_episodes} episodes, "
+        f"replay {cfg.replay_capacity}, gamma {cfg.reward.gamma_per_s}/s",
+        f"- feature layout: {json.dumps(model.layout.as_dict())}",
+        f"- scenario assumptions: {json.dumps(model.assumptions)}",
+        "",
+        "## Measured on held-out test cases",
+        "",
+        "| scenario | UAVs | episodes | seed | SR | CR | DR | stuck | AMT (s) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lines.append(f"| {r['scenario']} | {r['agents']} | {r['episodes']} | {r['seed']} | "
+                     f"{r['success_rate']:.3f} | {r['collision_rate']:.3f} | {r['disconnection_rate']:.3f} | "
+                     f"{r['stuck_rate']:.3f} | {r['amt_s']:.2f} |")
+    if validations:
+        last = validations[-1]
+        lines += ["", f"Last validation during training (episode {last['episode']}): SR {last['val_sr']}, "
+                      f"CR {last['val_cr']}, DR {last['val_dr']}."]
+    lines += ["", "More results, each beside the paper's number: `docs/results.md` "
+                  "(made by `scripts/reproduce_paper.sh`)."]
+    card.write_text("\n".join(lines) + "\n")
+    card.with_suffix(".json").write_text(json.dumps(rows, indent=2) + "\n")
+    return card

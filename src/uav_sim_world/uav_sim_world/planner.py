@@ -1,0 +1,118 @@
+"""Coverage-aware routes for training demonstrations: shortest paths on the passable raster.
+
+The passable raster (coverage grown by a little less than half the distance flown between two
+connectivity checks, see ``cases.py``) is turned into an 8-connected grid graph; a Dijkstra
+distance field to each destination gives, at any position, the direction that shortens the
+remaining route most. ORCA flying these preferred velocities produces demonstrations that keep
+the link, which the value network is initialised from. The planner knows the coverage map, so it
+is a training-time expert only: no policy uses it at run time.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from uav_msgs_py.observation import Observation
+from uav_sim_world.cases import CaseGenerator
+
+LOOKAHEAD_M = 10.0
+DIRECTIONS = 24
+GAP_COST = 6.0
+"""Cost per metre outside coverage relative to inside: routes cross gaps only where they must."""
+EDGE_MARGIN_DB = 1.0
+EDGE_COST = 2.0
+"""Cost per metre within EDGE_MARGIN_DB of the threshold: routes keep off coverage borders."""
+
+
+class RoutePlanner:
+    """Geodesic distance fields to destinations over the passable cells of one scenario."""
+
+    def __init__(self, generator: CaseGenerator):
+        timing = generator.scenario.timing
+        self.check_every = timing.check_every
+        self.cov = generator.cov
+        self.passable = generator.labels > 0
+        rows, cols = self.passable.shape
+        index = -np.ones(self.passable.shape, dtype=np.int64)
+        index[self.passable] = np.arange(int(self.passable.sum()))
+        self.index = index
+        res = self.cov.resolution_m
+        margin = self.cov.sinr_db - self.cov.threshold_db
+        cell_cost = np.where(margin < 0, GAP_COST, np.where(margin < EDGE_MARGIN_DB, EDGE_COST, 1.0))
+        src, dst, weight = [], [], []
+        for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+            r0, r1 = max(0, -dr), rows - max(0, dr)
+            c0, c1 = max(0, -dc), cols - max(0, dc)
+            a = index[r0:r1, c0:c1]
+            b = index[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
+            both = (a >= 0) & (b >= 0)
+            cost = 0.5 * (cell_cost[r0:r1, c0:c1] + cell_cost[r0 + dr:r1 + dr, c0 + dc:c1 + dc])
+            src.append(a[both])
+            dst.append(b[both])
+            weight.append(cost[both] * res * np.hypot(dr, dc))
+        src, dst, weight = np.concatenate(src), np.concatenate(dst), np.concatenate(weight)
+        n = int(self.passable.sum())
+        self.graph = coo_matrix((np.concatenate([weight, weight]),
+                                 (np.concatenate([src, dst]), np.concatenate([dst, src]))),
+                                shape=(n, n)).tocsr()
+        self._fields: dict[tuple[float, float], np.ndarray] = {}
+
+    def field(self, goal: np.ndarray) -> np.ndarray:
+        """Route cost (m, weighted) from every cell to ``goal``; inf where no passable route exists."""
+        key = (round(float(goal[0]), 3), round(float(goal[1]), 3))
+        if key not in self._fields:
+            row, col = self.cov.cell_of(np.asarray(goal))
+            node = self.index[row, col]
+            out = np.full(self.passable.shape, np.inf)
+            if node >= 0:
+                out[self.passable] = dijkstra(self.graph, indices=int(node))
+            self._fields[key] = out
+        return self._fields[key]
+
+    def route_length(self, xy: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        row, col = self.cov.cell_of(xy)
+        return self.field(goal)[row, col]
+
+    def _direction(self, p: np.ndarray, goal: np.ndarray, ring: np.ndarray) -> np.ndarray:
+        """Unit direction from ``p`` that shortens the route to ``goal`` most."""
+        to_goal = goal - p
+        dist = float(np.hypot(*to_goal))
+        if dist <= LOOKAHEAD_M:
+            return to_goal / max(dist, 1e-9)
+        remaining = self.route_length(p[None] + ring, goal)
+        if not np.isfinite(remaining).any():
+            return to_goal / dist
+        return ring[int(np.argmin(remaining))] / LOOKAHEAD_M
+
+    def _lands_in_gap(self, p: np.ndarray, goal: np.ndarray, ring: np.ndarray, steps: int,
+                      stride: float) -> bool:
+        """Whether following the route for ``steps`` steps ends outside coverage."""
+        for _ in range(steps):
+            if np.hypot(*(goal - p)) <= stride:
+                return False
+            p = p + stride * self._direction(p, goal, ring)
+        return not bool(self.cov.is_covered(p))
+
+    def preferred_velocity(self, obs: Observation, dt: float) -> np.ndarray:
+        """v_max along the route, holding inside coverage when the next check would fall in a gap.
+
+        A UAV in coverage whose route would put it in a gap at the next check instant waits
+        (hovers) for that check to pass, then crosses, unless even a crossing started right after
+        a check could not clear the gap, in which case waiting would not help and it goes.
+        """
+        angles = np.linspace(-np.pi, np.pi, DIRECTIONS, endpoint=False)
+        ring = LOOKAHEAD_M * np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+        out = np.zeros(obs.position.shape)
+        to_check = self.check_every - obs.step % self.check_every
+        for b, j in zip(*np.nonzero(obs.active)):
+            p, goal, vmax = obs.position[b, j], obs.goal[b, j], float(obs.max_speed[b, j])
+            stride = vmax * dt
+            dist = float(np.hypot(*(goal - p)))
+            if (to_check < self.check_every and self.cov.is_covered(p)
+                    and self._lands_in_gap(p, goal, ring, to_check, stride)
+                    and not self._lands_in_gap(p, goal, ring, self.check_every, stride)):
+                continue
+            out[b, j] = self._direction(p, goal, ring) * min(vmax, dist / dt)
+        return out

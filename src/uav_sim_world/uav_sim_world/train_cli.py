@@ -1,0 +1,160 @@
+"""``uav-train --config FILE``: train RLTCW networks (Algorithm 1) on the batched world.
+
+The learning algorithm lives in ``uav_nav_policy.learning`` and never imports the simulator;
+this module only hands it worlds: demonstrations (ORCA flying coverage-aware routes, see
+``planner.py``), training episodes (optionally on randomly
+re-drawn GBS layouts) and the fixed validation set, all from the training and validation seed
+ranges. After training it saves the model and, with ``--evaluate``, measures it on test cases and
+writes a model card.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import shlex
+import sys
+import time
+from pathlib import Path
+from typing import Iterator
+
+import numpy as np
+import yaml
+
+from uav_msgs_py.scenario import Scenario, ScenarioError, load_scenario
+from uav_nav_policy.baselines import OrcaPolicy
+from uav_nav_policy.learning import TrainConfig, Trainer
+from uav_sim_world.cases import SPLITS, CaseError, CaseGenerator
+from uav_sim_world.planner import RoutePlanner
+from uav_sim_world.world import BatchedWorld
+
+TRAIN_FIRST_EPISODE_SEED = 100_000
+"""Training episodes draw case seeds from here on (the demonstrations use the seeds below)."""
+LAYOUT_JITTER_M = (20.0, 45.0)
+MAX_SWITCHED_OFF = 2
+DEMO_BATCH = 100
+
+
+class SimEpisodeSource:
+    """Worlds for the trainer, built from one scenario and the training config."""
+
+    def __init__(self, scenario: Scenario, cfg: TrainConfig):
+        self.scenario = scenario
+        self.cfg = cfg
+        self.generator = CaseGenerator(scenario)
+        self._validation = self.generator.make_many(
+            "random", cfg.agents, SPLITS["validation"][0] + 1000 * cfg.seed, cfg.validation_cases)
+
+    def _kinds(self, rng: np.random.Generator, count: int) -> list[str]:
+        if self.cfg.agents % 2:
+            return ["random"] * count
+        return ["swap" if u < 0.2 else "random" for u in rng.random(count)]
+
+    def demonstrations(self) -> Iterator[tuple[BatchedWorld, OrcaPolicy]]:
+        """ORCA flights along coverage-aware routes, 100 cases a world, from the train seeds.
+
+        With ``randomise_gbs`` every world gets its own re-drawn layout. Flights keep the
+        connectivity rule, so only flights that really kept the link become value targets.
+        """
+        first = SPLITS["train"][0] + self.cfg.seed * 10_000
+        rng = np.random.default_rng((self.cfg.seed, 23))
+        for start in range(0, self.cfg.demo_cases, DEMO_BATCH):
+            scenario, generator = self.scenario, self.generator
+            if self.cfg.randomise_gbs:
+                scenario, generator = random_layout(self.scenario, rng)
+            count = min(DEMO_BATCH, self.cfg.demo_cases - start)
+            cases = generator.make_many("random", self.cfg.agents, first + start, count)
+            expert = OrcaPolicy(preferred=RoutePlanner(generator).preferred_velocity)
+            yield BatchedWorld(scenario, cases), expert
+
+    def training_world(self, episode: int) -> BatchedWorld:
+        n = self.cfg.cases_per_episode
+        first = TRAIN_FIRST_EPISODE_SEED + (self.cfg.seed * 5000 + episode) * n
+        if first + n > SPLITS["train"][1]:
+            raise ValueError("training ran out of seeds in the train range")
+        rng = np.random.default_rng((self.cfg.seed, episode, 17))
+        scenario, generator = self.scenario, self.generator
+        if self.cfg.randomise_gbs:
+            scenario, generator = random_layout(self.scenario, rng)
+        cases = [generator.make(kind, self.cfg.agents, first + i)
+                 for i, kind in enumerate(self._kinds(rng, n))]
+        return BatchedWorld(scenario, cases,
+                            disconnection_ends_flight=self.cfg.variant != "cadrl")
+
+    def validation_world(self) -> BatchedWorld:
+        return BatchedWorld(self.scenario, self._validation,
+                            disconnection_ends_flight=self.cfg.variant != "cadrl")
+
+
+def random_layout(base: Scenario, rng: np.random.Generator) -> tuple[Scenario, CaseGenerator]:
+    """A re-drawn deployment: the base grid shifted, re-jittered, with up to two GBSs switched off."""
+    for _ in range(20):
+        jitter = rng.uniform(*LAYOUT_JITTER_M)
+        xy = base.gbs_xy + rng.uniform(-jitter, jitter, base.gbs_xy.shape) + rng.uniform(-15, 15, 2)
+        a = base.area
+        xy = np.clip(xy, [a.x_min + 5, a.y_min + 5], [a.x_max - 5, a.y_max - 5])
+        active = np.ones(len(xy), dtype=bool)
+        active[rng.choice(len(xy), size=rng.integers(0, MAX_SWITCHED_OFF + 1), replace=False)] = False
+        scenario = dataclasses.replace(base, name=f"{base.name}-random", gbs_xy=xy, gbs_active=active)
+        try:
+            return scenario, CaseGenerator(scenario)
+        except CaseError:
+            continue
+    raise CaseError("could not draw a usable random GBS layout")
+
+
+def load_config(path: Path) -> TrainConfig:
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise ValueError(f"{path}: cannot read config ({exc})") from exc
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: top level must be a mapping")
+    return TrainConfig.from_dict(data, source=str(path))
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="uav-train", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--config", type=Path, required=True, help="training config YAML")
+    p.add_argument("--out", type=Path, help="run directory (default: runs/<config stem>)")
+    p.add_argument("--model", type=Path, help="where to write the trained model (default: <out>/model.pt)")
+    p.add_argument("--episodes", type=int, help="override the config's episode count")
+    p.add_argument("--fresh", action="store_true", help="ignore an existing checkpoint")
+    p.add_argument("--evaluate", type=int, default=0, metavar="N",
+                   help="after training, evaluate on N test cases and write a model card")
+    p.add_argument("--no-progress", action="store_true")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        cfg = load_config(args.config)
+        if args.episodes is not None:
+            cfg = dataclasses.replace(cfg, episodes=args.episodes)
+        scenario = load_scenario(cfg.scenario)
+        source = SimEpisodeSource(scenario, cfg)
+    except (ValueError, ScenarioError, CaseError, TypeError) as exc:
+        print(f"uav-train: error: {exc}", file=sys.stderr)
+        return 2
+    out = args.out or Path("runs") / args.config.stem
+    trainer = Trainer(cfg, source, out)
+    started = time.perf_counter()
+    model = trainer.run(progress=not args.no_progress, resume=not args.fresh)
+    model.training["command"] = "uav-train " + " ".join(shlex.quote(a) for a in (argv or sys.argv[1:]))
+    model_path = model.save(args.model or out / "model.pt")
+    print(f"uav-train: {trainer.episode} episodes in {trainer.elapsed:.0f} s "
+          f"(this call {time.perf_counter() - started:.0f} s); model written to {model_path}")
+    if args.evaluate:
+        from uav_sim_world.model_card import evaluate_and_write_card
+
+        card = evaluate_and_write_card(model_path, cfg, args.evaluate, log=out / "train_log.csv")
+        print(f"uav-train: model card written to {card}")
+    (out / "config.json").write_text(json.dumps(cfg.as_dict(), indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

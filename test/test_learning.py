@@ -1,0 +1,87 @@
+"""The RLTCW decision and a tiny run of Algorithm 1 on the batched world."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from uav_msgs_py.scenario import load_scenario
+from uav_nav_policy.learning import TrainConfig, Trainer
+from uav_nav_policy.networks import ModelFileError, RltcwModel
+from uav_nav_policy.rltcw import RltcwPolicy, layout_for
+from uav_cellular_model.levels import SinrLevels
+from uav_sim_world.cases import CaseGenerator
+from uav_sim_world.train_cli import SimEpisodeSource
+from uav_sim_world.world import BatchedWorld
+
+SCENARIO = load_scenario("paper")
+
+
+def fresh_model(variant="rltcw-sp", seed=0):
+    return RltcwModel.fresh(layout_for(SCENARIO, variant), SinrLevels.from_radio(SCENARIO.radio).edges_linear,
+                            {}, seed=seed)
+
+
+def test_lookahead_never_reads_a_neighbours_destination_or_future():
+    cases = CaseGenerator(SCENARIO).make_many("random", 3, 1_000_000, 4)
+    other = [dataclasses.replace(c, goals=c.goals.copy()) for c in cases]
+    for c in other:  # same present, different intents: neighbours 1 and 2 head elsewhere
+        c.goals[1:] = c.goals[1:][::-1] + 7.0
+    decisions = []
+    for batch in (cases, other):
+        world = BatchedWorld(SCENARIO, batch)
+        policy = RltcwPolicy(fresh_model(), "rltcw-sp")
+        policy.reset(SCENARIO, *world.shape)
+        decisions.append(policy.act(world.observe())[:, 0])
+    assert np.array_equal(decisions[0], decisions[1])
+    assert "goal" not in " ".join(f for f in vars(BatchedWorld(SCENARIO, cases).observe()) if "neighbour" in f)
+
+
+def test_decision_is_a_permissible_action_and_variants_differ_only_in_rs():
+    cases = CaseGenerator(SCENARIO).make_many("random", 2, 1_000_000, 3)
+    world = BatchedWorld(SCENARIO, cases)
+    obs = world.observe()
+    for variant in ("rltcw-sp", "rltcw-aw", "rltcw"):
+        policy = RltcwPolicy(fresh_model(), variant)
+        policy.reset(SCENARIO, *world.shape)
+        cmd = policy.act(obs)
+        assert np.hypot(cmd[..., 0], cmd[..., 1]).max() <= SCENARIO.uav.max_speed_mps + 1e-9
+    with pytest.raises(ValueError, match="cannot run variant cadrl"):
+        RltcwPolicy(fresh_model(), "cadrl")
+
+
+def test_model_file_round_trip_and_layout_check(tmp_path):
+    model = fresh_model()
+    path = model.save(tmp_path / "m.pt")
+    loaded = RltcwModel.load(path, expect=layout_for(SCENARIO, "rltcw-sp"))
+    x = np.random.default_rng(0).normal(size=(5, model.layout.value_size)).astype(np.float32)
+    import torch
+
+    assert torch.allclose(model.value(torch.from_numpy(x)), loaded.value(torch.from_numpy(x)))
+    with pytest.raises(ModelFileError, match="GBS features"):
+        RltcwModel.load(path, expect=layout_for(SCENARIO, "cadrl"))
+    (tmp_path / "junk.pt").write_bytes(b"not a model")
+    with pytest.raises(ModelFileError, match="not a readable model file"):
+        RltcwModel.load(tmp_path / "junk.pt")
+
+
+def test_tiny_training_run_lowers_value_loss_and_raises_sinr_accuracy(tmp_path):
+    cfg = TrainConfig(episodes=4, cases_per_episode=12, demo_cases=30, demo_epochs=3, validation_cases=8,
+                      validate_every=2, value_updates=30, sinr_updates=60, checkpoint_every=2)
+    trainer = Trainer(cfg, SimEpisodeSource(SCENARIO, cfg), tmp_path)
+    trainer.run(progress=False)
+    import csv
+
+    rows = list(csv.DictReader((tmp_path / "train_log.csv").open()))
+    episodes = [r for r in rows if int(r["episode"]) >= 1]
+    assert len(episodes) == 4
+    accuracy = [float(r["sinr_accuracy"]) for r in episodes]
+    assert accuracy[-1] > accuracy[0] + 0.1
+    losses = [float(r["sinr_loss"]) for r in episodes]
+    assert losses[-1] < losses[0]
+    assert trainer.demo_fit["loss_after"] < 0.5 * trainer.demo_fit["loss_before"]
+    assert (tmp_path / "checkpoint.pt").is_file()
+    # Resuming from the checkpoint continues where it stopped.
+    again = Trainer(dataclasses.replace(cfg, episodes=5), SimEpisodeSource(SCENARIO, cfg), tmp_path)
+    with pytest.raises(ValueError, match="another config"):
+        again.run(progress=False)
