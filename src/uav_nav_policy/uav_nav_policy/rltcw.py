@@ -9,6 +9,10 @@ through the value network in one batched forward pass. Variants:
 - ``rltcw-aw``: R_s from the true antenna model without fading ("antenna pattern aware");
 - ``rltcw``: no R_s in the lookahead; the value network alone must encode connectivity;
 - ``cadrl``: connectivity ignored: no R_s and no GBS features.
+
+With ``project_to_check`` the connectivity term is also scored between check instants, at the
+position the candidate velocity would reach by the next check (see docs/results_notes.md: with
+n_t = 4 the paper's one-step R_s is blind three steps in four).
 """
 
 from __future__ import annotations
@@ -73,7 +77,8 @@ class RltcwPolicy:
 
     def __init__(self, model: RltcwModel, variant: str = "rltcw-sp", reward: RewardConfig | None = None,
                  epsilon: float = 0.0, seed: int = 0, filter_backend: str = "batched",
-                 filter_config: FilterConfig = FilterConfig(), speeds: int = 5, headings: int = 9):
+                 filter_config: FilterConfig = FilterConfig(), speeds: int = 5, headings: int = 9,
+                 project_to_check: bool = False):
         if variant not in VARIANTS:
             raise ValueError(f"unknown variant {variant!r}; choose from {', '.join(VARIANTS)}")
         if model.layout.include_gbs != (variant != "cadrl"):
@@ -90,6 +95,7 @@ class RltcwPolicy:
         self.filter_backend = filter_backend
         self.filter_config = filter_config
         self.speeds, self.headings = speeds, headings
+        self.project_to_check = project_to_check
 
     def reset(self, scenario: Scenario, batch: int, agents: int) -> None:
         self.scenario = scenario
@@ -157,12 +163,17 @@ class RltcwPolicy:
         reward = collision_reward(gap, cfg)
         reward = np.where(arrived & (gap > 0), cfg.arrival, reward)
         terminal = arrived | (gap <= 0)
-        if self.variant in ("rltcw-sp", "rltcw-aw") and (obs.step + 1) % self.check_every == 0:
+        to_check = self.check_every - obs.step % self.check_every
+        if self.variant in ("rltcw-sp", "rltcw-aw") and (to_check == 1 or self.project_to_check):
+            # At a check instant the predicted level is the paper's R_s; before one (optional) the
+            # candidate is held until the check and R_s is scored where it would be then.
+            at_check = pos + vel * self.dt * to_check
             gbs = np.broadcast_to(obs.gbs_position[..., None, :, :],
                                   nxt.shape[:-1] + obs.gbs_position.shape[-2:])
-            level = self.predict_levels(nxt, gbs)
+            level = self.predict_levels(at_check, gbs)
             reward = reward + np.where(arrived, 0.0, sinr_reward(level, cfg))
-            terminal |= level == DISCONNECTED
+            if to_check == 1:
+                terminal |= level == DISCONNECTED
         reward = reward + cfg.per_step
         expand = (slice(None), slice(None), None)
         nb_next = obs.neighbour_position + v_hat * self.dt

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 from uav_msgs_py.scenario import ScenarioError, load_scenario
+from uav_nav_policy.networks import ModelFileError
 from uav_nav_policy.registry import make_policy, policy_names
 from uav_sim_world.cases import KINDS, SPLITS, CaseError, CaseGenerator
 from uav_sim_world.evaluate import EvalResult, run_policy
@@ -26,10 +27,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--episodes", type=int, default=100, help="number of test cases")
     p.add_argument("--seed", type=int, default=SPLITS["test"][0],
                    help="first case seed (episode e uses seed + e); default: start of the test range")
-    p.add_argument("--policy", default="orca", help="policy name")
+    p.add_argument("--policy", default="orca", help=f"one of {', '.join(policy_names())}")
     p.add_argument("--cases", choices=KINDS, default="random", help="case generator")
     p.add_argument("--model", default=None, help="model file for learned policies")
     p.add_argument("--batch", type=int, default=256, help="episodes simulated together")
+    p.add_argument("--ignore-connectivity", action="store_true",
+                   help="a failed connectivity check does not end a flight (collision avoidance alone)")
     p.add_argument("--json", type=Path, help="write the metrics as JSON here")
     p.add_argument("--plot", type=Path, help="draw the first episodes' trajectories to this PNG")
     p.add_argument("--plot-episodes", type=int, default=6, help="episodes drawn by --plot")
@@ -63,13 +66,14 @@ def main(argv: list[str] | None = None) -> int:
         policy = make_policy(args.policy, model=args.model, agents=args.agents)
         generator = CaseGenerator(scenario)
         cases = generator.make_many(args.cases, args.agents, args.seed, args.episodes)
-    except (ScenarioError, CaseError, ValueError, FileNotFoundError) as exc:
+    except (ScenarioError, CaseError, ValueError, FileNotFoundError, ModelFileError) as exc:
         print(f"uav-eval: error: {exc}", file=sys.stderr)
         return 2
     started = time.perf_counter()
     result = run_policy(scenario, policy, cases, batch_size=args.batch,
                         record=args.plot_episodes if args.plot else 0,
-                        progress=not args.no_progress and sys.stderr.isatty())
+                        progress=not args.no_progress and sys.stderr.isatty(),
+                        disconnection_ends_flight=not args.ignore_connectivity)
     row = report(result, args, time.perf_counter() - started)
     print_table(row)
     if args.json:

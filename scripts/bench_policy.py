@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""Benchmark one UAV's RLTCW-SP decision on one thread, and batched decisions per second.
+
+A decision includes the velocity-filter update of its neighbours (filterpy, as the policy node
+runs it), building the features of every candidate, the SINR prediction and the value network's
+forward pass over the full action set: 4 neighbours, 8 GBSs. Prints p50/p99 latency and the
+batched throughput (B = 256 episodes x J = 2 UAVs, as training and uav-eval use it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
+
+from uav_msgs_py.scenario import load_scenario  # noqa: E402
+from uav_nav_policy.networks import RltcwModel  # noqa: E402
+from uav_nav_policy.registry import shipped_model  # noqa: E402
+from uav_nav_policy.rltcw import RltcwPolicy  # noqa: E402
+from uav_sim_world.cases import SPLITS, CaseGenerator  # noqa: E402
+from uav_sim_world.world import BatchedWorld  # noqa: E402
+
+
+def crowded_observations(scenario, count: int):
+    """Observations of UAV 0 among 5 UAVs (so 4 neighbours), from flights of test cases."""
+    cases = CaseGenerator(scenario).make_many("circle", 5, SPLITS["test"][0], 8)
+    world = BatchedWorld(scenario, cases, disconnection_ends_flight=False)
+    observations = []
+    rng = np.random.default_rng(0)
+    while len(observations) < count and not world.done:
+        obs = world.observe()
+        for b in range(len(cases)):
+            observations.append(slice_obs(obs, b))
+        world.step(rng.normal(0, 3, world.position.shape) + (world.goal - world.position) * 0.05)
+    return observations[:count]
+
+
+def slice_obs(obs, b):
+    from dataclasses import fields, replace
+
+    kw = {f.name: getattr(obs, f.name)[b:b + 1, :1] for f in fields(obs)
+          if isinstance(getattr(obs, f.name), np.ndarray)}
+    return replace(obs, **kw)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--model", type=Path, default=None)
+    parser.add_argument("--decisions", type=int, default=2000)
+    parser.add_argument("--json", type=Path)
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    scenario = load_scenario("paper")
+    model = RltcwModel.load(args.model or shipped_model("rltcw-sp", 5))
+    single = RltcwPolicy(model, "rltcw-sp", filter_backend="filterpy")
+    single.reset(scenario, 1, 1)
+    observations = crowded_observations(scenario, args.decisions)
+    for obs in observations[:50]:
+        single.act(obs)
+    latencies = []
+    for obs in observations:
+        started = time.perf_counter()
+        single.act(obs)
+        latencies.append(time.perf_counter() - started)
+    lat = np.array(latencies) * 1000.0
+    cases = CaseGenerator(scenario).make_many("random", 2, SPLITS["test"][0], 256)
+    world = BatchedWorld(scenario, cases)
+    batched = RltcwPolicy(model, "rltcw-sp")
+    batched.reset(scenario, *world.shape)
+    obs = world.observe()
+    batched.act(obs)
+    started = time.perf_counter()
+    rounds = 10
+    for _ in range(rounds):
+        batched.act(obs)
+    per_s = rounds * obs.active.sum() / (time.perf_counter() - started)
+    result = {"p50_ms": round(float(np.percentile(lat, 50)), 3), "p99_ms": round(float(np.percentile(lat, 99)), 3),
+              "decisions_per_s": round(float(per_s)), "decisions_timed": len(lat), "threads": 1,
+              "actions": single.actions.size, "neighbours": int(observations[0].neighbour_mask.sum())}
+    print(f"single UAV decision ({result['actions']} actions, 4 neighbours, 8 GBSs, filterpy filter): "
+          f"p50 {result['p50_ms']:.3f} ms, p99 {result['p99_ms']:.3f} ms over {len(lat)} decisions")
+    print(f"batched (256 episodes x 2 UAVs): {result['decisions_per_s']:,} decisions/s")
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(result, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
