@@ -128,6 +128,20 @@ class RadioModel:
         sinr, serving = self._faded_mean(power, fading.reshape(batch * agents, n, k))
         return sinr.reshape(batch, agents), serving.reshape(batch, agents)
 
+    def measure_uav(self, position: np.ndarray, seed: int, step: int, index: int) -> tuple[float, int]:
+        """UAV ``index``'s entry of ``measure_episodes`` for one episode, from its own position only.
+
+        The episode's generator fills the fading of UAV 0, 1, ... in order, so drawing
+        ``index + 1`` blocks and keeping the last reproduces it exactly, whatever the other UAVs'
+        positions (this is how the cellular node measures each UAV as its odometry arrives).
+        """
+        n, k = self.radio.measurements, len(self.gbs_xy)
+        fading = np.empty((index + 1) * n * k, dtype=np.float32)
+        measurement_rng(int(seed), step).standard_exponential(dtype=np.float32, out=fading)
+        power = self.power(np.asarray(position, dtype=float)[None])
+        sinr, serving = self._faded_mean(power, fading[index * n * k:].reshape(1, n, k))
+        return float(sinr[0]), int(serving[0])
+
     def _faded_mean(self, power: np.ndarray, fading: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Mean over draws of the faded SINR to the strongest-on-average GBS, per row of power (M, K)."""
         serving = np.argmax(power, axis=-1)

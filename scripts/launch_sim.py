@@ -1,0 +1,327 @@
+#!/usr/bin/env python3
+"""Launch the ROS 2 stack: one sim_world_node, one cellular_node and N policy nodes.
+
+Run through ``scripts/launch_sim.sh`` (which sets up the environment):
+
+    scripts/launch_sim.sh --uavs 3 --scenario paper --policy orca --lockstep
+
+Each node starts as ``ros2 run <pkg> <exe> --ros-args ...`` when a ``ros2`` command exists,
+otherwise as the same executable resolved the way ``ros2 run`` resolves it: through
+``ament_index_python``, ``<get_package_prefix(pkg)>/lib/<pkg>/<exe>``. Unless told otherwise
+(``--domain-id``, ``--no-isolate``) the run isolates itself: its own ``ROS_DOMAIN_ID`` (claimed
+with a lock file so concurrent runs never share one) and localhost-only discovery. Every node
+logs to ``<run-dir>/logs/<node>.log``; the simulator writes ``<run-dir>/record.json``.
+
+The run ends when every UAV has finished (the simulator exits), on Ctrl-C, or after
+``--timeout``; every child is then stopped (SIGINT, then SIGTERM, then SIGKILL). The per-UAV
+outcome table with SR, CR, DR and AMT is printed. Exit status: 0 on a completed run, 1 if a node
+failed (exited early or non-zero), 124 on timeout, 130 on Ctrl-C, 2 on bad arguments.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import fcntl
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+DOMAIN_RANGE = range(100, 230)
+LOCK_DIR = Path(os.environ.get("UAV_DOMAIN_LOCK_DIR", "/tmp/uav_ros_domains"))
+STOP_GRACE_S = 5.0
+
+
+# --- isolation ---------------------------------------------------------------------------------
+
+def claim_domain(preferred: int | None = None):
+    """Claim a free ROS_DOMAIN_ID with an exclusive lock file; returns (domain_id, lock_file).
+
+    The domain stays claimed while the returned file object is open (the lock dies with the
+    process), so concurrent launches and tests never share a domain.
+    """
+    LOCK_DIR.mkdir(parents=True, exist_ok=True)
+    candidates = [preferred] if preferred is not None else list(DOMAIN_RANGE)
+    start = os.getpid() % len(candidates)
+    for k in range(len(candidates)):
+        domain = candidates[(start + k) % len(candidates)]
+        handle = open(LOCK_DIR / f"domain_{domain}.lock", "w")
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.close()
+            continue
+        handle.write(f"{os.getpid()}\n")
+        handle.flush()
+        return domain, handle
+    raise RuntimeError(f"no free ROS_DOMAIN_ID in {candidates[0]}..{candidates[-1]}")
+
+
+def isolated_env(domain: int, base: dict | None = None) -> dict:
+    """Environment for nodes on their own domain with localhost-only discovery."""
+    env = dict(os.environ if base is None else base)
+    env["ROS_DOMAIN_ID"] = str(domain)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env["ROS_STATIC_PEERS"] = ""
+    env.pop("ROS_LOCALHOST_ONLY", None)  # deprecated in Jazzy; the range above replaces it
+    return env
+
+
+# --- executables -------------------------------------------------------------------------------
+
+def resolve_executable(package: str, executable: str) -> str:
+    """``<prefix>/lib/<package>/<executable>`` found the way ``ros2 run`` finds it.
+
+    As ros2run.api.get_executable_path: prefix = ament_index_python's get_package_prefix(package),
+    then the one executable file of that name found walking ``<prefix>/lib/<package>`` (folders
+    starting with a dot skipped).
+    """
+    from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+
+    try:
+        prefix = get_package_prefix(package)
+    except PackageNotFoundError:
+        raise FileNotFoundError(f"package {package!r} not found in the ament index "
+                                f"(AMENT_PREFIX_PATH={os.environ.get('AMENT_PREFIX_PATH', '')})") from None
+    base = Path(prefix) / "lib" / package
+    matches = []
+    for dirpath, dirnames, filenames in os.walk(base):
+        dirnames[:] = sorted(d for d in dirnames if not d.startswith("."))
+        matches += [Path(dirpath) / f for f in sorted(filenames)
+                    if f == executable and os.access(Path(dirpath) / f, os.X_OK)]
+    if not matches:
+        raise FileNotFoundError(f"no executable {executable!r} under {base}")
+    if len(matches) > 1:
+        raise FileNotFoundError(f"several executables {executable!r} under {base}: {matches}")
+    return str(matches[0])
+
+
+def node_command(package: str, executable: str, ros_args: list[str], use_ros2: bool | None = None) -> list[str]:
+    """The command line that starts one node (``ros2 run`` if available)."""
+    if use_ros2 is None:
+        use_ros2 = shutil.which("ros2") is not None
+    head = ["ros2", "run", package, executable] if use_ros2 else [resolve_executable(package, executable)]
+    return head + (["--ros-args", *ros_args] if ros_args else [])
+
+
+def _die_with_parent() -> None:
+    """preexec_fn: SIGTERM the child if the launcher dies (Linux prctl PR_SET_PDEATHSIG)."""
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)
+    except OSError:
+        pass
+
+
+# --- processes ---------------------------------------------------------------------------------
+
+@dataclass
+class Child:
+    name: str
+    cmd: list[str]
+    log: Path
+    proc: subprocess.Popen | None = None
+    rc: int | None = None
+    stopped: bool = field(default=False)   # we asked it to stop
+
+    def start(self, env: dict, cwd: Path) -> None:
+        self.log.parent.mkdir(parents=True, exist_ok=True)
+        out = open(self.log, "w")
+        out.write("$ " + " ".join(self.cmd) + "\n")
+        out.flush()
+        self.proc = subprocess.Popen(self.cmd, stdout=out, stderr=subprocess.STDOUT, env=env,
+                                     cwd=str(cwd), start_new_session=True, preexec_fn=_die_with_parent)
+        out.close()
+
+    def poll(self) -> int | None:
+        if self.rc is None and self.proc is not None:
+            self.rc = self.proc.poll()
+        return self.rc
+
+    def signal(self, sig: int) -> None:
+        if self.proc is not None and self.poll() is None:
+            try:
+                os.killpg(self.proc.pid, sig)
+            except ProcessLookupError:
+                pass
+
+
+def stop_all(children: list[Child], grace_s: float = STOP_GRACE_S) -> None:
+    """SIGINT every running child, then SIGTERM, then SIGKILL the ones that do not exit."""
+    for sig, wait in ((signal.SIGINT, grace_s), (signal.SIGTERM, 2.0), (signal.SIGKILL, 2.0)):
+        running = [c for c in children if c.poll() is None]
+        if not running:
+            return
+        for c in running:
+            c.stopped = True
+            c.signal(sig)
+        end = time.monotonic() + wait
+        while time.monotonic() < end and any(c.poll() is None for c in running):
+            time.sleep(0.05)
+
+
+# --- the stack ---------------------------------------------------------------------------------
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="launch_sim.sh", description=__doc__.split("\n\n")[0])
+    p.add_argument("--uavs", type=int, required=True, help="number of UAVs (uav0..uav<N-1>)")
+    p.add_argument("--scenario", default="paper", help="scenario name or YAML path")
+    p.add_argument("--policy", default="rltcw-sp", help="policy variant of every policy node")
+    p.add_argument("--model", default="", help="model file for learned variants ('' = shipped)")
+    p.add_argument("--seed", type=int, default=2_000_000, help="case seed (as uav-eval --seed)")
+    p.add_argument("--case", default="random", help="case kind: random, swap or circle")
+    p.add_argument("--lockstep", action="store_true", help="deterministic lockstep stepping")
+    p.add_argument("--rate-hz", type=float, default=10.0, help="realtime steps per second")
+    p.add_argument("--cmd-timeout", type=float, default=0.5, help="command timeout (sim s)")
+    p.add_argument("--online-sinr-learning", action="store_true", help="policy nodes learn SINR online")
+    p.add_argument("--container", type=int, default=0, metavar="K",
+                   help="host K policy nodes per process (policy_container); 0: one process each")
+    p.add_argument("--params-file", default="", help="ROS parameters file passed to every node")
+    p.add_argument("--run-dir", default="", help="logs and record go here (default runs/<time>)")
+    p.add_argument("--domain-id", type=int, default=None, help="use this ROS_DOMAIN_ID")
+    p.add_argument("--no-isolate", action="store_true",
+                   help="keep the caller's ROS_DOMAIN_ID and discovery settings")
+    p.add_argument("--timeout", type=float, default=900.0, help="stop and fail after this many s")
+    p.add_argument("--no-cellular", action="store_true", help="do not start the cellular node")
+    p.add_argument("--quiet", action="store_true", help="print only the outcome table")
+    return p
+
+
+def stack(args: argparse.Namespace, run_dir: Path, use_ros2: bool | None = None) -> list[Child]:
+    """The children of one run, in start order."""
+    logs = run_dir / "logs"
+    common = ["-p", f"scenario:={args.scenario}"]
+    if args.params_file:
+        common += ["--params-file", str(Path(args.params_file).resolve())]
+    sim_args = common + [
+        "-p", f"uavs:={args.uavs}", "-p", f"seed:={args.seed}", "-p", f"case:={args.case}",
+        "-p", f"rate_hz:={float(args.rate_hz)}", "-p", f"cmd_timeout:={float(args.cmd_timeout)}",
+        "-p", f"step_mode:={'lockstep' if args.lockstep else 'realtime'}",
+        "-p", f"record:={run_dir / 'record.json'}",
+        "-p", f"expect_subscribers:={args.uavs + (0 if args.no_cellular else 1)}"]
+    children = [Child("sim_world_node", node_command("uav_sim_world", "sim_world_node", sim_args, use_ros2),
+                      logs / "sim_world_node.log")]
+    if not args.no_cellular:
+        cell_args = common + ["-p", "use_sim_time:=true", "-p", f"seed:={args.seed}"]
+        children.append(Child("cellular_node", node_command("uav_cellular_model", "cellular_node",
+                                                            cell_args, use_ros2), logs / "cellular_node.log"))
+    policy_args = common + [
+        "-p", "use_sim_time:=true", "-p", f"variant:={args.policy}", "-p", f"fleet_size:={args.uavs}",
+        "-p", f"online_sinr_learning:={'true' if args.online_sinr_learning else 'false'}"]
+    if args.model:
+        policy_args += ["-p", f"model:={Path(args.model).resolve()}"]
+    if args.lockstep:
+        policy_args += ["-p", "sync_timeout:=2.0"]
+    if args.container > 0:
+        for first in range(0, args.uavs, args.container):
+            ids = list(range(first, min(first + args.container, args.uavs)))
+            cmd = node_command("uav_nav_policy", "policy_container",
+                               policy_args + ["-p", f"uavs:=[{','.join(map(str, ids))}]"], use_ros2)
+            children.append(Child(f"policy_container_{first}", cmd, logs / f"policy_container_{first}.log"))
+    else:
+        for i in range(args.uavs):
+            cmd = node_command("uav_nav_policy", "policy_node", policy_args + ["-r", f"__ns:=/uav{i}"],
+                               use_ros2)
+            children.append(Child(f"policy_uav{i}", cmd, logs / f"policy_uav{i}.log"))
+    return children
+
+
+def run(args: argparse.Namespace, on_started=None) -> int:
+    """Start the stack, wait for the end, stop every child, print the table; the exit status."""
+    run_dir = Path(args.run_dir or ROOT / "runs" / time.strftime("%Y%m%d-%H%M%S")).resolve()
+    run_dir.mkdir(parents=True, exist_ok=True)
+    say = (lambda *a: None) if args.quiet else (lambda *a: print("launch_sim:", *a, flush=True))
+    lock = None
+    env = dict(os.environ)
+    if not args.no_isolate:
+        domain, lock = claim_domain(args.domain_id)
+        env = isolated_env(domain, env)
+    elif args.domain_id is not None:
+        env["ROS_DOMAIN_ID"] = str(args.domain_id)
+    env.setdefault("PYTHONUNBUFFERED", "1")
+    env.setdefault("OMP_NUM_THREADS", "1")
+    env["ROS_LOG_DIR"] = str(run_dir / "ros_log")
+    env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
+    try:
+        children = stack(args, run_dir)
+    except FileNotFoundError as exc:
+        print(f"launch_sim: error: {exc}", file=sys.stderr)
+        return 2
+    say(f"run dir {run_dir}, ROS_DOMAIN_ID={env.get('ROS_DOMAIN_ID', '0')}, "
+        f"{'ros2 run' if shutil.which('ros2') else 'ament index executables'}")
+
+    interrupted = []
+
+    def on_signal(signum, _frame):
+        interrupted.append(signum)
+
+    old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    status = 0
+    sim = children[0]
+    try:
+        for c in children:
+            c.start(env, run_dir)
+        if on_started is not None:
+            on_started(children)
+        deadline = time.monotonic() + args.timeout
+        while True:
+            if interrupted:
+                say("interrupted: stopping every node")
+                status = 130
+                break
+            if time.monotonic() > deadline:
+                print(f"launch_sim: timeout after {args.timeout:g} s: stopping every node", file=sys.stderr)
+                status = 124
+                break
+            if sim.poll() is not None:
+                if sim.rc != 0:
+                    print(f"launch_sim: sim_world_node failed (exit {sim.rc}); see {sim.log}",
+                          file=sys.stderr)
+                    status = 1
+                break
+            dead = [c for c in children[1:] if c.poll() is not None]
+            if dead:
+                for c in dead:
+                    print(f"launch_sim: {c.name} exited early (exit {c.rc}); see {c.log}", file=sys.stderr)
+                status = 1
+                break
+            time.sleep(0.1)
+    finally:
+        stop_all(children)
+        for s, handler in old.items():
+            signal.signal(s, handler)
+    for c in children:
+        if c.rc not in (0, None) and status == 0:
+            print(f"launch_sim: {c.name} exited with {c.rc} when stopped; see {c.log}", file=sys.stderr)
+            status = 1
+    record_path = run_dir / "record.json"
+    if record_path.is_file():
+        from uav_sim_world.run_record import outcome_table, read_record, write_record
+
+        record = read_record(record_path)
+        record["policy"] = args.policy
+        write_record(record_path, record)
+        print(outcome_table(record), flush=True)
+    elif status == 0:
+        print("launch_sim: the simulator wrote no record", file=sys.stderr)
+        status = 1
+    if lock is not None:
+        lock.close()
+    return status
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.uavs < 1 or args.container < 0:
+        print("launch_sim: error: --uavs must be >= 1 and --container >= 0", file=sys.stderr)
+        return 2
+    return run(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

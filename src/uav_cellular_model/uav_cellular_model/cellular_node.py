@@ -1,0 +1,147 @@
+"""``ros2 run uav_cellular_model cellular_node``: the cellular network as a ROS 2 node.
+
+Publishes, latched: ``/gbs`` (``geometry_msgs/PoseArray``, the active GBSs at mast height),
+``/gbs/markers`` (``visualization_msgs/MarkerArray``: GBS masts, switched-off GBSs, no-fly zones)
+and ``/coverage`` (``nav_msgs/OccupancyGrid`` at the UAV altitude: 0 covered, 100 not). For every
+UAV it finds in the ROS graph (topics ``/uav<i>/odom``) it publishes ``/uav<i>/sinr`` for each
+odometry message: the SINR measured at that position and stamp (mean of N_m Rayleigh-faded draws,
+``RadioModel.measure_uav``), seeded by the episode ``seed`` and the step ``round(stamp / Δt)``,
+which reproduces exactly what the core world measures. A re-sent odometry stamp gets the same
+message again. Bad odometry is logged (throttled) and ignored.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from builtin_interfaces.msg import Duration
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseArray
+from nav_msgs.msg import OccupancyGrid, Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from visualization_msgs.msg import Marker, MarkerArray
+
+from uav_msgs_py import conversions, frames, params, qos, topics
+from uav_msgs_py.node_main import run_nodes
+from uav_msgs_py.scenario import Scenario, ScenarioError, load_scenario
+from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
+from uav_cellular_model.coverage import coverage_map
+from uav_cellular_model.levels import SinrLevels
+from uav_cellular_model.radio import RadioModel, to_db
+
+ODOM_TYPE = "nav_msgs/msg/Odometry"
+SINR_STAMP_EPS = 1e-9
+
+
+def gbs_markers(scenario: Scenario, t_s: float) -> MarkerArray:
+    """GBS masts (blue: active, black: switched off) and no-fly zones (grey) for RViz / Foxglove."""
+    out = MarkerArray()
+    stamp = conversions.to_stamp(t_s)
+    mast = scenario.radio.gbs_height_m
+
+    def marker(ns: str, mid: int, x: float, y: float, height: float, diameter: float,
+               rgba: tuple[float, float, float, float]) -> Marker:
+        m = Marker()
+        m.header.stamp, m.header.frame_id = stamp, frames.MAP_FRAME
+        m.ns, m.id, m.type, m.action = ns, mid, Marker.CYLINDER, Marker.ADD
+        m.pose.position.x, m.pose.position.y, m.pose.position.z = float(x), float(y), height / 2.0
+        m.pose.orientation.w = 1.0
+        m.scale.x = m.scale.y = float(diameter)
+        m.scale.z = float(height)
+        m.color.r, m.color.g, m.color.b, m.color.a = rgba
+        m.lifetime = Duration()
+        return m
+
+    for k, ((x, y), on) in enumerate(zip(scenario.gbs_xy, scenario.gbs_active)):
+        out.markers.append(marker("gbs" if on else "gbs_off", k, x, y, mast, 4.0,
+                                  (0.12, 0.31, 0.85, 1.0) if on else (0.0, 0.0, 0.0, 1.0)))
+    for m_id, (x, y, r) in enumerate(scenario.obstacles):
+        out.markers.append(marker("no_fly", m_id, x, y, 1.2 * scenario.uav.altitude_m, 2.0 * r,
+                                  (0.55, 0.55, 0.55, 0.6)))
+    return out
+
+
+def coverage_grid(scenario: Scenario, t_s: float, resolution_m: float) -> OccupancyGrid:
+    cov = coverage_map(scenario, resolution_m=resolution_m)
+    return conversions.occupancy_grid(t_s, cov.xs[0] - resolution_m / 2, cov.ys[0] - resolution_m / 2,
+                                      resolution_m, cov.covered)
+
+
+class CellularNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("cellular_node", **kwargs)
+        log = self.get_logger()
+        self.throttle = Throttle(log.warning)
+        name = params.declare(self, "scenario", "paper", "scenario name or YAML path")
+        try:
+            self.scenario = load_scenario(name)
+        except ScenarioError as exc:
+            raise SystemExit(f"cellular_node: error: {exc}") from None
+        self.seed = params.declare(self, "seed", 2_000_000, "episode seed (the sim's case seed)",
+                                   params.non_negative)
+        resolution = params.declare(self, "coverage_resolution_m", 2.0, "coverage grid cell size",
+                                    params.positive)
+        self.max_future = params.declare(self, "max_future", 1.0, "s ahead of the node clock",
+                                         params.positive)
+        self.max_age = params.declare(self, "max_age", 2.0, "s behind the node clock", params.positive)
+        discovery_period = params.declare(self, "discovery_period", 0.5, "wall s between graph scans",
+                                          params.positive)
+        self.radio = RadioModel(self.scenario)
+        r = self.scenario.radio
+        levels = SinrLevels.from_radio(r)
+        self.threshold_db = r.sinr_threshold_db
+        self.marginal_db = levels.edges_db[1]
+        self.dt = self.scenario.timing.step_s
+        self.gbs_xy = self.scenario.active_gbs_xy
+        self.sinr_pub: dict[int, object] = {}
+        self.last: dict[int, tuple[float, DiagnosticArray]] = {}
+        self.create_publisher(PoseArray, topics.GBS, qos.LATCHED).publish(
+            conversions.gbs_msg(0.0, self.gbs_xy, r.gbs_height_m))
+        self.create_publisher(MarkerArray, topics.GBS_MARKERS, qos.LATCHED).publish(
+            gbs_markers(self.scenario, 0.0))
+        self.create_publisher(OccupancyGrid, topics.COVERAGE, qos.LATCHED).publish(
+            coverage_grid(self.scenario, 0.0, resolution))
+        self.create_timer(discovery_period, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.discover()
+        log.info(f"{self.scenario.name}: {len(self.gbs_xy)} active GBSs, seed {self.seed}, "
+                 f"N_m = {r.measurements}")
+
+    def discover(self) -> None:
+        odom_topics = [n for n, types in self.get_topic_names_and_types() if ODOM_TYPE in types]
+        for j, topic in topics.uav_topics_in(odom_topics, topics.ODOM).items():
+            if j in self.sinr_pub:
+                continue
+            self.sinr_pub[j] = self.create_publisher(DiagnosticArray, topics.uav_topic(j, topics.SINR),
+                                                     qos.SENSOR_PUB)
+            self.create_subscription(Odometry, topic, lambda msg, j=j: self.on_odom(j, msg),
+                                     qos.SENSOR_SUB)
+
+    def on_odom(self, j: int, msg: Odometry) -> None:
+        ns = topics.uav_ns(j)
+        try:
+            state = conversions.odometry_to_state(msg, ns)
+            check_stamp(state.stamp_s, self.get_clock().now().nanoseconds / 1e9, self.max_future,
+                        self.max_age, f"{ns}/odom")
+        except BadMessage as exc:
+            self.throttle.report(f"odom{j}", f"/{ns}/odom: ignored: {exc}")
+            return
+        last = self.last.get(j)
+        if last is not None and abs(last[0] - state.stamp_s) <= SINR_STAMP_EPS:
+            self.sinr_pub[j].publish(last[1])
+            return
+        step = int(round(state.stamp_s / self.dt))
+        sinr, serving = self.radio.measure_uav(state.position, self.seed, step, j)
+        out = conversions.sinr_msg(ns, state.stamp_s, float(to_db(sinr)), serving, self.gbs_xy[serving],
+                                   self.threshold_db, self.marginal_db,
+                                   self.scenario.radio.measurements, step)
+        self.last[j] = (state.stamp_s, out)
+        self.sinr_pub[j].publish(out)
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_nodes(lambda: [CellularNode()], argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,313 @@
+"""Message <-> array conversions of the contract (ROS message types; no node needed).
+
+Encodings (also in docs/interfaces.md, so a bag is readable without this project):
+
+- ``/<ns>/odom`` ``nav_msgs/Odometry``: ``header.frame_id`` ``map``; ``child_frame_id``
+  ``<ns>/base_link``; pose = (x, y, altitude) and the yaw quaternion in ``map``; twist in the
+  child frame as the message defines (body FLU: ``linear.x`` forward speed, ``angular.z`` yaw
+  rate). A reader also accepts twist given in ``map`` (``child_frame_id`` ``map``).
+- ``/<ns>/cmd_vel`` ``geometry_msgs/TwistStamped``: ``linear.x/y`` in the frame named by
+  ``header.frame_id``: ``map`` = world ENU, ``<ns>/base_link`` = body FLU. ``linear.z`` and
+  ``angular`` are ignored (fixed altitude; the heading follows the velocity).
+- ``/<ns>/sinr`` ``diagnostic_msgs/DiagnosticArray`` with one status (see ``sinr_msg``).
+- ``/world/outcomes`` ``diagnostic_msgs/DiagnosticArray``, one status per UAV (``outcomes_msg``).
+- ``/gbs`` ``geometry_msgs/PoseArray`` in ``map``: the active GBSs at mast height, in the order the
+  SINR message's ``serving_gbs`` index counts.
+- ``/coverage`` ``nav_msgs/OccupancyGrid``: 0 where covered (no-fading SINR >= T_s), 100 where not.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Pose, PoseArray, PoseStamped, TwistStamped
+from nav_msgs.msg import OccupancyGrid, Odometry
+from rosgraph_msgs.msg import Clock
+
+from uav_msgs_py import frames
+from uav_msgs_py.topics import parse_uav_ns, uav_ns
+from uav_msgs_py.validation import BadMessage, require_finite
+
+OUTCOME_NAMES = ("flying", "success", "collision", "disconnection", "stuck")
+"""Outcome strings on /world/outcomes, in the order of uav_sim_world.world.Outcome."""
+_OUTCOME_LEVEL = {"flying": DiagnosticStatus.OK, "success": DiagnosticStatus.OK,
+                  "stuck": DiagnosticStatus.WARN, "collision": DiagnosticStatus.ERROR,
+                  "disconnection": DiagnosticStatus.ERROR}
+COVERED, UNCOVERED = 0, 100
+
+
+# --- time --------------------------------------------------------------------------------------
+
+def to_stamp(t_s: float) -> Time:
+    """builtin_interfaces/Time of ``t_s`` seconds (t >= 0; exact for multiples of 1 ns)."""
+    if not math.isfinite(t_s) or t_s < 0:
+        raise ValueError(f"cannot stamp {t_s!r} s")
+    ns = round(t_s * 1e9)
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def from_stamp(stamp: Time) -> float:
+    """Seconds of a builtin_interfaces/Time (exact for the stamps ``to_stamp`` writes of k * Δt)."""
+    return stamp.sec + stamp.nanosec / 1e9
+
+
+def clock_msg(t_s: float) -> Clock:
+    return Clock(clock=to_stamp(t_s))
+
+
+# --- odometry ----------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class OdomState:
+    """What a node takes from one Odometry message (map frame, world-frame velocity)."""
+
+    stamp_s: float
+    position: np.ndarray   # (2,) x, y
+    altitude: float
+    yaw: float
+    velocity: np.ndarray   # (2,) world ENU
+    child_frame: str
+
+
+def odometry_msg(namespace: str, t_s: float, position, altitude: float, yaw: float,
+                 world_velocity, yaw_rate: float = 0.0) -> Odometry:
+    """Odometry of one UAV: pose in ``map``, twist in ``<ns>/base_link`` (body FLU)."""
+    msg = Odometry()
+    msg.header.stamp = to_stamp(t_s)
+    msg.header.frame_id = frames.MAP_FRAME
+    msg.child_frame_id = frames.base_link(namespace)
+    p = msg.pose.pose.position
+    p.x, p.y, p.z = float(position[0]), float(position[1]), float(altitude)
+    q = msg.pose.pose.orientation
+    q.x, q.y, q.z, q.w = frames.yaw_to_quaternion(yaw)
+    body = frames.world_to_body(np.asarray(world_velocity, dtype=float), yaw)
+    msg.twist.twist.linear.x, msg.twist.twist.linear.y = float(body[0]), float(body[1])
+    msg.twist.twist.angular.z = float(yaw_rate)
+    return msg
+
+
+def odometry_to_state(msg: Odometry, namespace: str | None = None) -> OdomState:
+    """Validated state of an Odometry message; raises BadMessage for anything untrustworthy.
+
+    ``namespace`` (if given) is the UAV the topic belongs to: its child frame must then be that
+    UAV's ``base_link`` (or ``map`` for a world-frame twist).
+    """
+    if frames.normalise(msg.header.frame_id) != frames.MAP_FRAME:
+        raise BadMessage(f"odometry: unknown pose frame {msg.header.frame_id!r} (expected 'map')")
+    child = frames.normalise(msg.child_frame_id)
+    index = frames.frame_uav_index(child)
+    if child == frames.MAP_FRAME:
+        body = False
+    elif index is not None and (namespace is None or index == parse_uav_ns(namespace)):
+        body = True
+    else:
+        raise BadMessage(f"odometry: unknown child frame {msg.child_frame_id!r}"
+                         + (f" (expected {frames.base_link(namespace)!r})" if namespace else ""))
+    p, q = msg.pose.pose.position, msg.pose.pose.orientation
+    lin = msg.twist.twist.linear
+    require_finite("odometry", p.x, p.y, p.z, q.x, q.y, q.z, q.w, lin.x, lin.y)
+    if q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w < 1e-12:
+        raise BadMessage("odometry: zero quaternion")
+    yaw = frames.quaternion_to_yaw(q.x, q.y, q.z, q.w)
+    velocity = np.array([lin.x, lin.y], dtype=float)
+    if body:
+        velocity = frames.body_to_world(velocity, yaw)
+    return OdomState(from_stamp(msg.header.stamp), np.array([p.x, p.y], dtype=float), float(p.z),
+                     yaw, velocity, child)
+
+
+# --- commands ----------------------------------------------------------------------------------
+
+def command_msg(t_s: float, velocity, frame_id: str = frames.MAP_FRAME) -> TwistStamped:
+    """A velocity command (x, y) in ``frame_id`` (``map`` or ``<ns>/base_link``)."""
+    msg = TwistStamped()
+    msg.header.stamp = to_stamp(t_s)
+    msg.header.frame_id = frame_id
+    msg.twist.linear.x, msg.twist.linear.y = float(velocity[0]), float(velocity[1])
+    return msg
+
+
+def command_to_world(msg: TwistStamped, namespace: str, yaw: float) -> tuple[float, np.ndarray]:
+    """(stamp, world velocity) of a command to UAV ``namespace`` currently at ``yaw``.
+
+    Body-frame commands are rotated by the current yaw. Raises BadMessage for an unknown frame
+    or non-finite values.
+    """
+    kind = frames.classify(msg.header.frame_id, namespace)
+    if kind is None:
+        raise BadMessage(f"cmd_vel: unknown frame {msg.header.frame_id!r} "
+                         f"(expected 'map' or {frames.base_link(namespace)!r})")
+    lin = msg.twist.linear
+    require_finite("cmd_vel", lin.x, lin.y)
+    velocity = np.array([lin.x, lin.y], dtype=float)
+    if kind == frames.BODY:
+        velocity = frames.body_to_world(velocity, yaw)
+    return from_stamp(msg.header.stamp), velocity
+
+
+# --- goal and GBSs -----------------------------------------------------------------------------
+
+def goal_msg(t_s: float, position, altitude: float) -> PoseStamped:
+    msg = PoseStamped()
+    msg.header.stamp = to_stamp(t_s)
+    msg.header.frame_id = frames.MAP_FRAME
+    msg.pose.position.x, msg.pose.position.y = float(position[0]), float(position[1])
+    msg.pose.position.z = float(altitude)
+    msg.pose.orientation.w = 1.0
+    return msg
+
+
+def goal_from_msg(msg: PoseStamped) -> np.ndarray:
+    if frames.normalise(msg.header.frame_id) != frames.MAP_FRAME:
+        raise BadMessage(f"goal: unknown frame {msg.header.frame_id!r} (expected 'map')")
+    p = msg.pose.position
+    require_finite("goal", p.x, p.y)
+    return np.array([p.x, p.y], dtype=float)
+
+
+def gbs_msg(t_s: float, gbs_xy: np.ndarray, height_m: float) -> PoseArray:
+    msg = PoseArray()
+    msg.header.stamp = to_stamp(t_s)
+    msg.header.frame_id = frames.MAP_FRAME
+    for x, y in np.asarray(gbs_xy, dtype=float):
+        pose = Pose()
+        pose.position.x, pose.position.y, pose.position.z = float(x), float(y), float(height_m)
+        pose.orientation.w = 1.0
+        msg.poses.append(pose)
+    return msg
+
+
+def gbs_from_msg(msg: PoseArray) -> np.ndarray:
+    if frames.normalise(msg.header.frame_id) != frames.MAP_FRAME:
+        raise BadMessage(f"gbs: unknown frame {msg.header.frame_id!r} (expected 'map')")
+    xy = np.array([[p.position.x, p.position.y] for p in msg.poses], dtype=float).reshape(-1, 2)
+    require_finite("gbs", xy)
+    if len(xy) == 0:
+        raise BadMessage("gbs: empty GBS list")
+    return xy
+
+
+# --- SINR --------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class SinrReading:
+    stamp_s: float
+    sinr_db: float
+    serving: int
+
+
+def sinr_msg(namespace: str, t_s: float, sinr_db: float, serving: int, serving_xy, threshold_db: float,
+             marginal_db: float, draws: int, step: int) -> DiagnosticArray:
+    """One UAV's measured SINR as a DiagnosticArray with a single DiagnosticStatus.
+
+    ``header.stamp`` is the measurement time (the odometry stamp it was measured at),
+    ``header.frame_id`` the UAV's ``base_link``. Status: ``name`` ``<ns>/sinr``, ``hardware_id``
+    ``<ns>``, ``level`` OK (SINR >= marginal_db), WARN (threshold_db <= SINR < marginal_db) or
+    ERROR (SINR < threshold_db: disconnected); values (strings, floats in Python ``repr`` so they
+    parse back exactly): ``sinr_db`` (mean of the N_m faded draws, dB), ``serving_gbs`` (index into
+    ``/gbs`` poses), ``serving_gbs_x``, ``serving_gbs_y`` (m, map), ``threshold_db``, ``draws``,
+    ``step``.
+    """
+    ns = namespace.strip("/")
+    status = DiagnosticStatus()
+    status.name = f"{ns}/sinr"
+    status.hardware_id = ns
+    status.level = (DiagnosticStatus.ERROR if sinr_db < threshold_db
+                    else DiagnosticStatus.WARN if sinr_db < marginal_db else DiagnosticStatus.OK)
+    status.message = f"SINR {sinr_db:.2f} dB, serving GBS {int(serving)}"
+    values = {"sinr_db": repr(float(sinr_db)), "serving_gbs": str(int(serving)),
+              "serving_gbs_x": repr(float(serving_xy[0])), "serving_gbs_y": repr(float(serving_xy[1])),
+              "threshold_db": repr(float(threshold_db)), "draws": str(int(draws)), "step": str(int(step))}
+    status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+    msg = DiagnosticArray()
+    msg.header.stamp = to_stamp(t_s)
+    msg.header.frame_id = frames.base_link(ns)
+    msg.status = [status]
+    return msg
+
+
+def sinr_from_msg(msg: DiagnosticArray) -> SinrReading:
+    if len(msg.status) != 1:
+        raise BadMessage(f"sinr: expected one status, got {len(msg.status)}")
+    values = {kv.key: kv.value for kv in msg.status[0].values}
+    try:
+        sinr_db = float(values["sinr_db"])
+        serving = int(values["serving_gbs"])
+    except (KeyError, ValueError) as exc:
+        raise BadMessage(f"sinr: missing or malformed value ({exc})") from None
+    require_finite("sinr", sinr_db)
+    return SinrReading(from_stamp(msg.header.stamp), sinr_db, serving)
+
+
+# --- outcomes ----------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class OutcomeRow:
+    uav: int
+    outcome: str
+    end_time_s: float
+    straight_time_s: float
+
+
+def outcomes_msg(t_s: float, rows: list[OutcomeRow]) -> DiagnosticArray:
+    """Every UAV's state as one DiagnosticStatus each: ``name`` ``<ns>``, ``message`` the outcome.
+
+    Outcome is one of ``flying``, ``success``, ``collision``, ``disconnection``, ``stuck``;
+    ``level`` OK (flying, success), WARN (stuck), ERROR (collision, disconnection); values
+    ``outcome``, ``end_time_s`` (sim time of the terminal event, ``nan`` while flying),
+    ``straight_time_s`` (time to arrive flying straight at v_max).
+    """
+    msg = DiagnosticArray()
+    msg.header.stamp = to_stamp(t_s)
+    msg.header.frame_id = frames.MAP_FRAME
+    for row in rows:
+        if row.outcome not in OUTCOME_NAMES:
+            raise ValueError(f"unknown outcome {row.outcome!r}")
+        status = DiagnosticStatus()
+        status.name = status.hardware_id = uav_ns(row.uav)
+        status.level = _OUTCOME_LEVEL[row.outcome]
+        status.message = row.outcome
+        status.values = [KeyValue(key="outcome", value=row.outcome),
+                         KeyValue(key="end_time_s", value=repr(float(row.end_time_s))),
+                         KeyValue(key="straight_time_s", value=repr(float(row.straight_time_s)))]
+        msg.status.append(status)
+    return msg
+
+
+def outcomes_from_msg(msg: DiagnosticArray) -> dict[int, OutcomeRow]:
+    rows = {}
+    for status in msg.status:
+        index = parse_uav_ns(status.name)
+        values = {kv.key: kv.value for kv in status.values}
+        outcome = values.get("outcome", status.message)
+        if index is None or outcome not in OUTCOME_NAMES:
+            raise BadMessage(f"outcomes: malformed status {status.name!r}: {outcome!r}")
+        try:
+            end = float(values.get("end_time_s", "nan"))
+            straight = float(values.get("straight_time_s", "nan"))
+        except ValueError as exc:
+            raise BadMessage(f"outcomes: malformed time ({exc})") from None
+        rows[index] = OutcomeRow(index, outcome, end, straight)
+    return rows
+
+
+# --- coverage ----------------------------------------------------------------------------------
+
+def occupancy_grid(t_s: float, x0: float, y0: float, resolution_m: float,
+                   covered: np.ndarray) -> OccupancyGrid:
+    """Coverage raster (rows along y, cells of ``resolution_m``, lower-left corner (x0, y0))."""
+    covered = np.asarray(covered, dtype=bool)
+    msg = OccupancyGrid()
+    msg.header.stamp = to_stamp(t_s)
+    msg.header.frame_id = frames.MAP_FRAME
+    msg.info.map_load_time = msg.header.stamp
+    msg.info.resolution = float(resolution_m)
+    msg.info.height, msg.info.width = covered.shape
+    msg.info.origin.position.x, msg.info.origin.position.y = float(x0), float(y0)
+    msg.info.origin.orientation.w = 1.0
+    msg.data = np.where(covered, COVERED, UNCOVERED).astype(np.int8).ravel().tolist()
+    return msg

@@ -1,0 +1,65 @@
+"""Declared, validated node parameters (ROS-dependent).
+
+Every parameter is declared (so ``--ros-args -p name:=value`` and ``--params-file`` override it,
+and ``ros2 param list`` shows it) with dynamic typing, then checked here: a value of the wrong
+type or out of range is logged as an error and replaced by the default, so a malformed
+parameter never kills a node. Integers are accepted for float parameters.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Callable
+
+from rcl_interfaces.msg import ParameterDescriptor
+
+
+def _type_error(value: Any, default: Any) -> str | None:
+    if isinstance(default, bool):
+        return None if isinstance(value, bool) else "expected true or false"
+    if isinstance(default, int):
+        return None if isinstance(value, int) and not isinstance(value, bool) else "expected an integer"
+    if isinstance(default, float):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return "expected a number"
+        return None if math.isfinite(value) else "expected a finite number"
+    if isinstance(default, str):
+        return None if isinstance(value, str) else "expected a string"
+    if isinstance(default, list):
+        return None if isinstance(value, (list, tuple)) else "expected a list"
+    return None
+
+
+def declare(node, name: str, default: Any, description: str = "",
+            check: Callable[[Any], str | None] | None = None) -> Any:
+    """Declare ``name`` on ``node`` and return its validated value (the default if malformed).
+
+    ``check(value)`` returns None when the value is acceptable, else the reason it is not.
+    """
+    descriptor = ParameterDescriptor(description=description, dynamic_typing=True)
+    value = node.declare_parameter(name, default, descriptor).value
+    why = _type_error(value, default)
+    if why is None and check is not None:
+        why = check(value)
+    if why is not None:
+        node.get_logger().error(f"parameter {name}: {why}, got {value!r}; using the default {default!r}")
+        return default
+    if isinstance(default, float):
+        return float(value)
+    if isinstance(default, list):
+        return list(value)
+    return value
+
+
+def positive(value) -> str | None:
+    return None if value > 0 else "must be > 0"
+
+
+def non_negative(value) -> str | None:
+    return None if value >= 0 else "must be >= 0"
+
+
+def one_of(*choices) -> Callable[[Any], str | None]:
+    def check(value):
+        return None if value in choices else f"must be one of {', '.join(map(str, choices))}"
+    return check

@@ -1,0 +1,177 @@
+"""What one UAV's policy node knows of the world, built from topics only (pure: no rclpy).
+
+``FleetView`` is the core of ``policy_node``: it holds the UAV's own latest state, the latest
+odometry of every peer it has found, its goal, the GBSs and its SINR, decides when a decision
+for an own-odometry stamp is ready (the peers that may be in range and the SINR stream have
+reported for that stamp, or a deadline passed) and builds the ``Observation`` of shape (1, 1)
+that the policy runs on: the J_n nearest peers and obstacles within sensing range, nearest first,
+with neighbour ids ``i`` for UAV ``uav<i>`` and ``OBSTACLE_ID_BASE + m`` for obstacles, exactly as
+the batched world builds it.
+
+A peer whose latest odometry is older than ``neighbour_timeout_s`` (relative to the own stamp)
+or that ``/world/outcomes`` reports as finished is not observed. Peer positions are extrapolated
+with their observed velocity to the own stamp (a no-op when the stamps agree, as in the sim).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation, nearest_gbs, select_neighbours
+from uav_msgs_py.scenario import Scenario
+
+REACH_SLACK_M = 1.0
+"""Extra margin when deciding whether a peer not yet heard from for a stamp could be in range."""
+
+
+@dataclass(frozen=True)
+class State:
+    """One UAV's state from its odometry: map-frame position, world velocity, yaw."""
+
+    stamp_s: float
+    position: np.ndarray
+    velocity: np.ndarray
+    yaw: float
+
+
+class FleetView:
+    """The world as UAV ``own_id`` sees it through topics."""
+
+    def __init__(self, own_id: int, scenario: Scenario, sensing_range_m: float,
+                 neighbour_timeout_s: float = 0.25, peer_timeout_s: float = 1.0,
+                 sinr_timeout_s: float = 1.0):
+        self.own_id = own_id
+        self.scenario = scenario
+        self.sensing_range_m = sensing_range_m
+        self.neighbour_timeout_s = neighbour_timeout_s
+        self.peer_timeout_s = peer_timeout_s
+        self.sinr_timeout_s = sinr_timeout_s
+        self.dt = scenario.timing.step_s
+        self.radius = scenario.uav.radius_m
+        self.max_speed = scenario.uav.max_speed_mps
+        self.own: State | None = None
+        self.goal: np.ndarray | None = None
+        self.gbs_xy: np.ndarray = scenario.active_gbs_xy
+        self.gbs_from_topic = False
+        self.peers: dict[int, State] = {}
+        self.known: set[int] = set()       # peers whose odometry we subscribe to
+        self.departed: set[int] = set()    # peers /world/outcomes reports as finished
+        self.silent: set[int] = set()      # peers that missed a deadline; not waited for until heard
+        self.sinr: tuple[float, float] | None = None  # (stamp, dB)
+        self.sinr_expected = False         # a SINR publisher exists for this UAV
+        self.sinr_silent = False
+        obst = scenario.obstacles
+        self._obst_xy, self._obst_r = obst[:, :2], obst[:, 2]
+
+    # --- inputs ------------------------------------------------------------------------------
+    def set_own(self, state: State) -> None:
+        self.own = state
+
+    def set_peer(self, index: int, state: State) -> None:
+        if index == self.own_id:
+            return
+        old = self.peers.get(index)
+        if old is None or state.stamp_s >= old.stamp_s:
+            self.peers[index] = state
+        self.known.add(index)
+        self.silent.discard(index)
+
+    def add_known(self, index: int) -> None:
+        if index != self.own_id:
+            self.known.add(index)
+
+    def set_departed(self, indices) -> None:
+        self.departed = {int(i) for i in indices if i != self.own_id}
+
+    def set_sinr(self, stamp_s: float, sinr_db: float) -> None:
+        if self.sinr is None or stamp_s >= self.sinr[0]:
+            self.sinr = (stamp_s, sinr_db)
+        self.sinr_silent = False
+
+    def reset(self) -> None:
+        """Forget time-dependent state (a restarted clock); keep goal, GBSs and the peer list."""
+        self.own, self.sinr = None, None
+        self.peers.clear()
+        self.silent.clear()
+        self.sinr_silent = False
+
+    # --- synchronisation ---------------------------------------------------------------------
+    def waiting_for(self, stamp_s: float) -> set[int | str]:
+        """Peers (ids) and ``'sinr'`` whose data for ``stamp_s`` may still come and could matter.
+
+        A peer is waited for if it was never heard from, or if its latest odometry is older than
+        the stamp but recent (within ``peer_timeout_s``) and it could have come within sensing
+        range by now (its edge distance minus v_max times its age). Departed and silent peers
+        are not waited for.
+        """
+        own = self.own
+        waiting: set[int | str] = set()
+        for j in self.known - self.departed - self.silent:
+            peer = self.peers.get(j)
+            if peer is None:
+                waiting.add(j)
+                continue
+            age = stamp_s - peer.stamp_s
+            if age <= 1e-9 or age > self.peer_timeout_s:
+                continue
+            edge = float(np.hypot(*(peer.position - own.position))) - self.radius
+            if edge - self.max_speed * age <= self.sensing_range_m + REACH_SLACK_M:
+                waiting.add(j)
+        if self.sinr_expected and not self.sinr_silent and (self.sinr is None
+                                                             or self.sinr[0] < stamp_s - 1e-9):
+            waiting.add("sinr")
+        return waiting
+
+    def give_up(self, waiting: set[int | str]) -> None:
+        """A deadline passed: stop waiting for these until they report again."""
+        for item in waiting:
+            if item == "sinr":
+                self.sinr_silent = True
+            else:
+                self.silent.add(int(item))
+
+    # --- observation -------------------------------------------------------------------------
+    def sinr_for(self, stamp_s: float) -> float:
+        """Own SINR (dB) measured within ``sinr_timeout_s`` of the stamp, else NaN."""
+        if self.sinr is None or abs(stamp_s - self.sinr[0]) > self.sinr_timeout_s:
+            return math.nan
+        return self.sinr[1]
+
+    def observed_peers(self, stamp_s: float) -> list[tuple[int, State]]:
+        """Peers with odometry within ``neighbour_timeout_s`` of the stamp, not departed, by id."""
+        return [(j, p) for j, p in sorted(self.peers.items())
+                if j not in self.departed and abs(stamp_s - p.stamp_s) <= self.neighbour_timeout_s]
+
+    def observation(self) -> Observation:
+        """The (1, 1) observation at the own state's stamp; needs ``own`` and ``goal``."""
+        own, uav = self.own, self.scenario.uav
+        t = own.stamp_s
+        peers = self.observed_peers(t)
+        m = len(self._obst_r)
+        xy = np.zeros((len(peers) + m, 2))
+        vel = np.zeros((len(peers) + m, 2))
+        rad = np.full(len(peers) + m, self.radius)
+        ids = np.zeros(len(peers) + m, dtype=np.int64)
+        for k, (j, p) in enumerate(peers):
+            xy[k] = p.position + p.velocity * (t - p.stamp_s)
+            vel[k], ids[k] = p.velocity, j
+        if m:
+            xy[len(peers):], rad[len(peers):] = self._obst_xy, self._obst_r
+            ids[len(peers):] = OBSTACLE_ID_BASE + np.arange(m)
+        valid = np.ones(len(ids), dtype=bool)
+        pos, nvel, nrad, nid, mask = select_neighbours(
+            own.position[None, None], xy[None, None], vel[None, None], rad[None, None],
+            ids[None, None], valid[None, None], uav.observed_neighbours, self.sensing_range_m)
+        gbs = nearest_gbs(own.position[None, None], self.gbs_xy, self.scenario.radio.observed_gbs)
+        one = np.ones((1, 1))
+        return Observation(
+            step=int(round(t / self.dt)), time_s=t, position=own.position[None, None].copy(),
+            velocity=own.velocity[None, None].copy(), heading=np.full((1, 1), own.yaw),
+            goal=self.goal[None, None].copy(), radius=one * self.radius,
+            max_speed=one * self.max_speed, active=np.ones((1, 1), dtype=bool),
+            neighbour_position=pos, neighbour_velocity=nvel, neighbour_radius=nrad,
+            neighbour_id=nid, neighbour_mask=mask, gbs_position=gbs,
+            sinr_db=np.full((1, 1), self.sinr_for(t)))

@@ -1,0 +1,301 @@
+"""``ros2 run uav_nav_policy policy_node --ros-args -r __ns:=/uav<i>``: one UAV's decentralised policy.
+
+A thin adapter over ``FleetView`` (what the UAV knows, from topics) and ``Decider`` (the policy).
+Inputs: its own ``odom``, ``goal`` (latched) and ``sinr``; every other UAV's ``/uav<j>/odom``, found
+in the ROS graph (no list of peers is given); ``/gbs`` (latched; the scenario's active GBSs until
+it arrives) and ``/world/outcomes`` (latched; finished UAVs are not waited for or observed).
+Output: ``cmd_vel`` (TwistStamped in ``map``, stamped with the odometry stamp it answers). The
+node publishes nothing another policy reads and imports nothing from the simulator.
+
+Each own odometry message starts a decision. It runs once every peer that could be within
+sensing range and the SINR stream (if a publisher exists) have reported for that stamp, or after
+``sync_timeout`` wall seconds; peers silent at a deadline are not waited for again until they
+report. A repeated stamp (the lockstep simulator re-sending) gets the same command again.
+
+Bad input (NaN/inf, unknown frames, stamps more than ``max_future`` ahead of or ``max_age``
+behind the node clock) is logged (throttled) and ignored; bad own odometry also sends a hold
+(zero velocity). A missing SINR stream makes the policy run on its SINR prediction, as logged.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseArray, PoseStamped, TwistStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+
+from uav_msgs_py import conversions, frames, params, qos, topics
+from uav_msgs_py.node_main import run_nodes
+from uav_msgs_py.scenario import ScenarioError, load_scenario
+from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
+from uav_nav_policy.decider import Decider, node_variants
+from uav_nav_policy.fleet_view import FleetView, State
+
+ODOM_TYPE = "nav_msgs/msg/Odometry"
+DEFAULT_VARIANT = "rltcw-sp"
+STAMP_EPS = 1e-9
+
+
+class PolicyNode(Node):
+    def __init__(self, namespace: str | None = None, **kwargs):
+        super().__init__("policy_node", namespace=namespace, **kwargs)
+        self.ns = self.get_namespace().strip("/")
+        own = topics.parse_uav_ns(self.ns)
+        if own is None:
+            raise SystemExit(f"policy_node: must run in a UAV namespace uav<i> "
+                             f"(--ros-args -r __ns:=/uav0), not {self.get_namespace()!r}")
+        self.own_id = own
+        log = self.get_logger()
+        self.throttle = Throttle(log.warning)
+        scenario_name = params.declare(self, "scenario", "paper", "scenario name or YAML path "
+                                       "(static data: limits, obstacles, GBSs until /gbs arrives)")
+        try:
+            scenario = load_scenario(scenario_name)
+        except ScenarioError as exc:
+            log.error(f"parameter scenario: {exc}; using 'paper'")
+            scenario = load_scenario("paper")
+        variant = params.declare(self, "variant", DEFAULT_VARIANT,
+                                 f"policy: {', '.join(node_variants())}")
+        model = params.declare(self, "model", "", "model file ('' = the shipped weights)")
+        fleet_size = params.declare(self, "fleet_size", 2, "fleet size the shipped weights are "
+                                    "chosen for (as uav-eval --agents); ignored with model set",
+                                    lambda v: None if v >= 1 else "must be >= 1")
+        fallback = params.declare(self, "fallback_variant", "orca",
+                                  "used (with an error in the log) if variant is unavailable; "
+                                  "'hold' = zero velocity")
+        sensing = params.declare(self, "sensing_range_m", float(scenario.uav.sensing_range_m),
+                                 "neighbours farther than this are not observed", params.positive)
+        self.online_learning = params.declare(self, "online_sinr_learning", False,
+                                              "learn the SINR network from own measurements")
+        neighbour_timeout = params.declare(self, "neighbour_timeout", 0.25,
+                                           "s: peer odometry older than this is not observed",
+                                           params.positive)
+        peer_timeout = params.declare(self, "peer_timeout", 1.0,
+                                      "s: a peer silent this long is not waited for", params.positive)
+        sinr_timeout = params.declare(self, "sinr_timeout", 1.0,
+                                      "s: an older SINR counts as missing", params.positive)
+        sync_timeout = params.declare(self, "sync_timeout", 0.05,
+                                      "wall s a decision waits for peers and SINR", params.positive)
+        self.max_future = params.declare(self, "max_future", 1.0,
+                                         "s: stamps further ahead of the node clock are refused",
+                                         params.positive)
+        self.max_age = params.declare(self, "max_age", 2.0,
+                                      "s: stamps older than this (node clock) are refused",
+                                      params.positive)
+        discovery_period = params.declare(self, "discovery_period", 0.5,
+                                          "wall s between ROS graph scans for peers", params.positive)
+        if sensing != scenario.uav.sensing_range_m:
+            from dataclasses import replace
+            scenario = replace(scenario, uav=replace(scenario.uav, sensing_range_m=sensing))
+        self.scenario = scenario
+        self.view = FleetView(own, scenario, sensing, neighbour_timeout, peer_timeout, sinr_timeout)
+        self.decider = Decider(variant, model or None, scenario, fallback, report=log.error,
+                               fleet_size=fleet_size)
+        self.pending: float | None = None      # own stamp a decision is being prepared for
+        self.last: tuple[float, TwistStamped] | None = None  # last decision (stamp, command)
+        self.sinr_fallback = False
+        self.learner = None
+        if self.online_learning:
+            self.learner = self._make_learner()
+
+        self.sinr_topic = topics.uav_topic(own, topics.SINR)
+        self.cmd_pub = self.create_publisher(TwistStamped, topics.uav_topic(own, topics.CMD_VEL),
+                                             qos.COMMAND)
+        self.create_subscription(Odometry, topics.uav_topic(own, topics.ODOM), self.on_own_odom,
+                                 qos.SENSOR_SUB)
+        self.create_subscription(PoseStamped, topics.uav_topic(own, topics.GOAL), self.on_goal,
+                                 qos.LATCHED)
+        self.create_subscription(DiagnosticArray, self.sinr_topic, self.on_sinr, qos.SENSOR_SUB)
+        self.create_subscription(PoseArray, topics.GBS, self.on_gbs, qos.LATCHED)
+        self.create_subscription(DiagnosticArray, topics.OUTCOMES, self.on_outcomes, qos.LATCHED)
+        self.peer_subs: dict[int, object] = {}
+        wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self.deadline = self.create_timer(sync_timeout, self.on_deadline, clock=wall, autostart=False)
+        self.create_timer(discovery_period, self.discover, clock=wall)
+        self.discover()
+        log.info(f"{self.ns}: variant {self.decider.variant}"
+                 + (f" (requested {variant})" if self.decider.variant != variant else "")
+                 + f", scenario {scenario.name}, sensing range {sensing:g} m"
+                 + (", online SINR learning" if self.learner is not None else ""))
+
+    # --- helpers -----------------------------------------------------------------------------
+    def now_s(self) -> float:
+        return self.get_clock().now().nanoseconds / 1e9
+
+    def state_of(self, msg: Odometry, namespace: str, what: str) -> State | None:
+        """Validated state of an odometry message, or None (reported) if it must be ignored."""
+        try:
+            odom = conversions.odometry_to_state(msg, namespace)
+            check_stamp(odom.stamp_s, self.now_s(), self.max_future, self.max_age, what)
+        except BadMessage as exc:
+            self.throttle.report(what, f"{what}: ignored: {exc}")
+            return None
+        return State(odom.stamp_s, odom.position, odom.velocity, odom.yaw)
+
+    def publish(self, stamp_s: float, velocity) -> TwistStamped:
+        msg = conversions.command_msg(stamp_s, velocity, frames.MAP_FRAME)
+        self.cmd_pub.publish(msg)
+        return msg
+
+    def hold(self) -> None:
+        """Zero velocity now: the safe command when the own state cannot be trusted."""
+        self.publish(max(self.now_s(), 0.0), (0.0, 0.0))
+
+    # --- discovery ---------------------------------------------------------------------------
+    def discover(self) -> None:
+        odom_topics = [name for name, types in self.get_topic_names_and_types() if ODOM_TYPE in types]
+        for j, topic in topics.uav_topics_in(odom_topics, topics.ODOM).items():
+            if j == self.own_id or j in self.peer_subs:
+                continue
+            ns = topics.uav_ns(j)
+            self.peer_subs[j] = self.create_subscription(
+                Odometry, topic, lambda msg, j=j, ns=ns: self.on_peer_odom(j, ns, msg), qos.SENSOR_SUB)
+            self.view.add_known(j)
+        self.view.sinr_expected = self.count_publishers(self.sinr_topic) > 0
+
+    # --- callbacks ---------------------------------------------------------------------------
+    def on_own_odom(self, msg: Odometry) -> None:
+        state = self.state_of(msg, self.ns, f"{self.ns}/odom")
+        if state is None:
+            self.hold()
+            return
+        t = state.stamp_s
+        if self.last is not None:
+            last_t = self.last[0]
+            if t < last_t - STAMP_EPS:
+                if self.now_s() < last_t - self.max_age:
+                    self.get_logger().warning(f"clock went back from {last_t:.2f} s: restarting")
+                    self.restart()
+                else:
+                    return  # an old or reordered message
+            elif t <= last_t + STAMP_EPS:
+                self.cmd_pub.publish(self.last[1])  # the simulator re-sent this step
+                return
+        if self.pending is not None and t <= self.pending + STAMP_EPS:
+            return
+        self.view.set_own(state)
+        self.pending = t
+        self.try_decide()
+
+    def on_peer_odom(self, j: int, ns: str, msg: Odometry) -> None:
+        state = self.state_of(msg, ns, f"{ns}/odom")
+        if state is not None:
+            self.view.set_peer(j, state)
+            self.try_decide()
+
+    def on_goal(self, msg: PoseStamped) -> None:
+        try:
+            self.view.goal = conversions.goal_from_msg(msg)
+        except BadMessage as exc:
+            self.throttle.report("goal", f"{self.ns}/goal: ignored: {exc}")
+            return
+        self.try_decide()
+
+    def on_sinr(self, msg: DiagnosticArray) -> None:
+        try:
+            reading = conversions.sinr_from_msg(msg)
+            check_stamp(reading.stamp_s, self.now_s(), self.max_future, self.max_age, "sinr")
+        except BadMessage as exc:
+            self.throttle.report("sinr", f"{self.sinr_topic}: ignored: {exc}")
+            return
+        self.view.set_sinr(reading.stamp_s, reading.sinr_db)
+        if self.learner is not None and self.view.own is not None:
+            self.learner.add(self.view.own.position, self.view.gbs_xy, reading.sinr_db)
+        self.try_decide()
+
+    def on_gbs(self, msg: PoseArray) -> None:
+        try:
+            xy = conversions.gbs_from_msg(msg)
+            if len(xy) < self.scenario.radio.observed_gbs:
+                raise BadMessage(f"{len(xy)} GBSs, the policy observes {self.scenario.radio.observed_gbs}")
+        except BadMessage as exc:
+            self.throttle.report("gbs", f"{topics.GBS}: ignored: {exc}")
+            return
+        self.view.gbs_xy = xy
+        self.view.gbs_from_topic = True
+
+    def on_outcomes(self, msg: DiagnosticArray) -> None:
+        try:
+            rows = conversions.outcomes_from_msg(msg)
+        except BadMessage as exc:
+            self.throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: {exc}")
+            return
+        self.view.set_departed(j for j, row in rows.items() if row.outcome != "flying")
+        mine = rows.get(self.own_id)
+        if mine is not None and mine.outcome != "flying" and self.pending is not None:
+            self.pending = None
+            self.deadline.cancel()
+        self.try_decide()
+
+    def on_deadline(self) -> None:
+        self.deadline.cancel()
+        if self.pending is None or self.view.goal is None:
+            return
+        waiting = self.view.waiting_for(self.pending)
+        if waiting:
+            self.view.give_up(waiting)
+            names = ", ".join(str(w) if w == "sinr" else topics.uav_ns(int(w))
+                              for w in sorted(waiting, key=str))
+            self.throttle.report("sync", f"decided at t = {self.pending:.2f} s without data from {names}")
+        self.decide()
+
+    # --- decisions ---------------------------------------------------------------------------
+    def try_decide(self) -> None:
+        if self.pending is None:
+            return
+        if self.view.goal is None:
+            self.throttle.report("no-goal", f"no goal on {self.ns}/goal yet: holding")
+            return
+        if self.view.waiting_for(self.pending):
+            if self.deadline.is_canceled():
+                self.deadline.reset()
+            return
+        self.decide()
+
+    def decide(self) -> None:
+        t, self.pending = self.pending, None
+        self.deadline.cancel()
+        obs = self.view.observation()
+        if math.isnan(float(obs.sinr_db[0, 0])):
+            if not self.sinr_fallback:
+                self.get_logger().warning(f"no SINR measurement on {self.sinr_topic} for t = {t:.2f} s: "
+                                          "falling back to the SINR prediction")
+                self.sinr_fallback = True
+        elif self.sinr_fallback:
+            self.get_logger().info(f"SINR measurements on {self.sinr_topic} are back")
+            self.sinr_fallback = False
+        try:
+            command = self.decider.act(obs)
+        except Exception as exc:  # noqa: BLE001 - a failing policy must not kill the node
+            self.throttle.report("policy", f"policy {self.decider.variant} failed ({exc}): holding")
+            command = np.zeros(2)
+        self.last = (t, self.publish(t, command))
+
+    def restart(self) -> None:
+        self.view.reset()
+        self.decider.reset()
+        self.pending, self.last = None, None
+        self.deadline.cancel()
+
+    def _make_learner(self):
+        from uav_nav_policy.online_sinr import OnlineSinrLearner
+
+        learner = OnlineSinrLearner.for_policy(self.decider.policy, self.scenario,
+                                               report=self.get_logger().warning)
+        if learner is None:
+            self.get_logger().error(f"online_sinr_learning: variant {self.decider.variant} has no "
+                                    "SINR network to learn; ignored")
+        return learner
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run_nodes(lambda: [PolicyNode()], argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

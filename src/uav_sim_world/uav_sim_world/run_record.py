@@ -1,0 +1,86 @@
+"""The record a ROS run leaves in its run directory, and the reports made from it (no rclpy).
+
+``sim_world_node`` writes the record (``SimSession.record()`` plus node statistics) as JSON when
+the flight ends; ``launch_sim.sh`` prints ``outcome_table`` from it and ``scripts/demo.sh`` draws
+``save_record_png``. Floats are written with Python's ``repr`` (JSON), so positions read back
+exactly.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from uav_msgs_py.scenario import load_scenario
+from uav_msgs_py.topics import uav_ns
+from uav_sim_world.cases import Case
+from uav_sim_world.metrics import Metrics, summarise
+from uav_sim_world.world import Outcome
+
+def write_record(path: str | Path, record: dict) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(record, indent=1) + "\n")
+    tmp.replace(path)
+    return path
+
+
+def read_record(path: str | Path) -> dict:
+    return json.loads(Path(path).read_text())
+
+
+def _codes(record: dict) -> np.ndarray:
+    return np.array([Outcome[name.upper()] for name in record["outcomes"]], dtype=np.int8)
+
+
+def record_metrics(record: dict) -> Metrics:
+    """Section VI metrics (SR, CR, DR, stuck, AMT, ...) over the run's UAVs."""
+    return summarise(_codes(record), np.array(record["end_time_s"], dtype=float),
+                     np.array(record["straight_time_s"], dtype=float),
+                     np.array(record["min_separation_m"], dtype=float))
+
+
+def _fmt(value: float, spec: str) -> str:
+    return "-" if value is None or not math.isfinite(value) else format(value, spec)
+
+
+def outcome_table(record: dict) -> str:
+    """Per-UAV outcomes, then SR / CR / DR / stuck / AMT over the run."""
+    lines = [f"{'uav':<6} {'outcome':<14} {'time s':>7} {'straight s':>10} {'extra s':>8} {'held':>5}"]
+    held = record.get("held_steps", [0] * record["uavs"])
+    for j in range(record["uavs"]):
+        end, straight = record["end_time_s"][j], record["straight_time_s"][j]
+        extra = end - straight if record["outcomes"][j] == "success" else float("nan")
+        lines.append(f"{uav_ns(j):<6} {record['outcomes'][j]:<14} {_fmt(end, '7.2f'):>7} "
+                     f"{_fmt(straight, '10.2f'):>10} {_fmt(extra, '8.2f'):>8} {held[j]:>5}")
+    m = record_metrics(record)
+    lines.append(f"SR {m.success_rate:.3f}  CR {m.collision_rate:.3f}  DR {m.disconnection_rate:.3f}  "
+                 f"stuck {m.stuck_rate:.3f}  AMT {_fmt(m.amt_s, '.2f')} s  "
+                 f"min separation {_fmt(m.min_separation_m, '.2f')} m  "
+                 f"({record['uavs']} UAVs, {record['steps']} steps, scenario {record['scenario']}, "
+                 f"case {record['case']} seed {record['seed']})")
+    return "\n".join(lines)
+
+
+def record_case(record: dict) -> Case:
+    return Case(int(record["seed"]), record["case"], np.array(record["starts"], dtype=float),
+                np.array(record["goals"], dtype=float))
+
+
+def save_record_png(record: dict, path: str | Path, title: str | None = None) -> Path:
+    """The run's trajectories over the coverage map (uav_sim_world.plotting's figure)."""
+    from uav_sim_world.plotting import save_trajectory_png
+
+    scenario = load_scenario(record.get("scenario_source") or record["scenario"])
+    trajectory = np.array(record["positions"], dtype=float)
+    if title is None:
+        m = record_metrics(record)
+        policy = record.get("policy") or "policy nodes"
+        title = (f"ROS run: {policy} on {record['scenario']}, {record['uavs']} UAVs, "
+                 f"SR {m.success_rate:.2f}")
+    return save_trajectory_png(scenario, [record_case(record)], [trajectory], path, title=title,
+                               columns=1)

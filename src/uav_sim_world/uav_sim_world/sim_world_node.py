@@ -1,0 +1,254 @@
+"""``ros2 run uav_sim_world sim_world_node``: the world simulator as a ROS 2 node.
+
+A thin adapter over ``SimSession`` (the batched core world with one episode). It publishes, for
+every flying UAV ``uav<i>``, ``/uav<i>/odom`` each step and ``/uav<i>/goal`` once (latched),
+``/clock`` (sim time, starting at 0 and advancing Δt per step) and ``/world/outcomes`` (latched,
+every UAV's state); it applies ``/uav<i>/cmd_vel`` under the kinematic limits.
+
+``step_mode``:
+- ``realtime``: one step every 1/``rate_hz`` wall seconds with each UAV's latest command (a
+  command older than ``cmd_timeout`` on the sim clock is dropped: the UAV holds).
+- ``lockstep``: the next step starts as soon as every flying UAV has sent a command stamped
+  with the current step's time, or after ``lockstep_timeout`` wall seconds (then the same rule as
+  realtime applies). While waiting, the current step's odometry is re-sent every
+  ``resend_period`` s to UAVs that have not answered (best-effort subscribers may drop one).
+  Runs are deterministic.
+
+Before the first step the node waits (up to ``startup_timeout``) until every UAV has a command
+publisher and every odometry topic has ``expect_subscribers`` subscribers (default ``uavs``:
+one policy node per UAV, each listening to every UAV). When every UAV has finished, it writes
+the run record to ``record`` (if set) and exits (``exit_when_done``).
+
+Bad commands (NaN/inf, unknown frame, stamps from the future) are logged (throttled) and
+ignored, so the UAV keeps its last valid command until that times out and then holds.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+
+from uav_msgs_py import conversions, params, qos, topics
+from uav_msgs_py.node_main import run_nodes
+from uav_msgs_py.scenario import ScenarioError, load_scenario
+from uav_msgs_py.validation import BadMessage, Throttle
+from uav_sim_world.cases import KINDS, SPLITS, CaseError, CaseGenerator
+from uav_sim_world.run_record import write_record
+from uav_sim_world.sim_session import SimSession
+from uav_sim_world.world import Outcome
+
+
+class SimWorldNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("sim_world_node", **kwargs)
+        self.throttle = Throttle(self.get_logger().warning)
+        scenario_name = params.declare(self, "scenario", "paper", "shipped scenario name or YAML path")
+        uavs = params.declare(self, "uavs", 2, "number of UAVs (namespaces uav0..uav<N-1>)",
+                              lambda v: None if 1 <= v <= 1000 else "must be in 1..1000")
+        seed = params.declare(self, "seed", SPLITS["test"][0], "case seed (as uav-eval --seed)",
+                              params.non_negative)
+        case_kind = params.declare(self, "case", "random", f"case generator: {', '.join(KINDS)}",
+                                   params.one_of(*KINDS))
+        self.rate_hz = params.declare(self, "rate_hz", 10.0, "realtime: steps per wall second",
+                                      params.positive)
+        self.step_mode = params.declare(self, "step_mode", "realtime", "realtime | lockstep",
+                                        params.one_of("realtime", "lockstep"))
+        cmd_timeout = params.declare(self, "cmd_timeout", 0.5,
+                                     "s (sim clock): older commands are dropped, the UAV holds",
+                                     params.non_negative)
+        self.lockstep_timeout = params.declare(self, "lockstep_timeout", 5.0,
+                                               "wall s a lockstep step waits for commands",
+                                               params.positive)
+        self.resend_period = params.declare(self, "resend_period", 0.2,
+                                            "wall s between odometry re-sends while waiting",
+                                            params.positive)
+        self.startup_timeout = params.declare(self, "startup_timeout", 60.0,
+                                              "wall s to wait for the policy nodes before step 0",
+                                              params.non_negative)
+        self.expect_subscribers = params.declare(self, "expect_subscribers", -1,
+                                                 "subscribers per odometry topic to wait for "
+                                                 "before step 0 (-1: uavs)")
+        self.record_path = params.declare(self, "record", "", "write the run record (JSON) here")
+        self.exit_when_done = params.declare(self, "exit_when_done", True,
+                                             "exit when every UAV has finished")
+        if self.expect_subscribers < 0:
+            self.expect_subscribers = uavs
+
+        try:
+            self.scenario = load_scenario(scenario_name)
+            case = CaseGenerator(self.scenario).make(case_kind, uavs, seed)
+        except (ScenarioError, CaseError, ValueError) as exc:
+            raise SystemExit(f"sim_world_node: error: {exc}") from None
+        self.session = SimSession(self.scenario, case, cmd_timeout)
+        self.altitude = self.scenario.uav.altitude_m
+        self.ns = [topics.uav_ns(j) for j in range(uavs)]
+        self.odom_topics = [topics.uav_topic(j, topics.ODOM) for j in range(uavs)]
+        self.cmd_topics = [topics.uav_topic(j, topics.CMD_VEL) for j in range(uavs)]
+        self.odom_pub = [self.create_publisher(Odometry, t, qos.SENSOR_PUB) for t in self.odom_topics]
+        self.goal_pub = [self.create_publisher(PoseStamped, topics.uav_topic(j, topics.GOAL), qos.LATCHED)
+                         for j in range(uavs)]
+        self.clock_pub = self.create_publisher(ClockMsg, topics.CLOCK, qos.CLOCK_PUB)
+        self.outcome_pub = self.create_publisher(DiagnosticArray, topics.OUTCOMES, qos.LATCHED)
+        for j, topic in enumerate(self.cmd_topics):
+            self.create_subscription(TwistStamped, topic, lambda msg, j=j: self.on_command(j, msg),
+                                     qos.COMMAND)
+        # Statistics for scripts/bench_ros.py: wall time each step's odometry went out and when
+        # each UAV's command for that step came back.
+        self.sent_wall: dict[int, float] = {}
+        self.latency_s: list[list[float]] = [[] for _ in range(uavs)]
+        self.on_time = np.zeros(uavs, dtype=np.int64)
+        self.cycles = np.zeros(uavs, dtype=np.int64)
+        self.started_wall = None
+        self.finished = False
+
+        wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self.t_wait_start = time.monotonic()
+        self.last_send = 0.0
+        for j in range(uavs):
+            self.goal_pub[j].publish(conversions.goal_msg(0.0, case.goals[j], self.altitude))
+        self.publish_outcomes()
+        self.clock_pub.publish(conversions.clock_msg(0.0))
+        period = 1.0 / self.rate_hz if self.step_mode == "realtime" else min(self.resend_period, 0.05)
+        self.timer = self.create_timer(period, self.on_timer, clock=wall)
+        self.get_logger().info(
+            f"{self.scenario.name}: {uavs} UAVs, case {case_kind} seed {seed}, {self.step_mode}"
+            + (f" at {self.rate_hz:g} Hz" if self.step_mode == "realtime" else "")
+            + f"; waiting for the policy nodes")
+
+    # --- startup -----------------------------------------------------------------------------
+    def fleet_ready(self) -> bool:
+        return all(self.count_publishers(c) >= 1 for c in self.cmd_topics) and all(
+            self.count_subscribers(o) >= self.expect_subscribers for o in self.odom_topics)
+
+    def start(self) -> None:
+        self.started_wall = time.monotonic()
+        self.get_logger().info("starting the flight")
+        self.publish_step()
+
+    # --- commands ----------------------------------------------------------------------------
+    def on_command(self, j: int, msg: TwistStamped) -> None:
+        if self.finished or self.session.outcome(j) != Outcome.FLYING:
+            return
+        try:
+            stamp, velocity = conversions.command_to_world(msg, self.ns[j], self.session.heading(j))
+        except BadMessage as exc:
+            self.throttle.report(f"cmd{j}", f"{self.cmd_topics[j]}: ignored: {exc}")
+            return
+        had = self.session.has_command_for_now(j)
+        why = self.session.submit(j, stamp, velocity)
+        if why is not None:
+            if stamp > self.session.time_s:
+                self.throttle.report(f"cmd{j}-stamp", f"{self.cmd_topics[j]}: ignored: {why}")
+            return
+        k = self.session.step_index
+        if not had and self.session.has_command_for_now(j) and k in self.sent_wall:
+            delay = time.monotonic() - self.sent_wall[k]
+            self.latency_s[j].append(delay)
+            self.on_time[j] += delay <= 1.0 / self.rate_hz
+        if self.step_mode == "lockstep" and self.started_wall is not None and not self.session.missing():
+            self.advance()
+
+    # --- stepping ----------------------------------------------------------------------------
+    def on_timer(self) -> None:
+        if self.finished:
+            return
+        now = time.monotonic()
+        if self.started_wall is None:
+            if self.fleet_ready():
+                self.start()
+            elif now - self.t_wait_start > self.startup_timeout:
+                self.get_logger().warning(
+                    f"startup: not every UAV has a policy after {self.startup_timeout:g} s; starting")
+                self.start()
+            return
+        if self.step_mode == "realtime":
+            self.advance()
+            return
+        missing = self.session.missing()
+        if not missing:
+            self.advance()
+        elif now - self.step_wall > self.lockstep_timeout:
+            self.throttle.report("lockstep-timeout",
+                                 f"step {self.session.step_index}: no command from "
+                                 f"{', '.join(self.ns[j] for j in missing)} after "
+                                 f"{self.lockstep_timeout:g} s; stepping anyway")
+            self.advance()
+        elif now - self.last_send >= self.resend_period:
+            # Re-send every UAV's odometry, not only the missing ones': a policy may be waiting
+            # for a peer's message that its best-effort subscription dropped.
+            self.publish_odometry(self.session.active())
+
+    def advance(self) -> None:
+        for j in self.session.active():
+            self.cycles[j] += 1
+        report = self.session.step()
+        if np.any(report.events[0] != Outcome.FLYING):
+            for j in np.flatnonzero(report.events[0] != Outcome.FLYING):
+                self.get_logger().info(f"{self.ns[j]}: {Outcome(int(report.events[0, j])).name.lower()} "
+                                       f"at t = {self.session.world.end_time[0, j]:.2f} s")
+            self.publish_outcomes()
+        if self.session.done:
+            self.finish()
+            return
+        self.publish_step()
+
+    def publish_step(self) -> None:
+        self.step_wall = time.monotonic()
+        self.sent_wall[self.session.step_index] = self.step_wall
+        self.sent_wall.pop(self.session.step_index - 2, None)
+        self.clock_pub.publish(conversions.clock_msg(self.session.time_s))
+        self.publish_odometry(self.session.active())
+
+    def publish_odometry(self, uavs: list[int]) -> None:
+        s, t = self.session, self.session.time_s
+        for j in uavs:
+            self.odom_pub[j].publish(conversions.odometry_msg(
+                self.ns[j], t, s.position(j), self.altitude, s.heading(j), s.velocity(j),
+                float(s.yaw_rate[j])))
+        self.last_send = time.monotonic()
+
+    def publish_outcomes(self) -> None:
+        w = self.session.world
+        rows = [conversions.OutcomeRow(j, Outcome(int(w.outcome[0, j])).name.lower(),
+                                       float(w.end_time[0, j]), float(w.straight_time[0, j]))
+                for j in range(self.session.agents)]
+        self.outcome_pub.publish(conversions.outcomes_msg(self.session.time_s, rows))
+
+    def finish(self) -> None:
+        self.finished = True
+        self.clock_pub.publish(conversions.clock_msg(self.session.time_s))
+        wall = time.monotonic() - (self.started_wall or time.monotonic())
+        summary = ", ".join(f"{self.ns[j]} {self.session.outcome(j).name.lower()}"
+                            for j in range(self.session.agents))
+        self.get_logger().info(f"all UAVs finished after {self.session.step_index} steps "
+                               f"({wall:.1f} s wall): {summary}")
+        if self.record_path:
+            record = self.session.record()
+            record.update(step_mode=self.step_mode, rate_hz=self.rate_hz, wall_time_s=wall,
+                          latency_s=self.latency_s, on_time_cycles=self.on_time.tolist(),
+                          cycles=self.cycles.tolist())
+            write_record(self.record_path, record)
+            self.get_logger().info(f"run record written to {self.record_path}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    nodes: list[SimWorldNode] = []
+
+    def build():
+        nodes.append(SimWorldNode())
+        return nodes
+
+    return run_nodes(build, argv, done=lambda: bool(nodes) and nodes[0].finished
+                     and nodes[0].exit_when_done, linger_s=0.3)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

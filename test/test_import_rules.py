@@ -1,0 +1,94 @@
+"""Import rules of the architecture (no ROS processes).
+
+- The policy package never imports the simulator package: a policy sees the world only through
+  topics, so a real autopilot bridge can replace the sim. Checked statically (AST scan of every
+  file under src/uav_nav_policy, including dynamic imports by name) and dynamically (importing
+  every policy module, the node included, loads no uav_sim_world module).
+- Core modules never import rclpy; only the ROS adapters do.
+"""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+POLICY_SRC = ROOT / "src" / "uav_nav_policy"
+FORBIDDEN = "uav_sim_world"
+ROS_ADAPTERS = {
+    "uav_msgs_py": {"qos", "conversions", "params", "node_main"},
+    "uav_cellular_model": {"cellular_node"},
+    "uav_nav_policy": {"policy_node", "policy_container"},
+    "uav_sim_world": {"sim_world_node"},
+}
+
+
+def _forbidden(name: str | None) -> bool:
+    return bool(name) and (name == FORBIDDEN or name.startswith(FORBIDDEN + "."))
+
+
+def imports_of(path: Path) -> list[tuple[int, str]]:
+    """(line, module) of every import in a file, including importlib / __import__ by literal name."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found += [(node.lineno, alias.name) for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.level == 0:
+            found.append((node.lineno, node.module or ""))
+        elif isinstance(node, ast.Call):
+            func = node.func
+            name = func.attr if isinstance(func, ast.Attribute) else getattr(func, "id", "")
+            if name in ("import_module", "__import__") and node.args \
+                    and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str):
+                found.append((node.lineno, node.args[0].value))
+    return found
+
+
+def test_scanner_catches_every_import_form(tmp_path):
+    bad = tmp_path / "bad.py"
+    bad.write_text("import os\nimport uav_sim_world.world\nfrom uav_sim_world import cases\n"
+                   "def f():\n    import importlib\n    importlib.import_module('uav_sim_world.cases')\n"
+                   "    __import__('uav_sim_world')\n")
+    hits = [m for _, m in imports_of(bad) if _forbidden(m)]
+    assert len(hits) == 4
+
+
+def test_policy_package_does_not_import_the_simulator():
+    files = sorted(POLICY_SRC.rglob("*.py"))
+    assert any(f.name == "policy_node.py" for f in files)
+    offenders = [f"{f.relative_to(ROOT)}:{line}: {mod}" for f in files
+                 for line, mod in imports_of(f) if _forbidden(mod)]
+    assert not offenders, "uav_nav_policy imports the simulator:\n" + "\n".join(offenders)
+
+
+def _modules(package: str) -> list[str]:
+    src = ROOT / "src" / package / package
+    return sorted(f"{package}.{p.stem}" for p in src.glob("*.py") if p.stem != "__init__")
+
+
+def test_importing_every_policy_module_loads_no_simulator_module():
+    pytest.importorskip("rclpy")
+    code = ("import importlib, sys\n"
+            f"for m in {_modules('uav_nav_policy')!r}:\n"
+            "    importlib.import_module(m)\n"
+            "bad = sorted(m for m in sys.modules if m == 'uav_sim_world' or m.startswith('uav_sim_world.'))\n"
+            "print(','.join(bad))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "", f"loaded: {out.stdout.strip()}"
+
+
+def test_core_modules_do_not_import_rclpy():
+    core = [m for pkg, adapters in ROS_ADAPTERS.items() for m in _modules(pkg)
+            if m.split(".")[1] not in adapters and not m.endswith("_cli")]
+    code = ("import importlib, sys\n"
+            f"for m in {core!r}:\n"
+            "    importlib.import_module(m)\n"
+            "print(','.join(sorted(m for m in sys.modules if m.split('.')[0] in ('rclpy', 'rcl_interfaces'))))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                         env={**__import__("os").environ, "MPLBACKEND": "Agg"})
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "", f"core modules pulled in: {out.stdout.strip()}"

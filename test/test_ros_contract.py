@@ -1,0 +1,197 @@
+"""The ROS contract in uav_msgs_py: topic names, frames, QoS compatibility and message encodings.
+
+No DDS here: messages are built and parsed in process. The ROS-process tests are in
+test_ros_stack.py.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rclpy")
+
+from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
+from rclpy.qos import DurabilityPolicy, ReliabilityPolicy  # noqa: E402
+
+from uav_msgs_py import conversions, frames, qos, topics  # noqa: E402
+from uav_msgs_py.validation import BadMessage, Throttle, check_stamp  # noqa: E402
+
+
+def test_namespaces_and_topic_names():
+    assert topics.uav_ns(0) == "uav0" and topics.uav_topic(12, topics.ODOM) == "/uav12/odom"
+    assert topics.parse_uav_ns("/uav7") == 7 and topics.parse_uav_ns("uav7") == 7
+    for bad in ("uav", "uav-1", "uav01", "robot1", "/uav1/x", ""):
+        assert topics.parse_uav_ns(bad) is None, bad
+    assert topics.parse_uav_topic("/uav3/odom", topics.ODOM) == 3
+    assert topics.parse_uav_topic("/uav3/cmd_vel", topics.ODOM) is None
+    assert topics.parse_uav_topic("/uav03/odom") is None
+    found = topics.uav_topics_in(["/uav10/odom", "/uav2/odom", "/uav2/sinr", "/clock", "/uavx/odom"],
+                                 topics.ODOM)
+    assert found == {2: "/uav2/odom", 10: "/uav10/odom"}
+    with pytest.raises(ValueError):
+        topics.uav_ns(-1)
+
+
+def test_frames():
+    assert frames.base_link(4) == frames.base_link("uav4") == "uav4/base_link"
+    assert frames.classify("map", "uav4") == frames.WORLD
+    assert frames.classify("/map", "uav4") == frames.WORLD
+    assert frames.classify("uav4/base_link", "uav4") == frames.BODY
+    assert frames.classify("uav5/base_link", "uav4") is None
+    assert frames.classify("", "uav4") is None
+    assert frames.classify("odom", "uav4") is None
+    assert frames.frame_uav_index("uav9/base_link") == 9 and frames.frame_uav_index("map") is None
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.3, -1.2, math.pi - 1e-9, 2.5])
+def test_quaternion_round_trip_and_body_world_rotation(yaw):
+    q = frames.yaw_to_quaternion(yaw)
+    assert math.isclose(sum(c * c for c in q), 1.0)
+    assert math.isclose(frames.quaternion_to_yaw(*q), yaw, abs_tol=1e-12)
+    assert math.isclose(frames.quaternion_to_yaw(*(3.0 * c for c in q)), yaw, abs_tol=1e-12)
+    v = np.array([3.0, -4.0])
+    body = frames.world_to_body(v, yaw)
+    np.testing.assert_allclose(frames.body_to_world(body, yaw), v, atol=1e-12)
+    # Flying along the heading is pure forward (x) motion in FLU.
+    np.testing.assert_allclose(frames.world_to_body([math.cos(yaw), math.sin(yaw)], yaw), [1, 0],
+                               atol=1e-12)
+
+
+def test_odometry_round_trip_body_twist():
+    msg = conversions.odometry_msg("uav2", 12.5, (10.0, -3.0), 50.0, 0.7, (6.0, 8.0), 0.1)
+    assert msg.header.frame_id == "map" and msg.child_frame_id == "uav2/base_link"
+    assert msg.twist.twist.linear.x == pytest.approx(10 * math.cos(math.atan2(8, 6) - 0.7))
+    state = conversions.odometry_to_state(msg, "uav2")
+    assert state.stamp_s == 12.5
+    np.testing.assert_array_equal(state.position, [10.0, -3.0])
+    assert state.altitude == 50.0 and state.yaw == pytest.approx(0.7)
+    np.testing.assert_allclose(state.velocity, [6.0, 8.0], atol=1e-12)
+
+
+def test_odometry_with_world_twist_and_bad_odometry():
+    msg = conversions.odometry_msg("uav2", 1.0, (0.0, 0.0), 50.0, 1.0, (1.0, 2.0))
+    msg.child_frame_id = "map"
+    msg.twist.twist.linear.x, msg.twist.twist.linear.y = 1.0, 2.0
+    np.testing.assert_array_equal(conversions.odometry_to_state(msg, "uav2").velocity, [1.0, 2.0])
+    cases = {
+        "nan position": lambda m: setattr(m.pose.pose.position, "x", math.nan),
+        "inf twist": lambda m: setattr(m.twist.twist.linear, "y", math.inf),
+        "zero quaternion": lambda m: setattr(m.pose.pose.orientation, "w", 0.0),
+        "pose frame": lambda m: setattr(m.header, "frame_id", "odom"),
+        "other uav child": lambda m: setattr(m, "child_frame_id", "uav3/base_link"),
+        "empty child": lambda m: setattr(m, "child_frame_id", ""),
+    }
+    for name, spoil in cases.items():
+        bad = conversions.odometry_msg("uav2", 1.0, (0.0, 0.0), 50.0, 0.0, (1.0, 0.0))
+        spoil(bad)
+        with pytest.raises(BadMessage):
+            conversions.odometry_to_state(bad, "uav2")
+        print(name, "refused")
+
+
+def test_commands_in_both_frames():
+    yaw = 0.5
+    world = conversions.command_msg(3.0, (1.0, 2.0), "map")
+    t, v = conversions.command_to_world(world, "uav1", yaw)
+    assert t == 3.0 and v.tolist() == [1.0, 2.0]
+    body = conversions.command_msg(3.0, (2.0, 0.0), "uav1/base_link")
+    _, v = conversions.command_to_world(body, "uav1", yaw)
+    np.testing.assert_allclose(v, [2 * math.cos(yaw), 2 * math.sin(yaw)])
+    for frame in ("", "base_link", "uav2/base_link", "odom"):
+        with pytest.raises(BadMessage):
+            conversions.command_to_world(conversions.command_msg(3.0, (1.0, 0.0), frame), "uav1", yaw)
+    with pytest.raises(BadMessage):
+        conversions.command_to_world(conversions.command_msg(3.0, (math.nan, 0.0)), "uav1", yaw)
+
+
+def test_stamps_are_exact_on_the_step_grid():
+    for k in (0, 1, 7, 1001, 123457):
+        t = k * 0.5
+        assert conversions.from_stamp(conversions.to_stamp(t)) == t
+    s = conversions.to_stamp(1.999999999999)
+    assert (s.sec, s.nanosec) == (2, 0)
+    with pytest.raises(ValueError):
+        conversions.to_stamp(-1.0)
+
+
+def test_sinr_encoding_is_self_describing_and_exact():
+    value = -2.523456789012345
+    msg = conversions.sinr_msg("uav3", 4.0, value, 5, (120.0, 30.5), -3.0, -2.2, 100, 8)
+    assert msg.header.frame_id == "uav3/base_link"
+    status = msg.status[0]
+    assert status.name == "uav3/sinr" and status.hardware_id == "uav3"
+    assert status.level == DiagnosticStatus.WARN  # marginal band [-3, -2.2)
+    values = {kv.key: kv.value for kv in status.values}
+    assert set(values) == {"sinr_db", "serving_gbs", "serving_gbs_x", "serving_gbs_y", "threshold_db",
+                           "draws", "step"}
+    reading = conversions.sinr_from_msg(msg)
+    assert reading.sinr_db == value and reading.serving == 5 and reading.stamp_s == 4.0
+    assert conversions.sinr_msg("uav3", 0, -5.0, 0, (0, 0), -3.0, -2.2, 1, 0).status[0].level == \
+        DiagnosticStatus.ERROR
+    assert conversions.sinr_msg("uav3", 0, 5.0, 0, (0, 0), -3.0, -2.2, 1, 0).status[0].level == \
+        DiagnosticStatus.OK
+    msg.status[0].values[0].value = "nan"
+    with pytest.raises(BadMessage):
+        conversions.sinr_from_msg(msg)
+
+
+def test_outcomes_round_trip():
+    rows = [conversions.OutcomeRow(0, "success", 12.25, 11.0),
+            conversions.OutcomeRow(1, "flying", math.nan, 9.0),
+            conversions.OutcomeRow(2, "collision", 3.5, 20.0)]
+    msg = conversions.outcomes_msg(5.0, rows)
+    back = conversions.outcomes_from_msg(msg)
+    assert [back[i].outcome for i in range(3)] == ["success", "flying", "collision"]
+    assert back[0].end_time_s == 12.25 and math.isnan(back[1].end_time_s)
+    assert [s.level for s in msg.status] == [DiagnosticStatus.OK, DiagnosticStatus.OK,
+                                             DiagnosticStatus.ERROR]
+    msg.status[0].values[0].value = "exploded"
+    msg.status[0].message = "exploded"
+    with pytest.raises(BadMessage):
+        conversions.outcomes_from_msg(msg)
+
+
+def test_gbs_goal_and_grid_messages():
+    xy = np.array([[1.0, 2.0], [30.0, 40.0]])
+    msg = conversions.gbs_msg(0.0, xy, 32.0)
+    assert msg.poses[1].position.z == 32.0
+    np.testing.assert_array_equal(conversions.gbs_from_msg(msg), xy)
+    goal = conversions.goal_msg(0.0, (5.0, 6.0), 50.0)
+    np.testing.assert_array_equal(conversions.goal_from_msg(goal), [5.0, 6.0])
+    goal.header.frame_id = "world"
+    with pytest.raises(BadMessage):
+        conversions.goal_from_msg(goal)
+    covered = np.array([[True, False, True], [False, False, True]])
+    grid = conversions.occupancy_grid(0.0, -1.0, -2.0, 2.0, covered)
+    assert (grid.info.width, grid.info.height) == (3, 2)
+    assert list(grid.data) == [0, 100, 0, 100, 100, 0]
+
+
+def test_qos_profiles_follow_the_compatibility_rules():
+    assert qos.SENSOR_SUB.reliability == ReliabilityPolicy.BEST_EFFORT  # accepts PX4 / MAVROS
+    assert qos.SENSOR_PUB.reliability == ReliabilityPolicy.RELIABLE     # reaches every subscriber
+    assert qos.COMMAND.reliability == ReliabilityPolicy.RELIABLE
+    assert qos.LATCHED.durability == DurabilityPolicy.TRANSIENT_LOCAL
+    assert qos.LATCHED.reliability == ReliabilityPolicy.RELIABLE
+    for profile in (qos.SENSOR_SUB, qos.SENSOR_PUB, qos.COMMAND):
+        assert profile.durability == DurabilityPolicy.VOLATILE
+
+
+def test_stamp_checks_and_throttle():
+    check_stamp(10.0, 10.0, 1.0, 2.0)
+    check_stamp(10.9, 10.0, 1.0, 2.0)
+    with pytest.raises(BadMessage, match="future"):
+        check_stamp(11.5, 10.0, 1.0, 2.0)
+    with pytest.raises(BadMessage, match="old"):
+        check_stamp(7.5, 10.0, 1.0, 2.0)
+    now = [0.0]
+    out = []
+    throttle = Throttle(out.append, period_s=5.0, clock=lambda: now[0])
+    for _ in range(10):
+        throttle.report("a", "bad a")
+    throttle.report("b", "bad b")
+    now[0] = 6.0
+    throttle.report("a", "bad a")
+    assert out == ["bad a", "bad b", "bad a (9 more suppressed)"]
+    assert throttle.counts == {"a": 11, "b": 1}

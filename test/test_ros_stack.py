@@ -1,0 +1,324 @@
+"""The ROS 2 node stack as real processes over real DDS (each test on its own ROS_DOMAIN_ID).
+
+- 3 UAVs launched by ``launch_sim.sh --lockstep`` reach their goals;
+- parity: a lockstep ROS run and the core run ``uav-eval`` makes (``run_policy`` with the
+  registry's policy) give the same positions at every step to within 1e-6 m;
+- executables resolve the way ``ros2 run`` resolves them, and launch_sim uses ``ros2 run`` when
+  a ``ros2`` command exists (a stand-in ``ros2`` here, in realtime mode);
+- a failing node makes launch_sim exit non-zero;
+- a policy node (and the simulator) survive a stream of bad messages and keep publishing.
+
+The policy flown is ``rltcw-sp`` when its model is available, else ORCA (see ros_support).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import stat
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rclpy")
+
+from ros_support import ROOT, Domain, flying_policy, launch, launch_sim, learned_variant, stop  # noqa: E402
+
+from uav_msgs_py.scenario import load_scenario  # noqa: E402
+from uav_nav_policy.registry import make_policy  # noqa: E402
+from uav_sim_world.cases import CaseGenerator  # noqa: E402
+from uav_sim_world.evaluate import run_policy  # noqa: E402
+from uav_sim_world.run_record import read_record  # noqa: E402
+
+AGENTS = 3
+SCENARIO = "paper"
+FIRST_SEED = 2_000_000
+PARITY_POLICIES = ["orca"] + ([v] if (v := learned_variant(AGENTS)) else [])
+
+
+def core_run(policy: str, seed: int):
+    scenario = load_scenario(SCENARIO)
+    case = CaseGenerator(scenario).make("random", AGENTS, seed)
+    return run_policy(scenario, make_policy(policy, agents=AGENTS), [case], record=1)
+
+
+def easy_seed(policy: str) -> int:
+    """The first test-range case the core run of ``policy`` wins with every UAV."""
+    scenario = load_scenario(SCENARIO)
+    cases = CaseGenerator(scenario).make_many("random", AGENTS, FIRST_SEED, 60)
+    result = run_policy(scenario, make_policy(policy, agents=AGENTS), cases)
+    wins = np.flatnonzero((result.outcome == 1).all(axis=1))
+    assert wins.size, f"{policy} wins no case of {AGENTS} UAVs among the first 60 on {SCENARIO}"
+    return FIRST_SEED + int(wins[0])
+
+
+@pytest.fixture(scope="module")
+def lockstep_run(tmp_path_factory):
+    """``launch_sim.sh --lockstep`` runs, cached per (policy, seed): (process, record)."""
+    cache: dict[tuple[str, int], tuple] = {}
+
+    def get(policy: str, seed: int):
+        if (policy, seed) not in cache:
+            run_dir = tmp_path_factory.mktemp(f"lockstep-{policy}")
+            proc = launch(run_dir, "--uavs", str(AGENTS), "--scenario", SCENARIO, "--policy", policy,
+                          "--seed", str(seed), "--case", "random", "--lockstep")
+            record = read_record(run_dir / "record.json") if (run_dir / "record.json").is_file() else None
+            cache[(policy, seed)] = (proc, record, run_dir)
+        return cache[(policy, seed)]
+
+    return get
+
+
+def _explain(proc, run_dir: Path) -> str:
+    logs = "".join(f"\n--- {p.name}\n" + p.read_text()[-2000:] for p in sorted((run_dir / "logs").glob("*.log")))
+    return f"rc={proc.returncode}\nstdout:\n{proc.stdout}\nstderr:\n{proc.stderr}{logs}"
+
+
+def test_three_uavs_launched_in_lockstep_reach_their_goals(lockstep_run):
+    policy = flying_policy(AGENTS)
+    proc, record, run_dir = lockstep_run(policy, easy_seed(policy))
+    assert proc.returncode == 0, _explain(proc, run_dir)
+    assert record["outcomes"] == ["success"] * AGENTS, proc.stdout
+    assert record["policy"] == policy and record["step_mode"] == "lockstep"
+    assert record["held_steps"] == [0] * AGENTS  # every step had every UAV's command
+    assert re.search(r"SR 1\.000 +CR 0\.000 +DR 0\.000", proc.stdout), proc.stdout
+    for j in range(AGENTS):
+        assert re.search(rf"^uav{j} +success", proc.stdout, re.M)
+    log = (run_dir / "logs" / "policy_uav0.log").read_text()
+    assert f"variant {policy}" in log
+
+
+@pytest.mark.parametrize("policy", PARITY_POLICIES)
+def test_lockstep_ros_run_equals_the_core_run(policy, lockstep_run):
+    seed = easy_seed(policy)
+    proc, record, run_dir = lockstep_run(policy, seed)
+    assert proc.returncode == 0, _explain(proc, run_dir)
+    core = core_run(policy, seed)
+    ros_xy = np.array(record["positions"])
+    core_xy = core.trajectories[0]
+    assert ros_xy.shape == core_xy.shape, (ros_xy.shape, core_xy.shape)
+    gap = np.abs(ros_xy - core_xy).max(axis=(1, 2))
+    assert gap.max() <= 1e-6, f"first step apart by > 1e-6 m: {int(np.argmax(gap > 1e-6))}"
+    assert record["outcomes"] == [["flying", "success", "collision", "disconnection", "stuck"][o]
+                                  for o in core.outcome[0]]
+    np.testing.assert_allclose(record["end_time_s"], core.end_time[0], atol=1e-9)
+
+
+def test_executables_resolve_like_ros2_run():
+    from ament_index_python.packages import get_package_prefix
+
+    expected = {}
+    for setup in sorted(ROOT.glob("src/*/setup.py")):
+        pkg = setup.parent.name
+        expected[pkg] = re.findall(r"'([\w.-]+)\s*=\s*[\w.]+:[\w.]+'", setup.read_text())
+    assert {"sim_world_node", "uav-eval"} <= set(expected["uav_sim_world"])
+    assert "cellular_node" in expected["uav_cellular_model"]
+    assert "policy_node" in expected["uav_nav_policy"]
+    for pkg, exes in expected.items():
+        lib = Path(get_package_prefix(pkg)) / "lib" / pkg
+        for exe in exes:
+            path = Path(launch_sim.resolve_executable(pkg, exe))
+            assert path.parent == lib and path.name == exe
+            assert path.is_file() and os.access(path, os.X_OK)
+            assert launch_sim.node_command(pkg, exe, ["-p", "a:=1"], use_ros2=False) == \
+                [str(path), "--ros-args", "-p", "a:=1"]
+            assert launch_sim.node_command(pkg, exe, [], use_ros2=True) == ["ros2", "run", pkg, exe]
+    with pytest.raises(FileNotFoundError):
+        launch_sim.resolve_executable("uav_sim_world", "no_such_node")
+    with pytest.raises(FileNotFoundError):
+        launch_sim.resolve_executable("no_such_package", "x")
+
+
+FAKE_ROS2 = """#!/usr/bin/env python3
+# Stand-in for the ros2 CLI: `ros2 run <pkg> <exe> [args]`, resolved as ros2run does; logs each call.
+import os, sys
+sys.path.insert(0, {scripts!r})
+import launch_sim
+with open({calls!r}, "a") as f:
+    f.write(" ".join(sys.argv[1:4]) + "\\n")
+assert sys.argv[1] == "run", sys.argv
+path = launch_sim.resolve_executable(sys.argv[2], sys.argv[3])
+os.execv(path, [path] + sys.argv[4:])
+"""
+
+
+def test_launch_uses_ros2_run_when_available_in_realtime(tmp_path):
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    calls = tmp_path / "calls.txt"
+    fake = bin_dir / "ros2"
+    fake.write_text(FAKE_ROS2.format(scripts=str(ROOT / "scripts"), calls=str(calls)))
+    fake.chmod(fake.stat().st_mode | stat.S_IXUSR)
+    env_path = f"{bin_dir}{os.pathsep}{os.environ['PATH']}"
+    run_dir = tmp_path / "run"
+    old = os.environ["PATH"]
+    os.environ["PATH"] = env_path
+    try:
+        proc = launch(run_dir, "--uavs", "2", "--scenario", SCENARIO, "--policy", "orca",
+                      "--seed", str(FIRST_SEED), "--rate-hz", "20")
+    finally:
+        os.environ["PATH"] = old
+    assert proc.returncode == 0, _explain(proc, run_dir)
+    assert "ros2 run" in proc.stdout
+    assert sorted(calls.read_text().split("\n")[:-1]) == sorted(
+        ["run uav_sim_world sim_world_node", "run uav_cellular_model cellular_node",
+         "run uav_nav_policy policy_node", "run uav_nav_policy policy_node"])
+    record = read_record(run_dir / "record.json")
+    assert record["step_mode"] == "realtime" and record["steps"] > 5
+    assert all(o != "flying" for o in record["outcomes"])
+    # Realtime at 20 Hz: nearly every command arrived in its period.
+    assert sum(record["on_time_cycles"]) >= 0.8 * sum(record["cycles"]), record["on_time_cycles"]
+
+
+def test_launch_fails_when_a_node_fails(tmp_path):
+    proc = launch(tmp_path, "--uavs", "1", "--scenario", str(tmp_path / "missing.yaml"),
+                  "--policy", "straight", timeout_s=90)
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert "failed" in proc.stderr or "exited early" in proc.stderr
+
+
+# --- bad input ---------------------------------------------------------------------------------
+
+def _bad_odometry(rng, now_s):
+    from uav_msgs_py import conversions
+
+    def fresh():
+        return conversions.odometry_msg("uav0", max(now_s(), 0.0), (100.0, 100.0), 50.0, 0.3, (1.0, 0.0))
+
+    spoilers = [
+        lambda m: setattr(m.pose.pose.position, "x", math.nan),
+        lambda m: setattr(m.pose.pose.position, "y", math.inf),
+        lambda m: setattr(m.twist.twist.linear, "x", -math.inf),
+        lambda m: setattr(m.pose.pose.orientation, "w", math.nan),
+        lambda m: (setattr(m.pose.pose.orientation, "z", 0.0), setattr(m.pose.pose.orientation, "w", 0.0)),
+        lambda m: setattr(m.header, "frame_id", "odom"),
+        lambda m: setattr(m.header, "frame_id", ""),
+        lambda m: setattr(m, "child_frame_id", "uav7/base_link"),
+        lambda m: setattr(m, "child_frame_id", "camera"),
+        lambda m: setattr(m.header.stamp, "sec", m.header.stamp.sec + 10_000),   # future
+        lambda m: setattr(m.header.stamp, "sec", 2_000_000_000),                 # far future
+        lambda m: (setattr(m.header.stamp, "sec", 0), setattr(m.header.stamp, "nanosec", 0))
+        if now_s() > 5 else setattr(m.pose.pose.position, "x", math.nan),        # far past
+    ]
+
+    def make():
+        msg = fresh()
+        spoilers[rng.integers(len(spoilers))](msg)
+        return msg
+
+    return make
+
+
+def test_policy_node_survives_bad_messages_and_keeps_publishing(tmp_path):
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    from geometry_msgs.msg import PoseArray, PoseStamped, TwistStamped
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import SingleThreadedExecutor
+    from rosgraph_msgs.msg import Clock
+
+    from uav_msgs_py import conversions, qos
+
+    domain = Domain()
+    procs = {}
+    try:
+        procs["sim"] = domain.node("uav_sim_world", "sim_world_node", [
+            "-p", "uavs:=2", "-p", "rate_hz:=5.0", "-p", "step_mode:=realtime", "-p", "case:=swap",
+            "-p", "seed:=2000001", "-p", "expect_subscribers:=2", "-p", "cmd_timeout:=fast"],
+            tmp_path / "sim.log")
+        for i in range(2):
+            procs[f"uav{i}"] = domain.node("uav_nav_policy", "policy_node", [
+                "-r", f"__ns:=/uav{i}", "-p", "use_sim_time:=true", "-p", "variant:=orca",
+                "-p", "sync_timeout:=not-a-number", "-p", "sensing_range_m:=-5.0",
+                "-p", "online_sinr_learning:=maybe"], tmp_path / f"uav{i}.log")
+        context = rclpy.Context()
+        rclpy.init(context=context, domain_id=domain.id)
+        node = rclpy.create_node("fuzzer", context=context)
+        good: list[float] = []
+
+        def on_cmd(msg: TwistStamped):
+            t = conversions.from_stamp(msg.header.stamp)
+            v = msg.twist.linear
+            if msg.header.frame_id == "map" and math.isfinite(v.x) and math.isfinite(v.y) and t < 1e6:
+                good.append(t)
+
+        node.create_subscription(TwistStamped, "/uav0/cmd_vel", on_cmd, qos.COMMAND)
+        sim_clock = [0.0]
+        node.create_subscription(Clock, "/clock",
+                                 lambda m: sim_clock.__setitem__(0, conversions.from_stamp(m.clock)),
+                                 qos.SENSOR_SUB)
+        pubs = {name: node.create_publisher(t, topic, q) for name, t, topic, q in [
+            ("odom0", Odometry, "/uav0/odom", qos.SENSOR_PUB),
+            ("odom1", Odometry, "/uav1/odom", qos.SENSOR_PUB),
+            ("cmd0", TwistStamped, "/uav0/cmd_vel", qos.COMMAND),
+            ("sinr0", DiagnosticArray, "/uav0/sinr", qos.SENSOR_PUB),
+            ("gbs", PoseArray, "/gbs", qos.LATCHED),
+            ("goal0", PoseStamped, "/uav0/goal", qos.LATCHED),
+            ("outcomes", DiagnosticArray, "/world/outcomes", qos.LATCHED)]}
+        rng = np.random.default_rng(0)
+        bad_odom = _bad_odometry(rng, lambda: sim_clock[0])
+
+        def spin(seconds):
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                rclpy.spin_once(node, timeout_sec=0.01, executor=executor)
+
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        deadline = time.monotonic() + 60
+        while sim_clock[0] <= 0 and time.monotonic() < deadline:   # the flight has started
+            spin(0.2)
+        assert sim_clock[0] > 0, "the simulator never started"
+        first_good, first_clock = len(good), sim_clock[0]
+        sent = 0
+        fuzz_end = time.monotonic() + 5.0
+        while time.monotonic() < fuzz_end:
+            pubs["odom0"].publish(bad_odom())
+            odom1 = bad_odom()
+            odom1.child_frame_id = "uav1/base_link" if rng.random() < 0.5 else odom1.child_frame_id
+            pubs["odom1"].publish(odom1)
+            bad_cmd = conversions.command_msg(max(sim_clock[0], 0.0), (1.0, 0.0), "map")
+            choice = rng.integers(4)
+            if choice == 0:
+                bad_cmd.twist.linear.x = math.nan
+            elif choice == 1:
+                bad_cmd.header.frame_id = ["", "odom", "uav1/base_link", "base_link"][rng.integers(4)]
+            elif choice == 2:
+                bad_cmd.header.stamp.sec = 100_000_000
+            else:
+                bad_cmd.twist.linear.y = math.inf
+            pubs["cmd0"].publish(bad_cmd)
+            sinr = conversions.sinr_msg("uav0", sim_clock[0], 1.0, 0, (0, 0), -3, -2, 1, 0)
+            sinr.status[0].values[0].value = ["nan", "x", "inf", ""][rng.integers(4)]
+            pubs["sinr0"].publish(sinr)
+            bad_goal = conversions.goal_msg(0.0, (math.nan, 1.0), 50.0)
+            pubs["goal0"].publish(bad_goal)
+            bad_gbs = conversions.gbs_msg(0.0, np.array([[math.nan, 0.0]]), 32.0)
+            pubs["gbs"].publish(bad_gbs)
+            garbage = DiagnosticArray(status=[DiagnosticStatus(name="uav0", message="exploded",
+                                                               values=[KeyValue(key="outcome", value="?")])])
+            pubs["outcomes"].publish(garbage)
+            sent += 7
+            spin(0.01)
+        fuzz_clock = sim_clock[0] - first_clock
+        spin(1.0)
+        for name, p in procs.items():
+            assert p.poll() is None, f"{name} died under bad input: {(tmp_path / f'{name}.log').read_text()[-3000:]}"
+        answered = len(good) - first_good
+        assert sent > 1000
+        assert answered >= 10, f"only {answered} valid commands during the fuzzing"
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+    finally:
+        codes = {name: stop(p) for name, p in procs.items()}
+        domain.close()
+    logs = {name: (tmp_path / f"{name}.log").read_text() for name in procs}
+    assert "ignored" in logs["uav0"] and "ignored" in logs["sim"]
+    assert "parameter sync_timeout" in logs["uav0"] and "parameter cmd_timeout" in logs["sim"]
+    assert "falling back to the SINR prediction" in logs["uav0"]  # no cellular node here
+    assert fuzz_clock >= 5 * 0.5, "the simulator stopped stepping under bad commands"
+    assert all(code == 0 for code in codes.values()), codes
