@@ -81,7 +81,12 @@ def test_tiny_training_run_lowers_value_loss_and_raises_sinr_accuracy(tmp_path):
     assert losses[-1] < losses[0]
     assert trainer.demo_fit["loss_after"] < 0.5 * trainer.demo_fit["loss_before"]
     assert (tmp_path / "checkpoint.pt").is_file()
-    # Resuming from the checkpoint continues where it stopped.
-    again = Trainer(dataclasses.replace(cfg, episodes=5), SimEpisodeSource(SCENARIO, cfg), tmp_path)
+    # Resuming from the checkpoint continues where it stopped; another config is refused.
+    longer = dataclasses.replace(cfg, episodes=5)
+    again = Trainer(longer, SimEpisodeSource(SCENARIO, longer), tmp_path)
+    again.run(progress=False)
+    assert again.episode == 5
+    assert len(list(csv.DictReader((tmp_path / "train_log.csv").open()))) == len(rows) + 1
+    other = dataclasses.replace(cfg, learning_rate=0.001)
     with pytest.raises(ValueError, match="another config"):
-        again.run(progress=False)
+        Trainer(other, SimEpisodeSource(SCENARIO, other), tmp_path).run(progress=False)

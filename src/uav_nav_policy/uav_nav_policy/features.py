@@ -3,7 +3,11 @@
 The agent sits at the origin with the x axis pointing at its destination, so the features do not
 change when the whole world is rotated or translated. Layout of one value-network input row:
 
-- own state s~ (6): d_g, v_max, v~_x, v~_y, r, phi~ (heading relative to the goal direction);
+- own state (3): d_g, v_max, r. The paper's s~ also carries the own velocity v~_x, v~_y and
+  heading phi~; we drop them (layout version 3). Demonstrations fly at v_max facing the goal, so
+  any other velocity or heading was out of the data and the value network extrapolated high
+  values there: UAVs turned to such a heading and hovered (docs/results_notes.md). The turn
+  limit still acts, through the action set built from the current heading;
 - J_n neighbours (8 each, nearest first): p~_x, p~_y, H_V, v~_x, v~_y, r_j, d_j, present.
   Empty slots are padded with a virtual agent at rest ``PAD_DISTANCE_FACTOR`` x sensing range
   behind the agent, radius 0, and ``present`` = 0 (the paper's seven features plus this mask bit);
@@ -22,8 +26,8 @@ import numpy as np
 
 from uav_msgs_py.geometry import wrap_angle
 
-FEATURE_LAYOUT_VERSION = 1
-OWN_FEATURES = 6
+FEATURE_LAYOUT_VERSION = 3
+OWN_FEATURES = 3
 NEIGHBOUR_FEATURES = 8
 GBS_FEATURES = 3
 PAD_DISTANCE_FACTOR = 2.0
@@ -88,7 +92,7 @@ def sinr_features(position: np.ndarray, gbs_xy: np.ndarray, layout: FeatureLayou
     return gbs_block(position, gbs_xy, reference, layout)
 
 
-def value_features(position: np.ndarray, velocity: np.ndarray, heading: np.ndarray,
+def value_features(position: np.ndarray,
                    goal: np.ndarray, radius: np.ndarray, max_speed: np.ndarray,
                    nb_position: np.ndarray, nb_velocity: np.ndarray, nb_radius: np.ndarray,
                    nb_mask: np.ndarray, gbs_xy: np.ndarray, layout: FeatureLayout) -> np.ndarray:
@@ -100,9 +104,8 @@ def value_features(position: np.ndarray, velocity: np.ndarray, heading: np.ndarr
     d_goal = np.hypot(to_goal[..., 0], to_goal[..., 1])
     goal_angle = np.arctan2(to_goal[..., 1], to_goal[..., 0])
     cos, sin = np.cos(goal_angle), np.sin(goal_angle)
-    own_v = _rotate(velocity, cos, sin)
-    own = np.stack([d_goal, max_speed, own_v[..., 0], own_v[..., 1], radius,
-                    wrap_angle(heading - goal_angle)], axis=-1)
+    own = np.stack([d_goal, np.broadcast_to(max_speed, d_goal.shape),
+                    np.broadcast_to(radius, d_goal.shape)], axis=-1)
     c, s = cos[..., None], sin[..., None]
     rel = _rotate(nb_position - position[..., None, :], c, s)
     nb_v = _rotate(nb_velocity, c, s)

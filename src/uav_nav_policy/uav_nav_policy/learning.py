@@ -7,6 +7,7 @@ the same code trains on the batched core today and could train on another world 
 2. per episode: n cases flown by all UAVs at once with the current networks (ε-greedy), then
    TD targets V_t = R_t + γ^Δt V(s_{t+1}) (V_T = R_T at terminal events) into the replay memory D
    and measured (location, SINR level) pairs into D_w; then minibatch updates of both networks.
+3. the networks of the validation round with the best success rate are the ones returned.
 """
 
 from __future__ import annotations
@@ -94,6 +95,11 @@ class TrainConfig:
     checkpoint_every: int = 10
     randomise_gbs: bool = False
     td_lambda: float = 0.0
+    project_to_check: bool = False
+    demo_fraction: float = 0.0
+    """Share of every value minibatch drawn from the demonstrations, which stay in memory."""
+    init_model: str = ""
+    """Warm start: a model file whose networks replace the demonstrations' initial fit."""
     torch_threads: int = 2
     value_hidden: tuple[int, ...] = VALUE_HIDDEN
     sinr_hidden: tuple[int, ...] = SINR_HIDDEN
@@ -293,11 +299,13 @@ class Trainer:
         self.model = RltcwModel.fresh(layout, levels.edges_linear, assumptions=scenario_assumptions(scenario),
                                       seed=config.seed, value_hidden=config.value_hidden,
                                       sinr_hidden=config.sinr_hidden)
+        self.model.decision = {"reward": asdict(config.reward), "project_to_check": config.project_to_check}
         self.value_opt = torch.optim.Adam(self.model.value.parameters(), lr=config.learning_rate,
                                           weight_decay=config.weight_decay)
         self.sinr_opt = torch.optim.Adam(self.model.sinr.parameters(), lr=config.learning_rate,
                                          weight_decay=config.weight_decay)
         self.replay = Memory(config.replay_capacity, layout.value_size)
+        self.demos = Memory(1, layout.value_size)
         self.sinr_memory = Memory(config.sinr_capacity, layout.sinr_size, target_dtype=np.int64)
         self.episode = 0
         self.elapsed = 0.0
@@ -313,6 +321,7 @@ class Trainer:
                     "value": self.model.value.state_dict(), "sinr": self.model.sinr.state_dict(),
                     "value_opt": self.value_opt.state_dict(), "sinr_opt": self.sinr_opt.state_dict(),
                     "replay": self.replay.state(), "sinr_memory": self.sinr_memory.state(),
+                    "demos": self.demos.state(),
                     "rng": self.rng.bit_generator.state, "torch_rng": torch.get_rng_state(),
                     "config": self.cfg.as_dict()}, tmp)
         tmp.replace(self.checkpoint_path)
@@ -321,15 +330,19 @@ class Trainer:
         if not self.checkpoint_path.is_file():
             return False
         blob = torch.load(self.checkpoint_path, map_location="cpu", weights_only=False)
-        if blob["config"] != self.cfg.as_dict():
+        saved, current = dict(blob["config"]), self.cfg.as_dict()
+        saved.pop("episodes"), current.pop("episodes")
+        if saved != current:
             raise ValueError(f"{self.checkpoint_path}: checkpoint was made with another config; "
-                             "use a new --out directory or the same config")
+                             "use a new --out directory or the same config (only 'episodes' may change)")
         self.model.value.load_state_dict(blob["value"])
         self.model.sinr.load_state_dict(blob["sinr"])
         self.value_opt.load_state_dict(blob["value_opt"])
         self.sinr_opt.load_state_dict(blob["sinr_opt"])
         self.replay.restore(blob["replay"])
         self.sinr_memory.restore(blob["sinr_memory"])
+        self.demos = Memory(max(1, len(blob["demos"]["x"])), self.model.layout.value_size)
+        self.demos.restore(blob["demos"])
         self.rng.bit_generator.state = blob["rng"]
         torch.set_rng_state(blob["torch_rng"])
         self.episode, self.elapsed = blob["episode"], blob["elapsed"]
@@ -338,15 +351,21 @@ class Trainer:
     # ----- learning steps ----------------------------------------------------------------------
     def policy(self, epsilon: float) -> RltcwPolicy:
         return RltcwPolicy(self.model, self.cfg.variant, self.cfg.reward, epsilon=epsilon,
-                           seed=int(self.rng.integers(2 ** 31)))
+                           seed=int(self.rng.integers(2 ** 31)),
+                           project_to_check=self.cfg.project_to_check)
 
-    def fit_value(self, updates: int) -> float:
+    def fit_value(self, updates: int, demo_fraction: float | None = None) -> float:
         if self.replay.size == 0:
             return float("nan")
+        share = self.cfg.demo_fraction if demo_fraction is None else demo_fraction
+        from_demos = int(round(share * self.cfg.batch_size)) if self.demos.size else 0
         self.model.value.train()
         losses = []
         for _ in range(updates):
-            x, y = self.replay.sample(self.rng, self.cfg.batch_size)
+            x, y = self.replay.sample(self.rng, self.cfg.batch_size - from_demos)
+            if from_demos:
+                dx, dy = self.demos.sample(self.rng, from_demos)
+                x, y = np.concatenate([x, dx]), np.concatenate([y, dy])
             loss = nn.functional.mse_loss(self.model.value(torch.from_numpy(x)), torch.from_numpy(y))
             self.value_opt.zero_grad()
             loss.backward()
@@ -397,15 +416,21 @@ class Trainer:
             raise RuntimeError("ORCA demonstrations produced no successful flight to learn from")
         self.model.value.standardise.fit(x)
         self.model.sinr.standardise.fit(np.concatenate(sx))
-        demo = Memory(len(x), x.shape[1])
-        demo.add(x, y)
+        self.demos = Memory(len(x), x.shape[1])
+        self.demos.add(x, y)
         self.replay.add(x, y)
         before = self.demo_loss(x, y)
         updates = max(1, self.cfg.demo_epochs * len(x) // self.cfg.batch_size)
-        replay, self.replay = self.replay, demo
-        self.fit_value(updates)
-        self.replay = replay
+        self.fit_value(updates, demo_fraction=1.0)
         self.demo_fit = {"pairs": len(x), "loss_before": before, "loss_after": self.demo_loss(x, y)}
+        write_json(self.out / "demo_fit.json", self.demo_fit)
+
+    def warm_start(self, path: Path) -> None:
+        """Start from another model's networks (e.g. the 2-UAV ones for the multi-UAV model)."""
+        source = RltcwModel.load(path, expect=self.model.layout)
+        self.model.value.load_state_dict(source.value.state_dict())
+        self.model.sinr.load_state_dict(source.sinr.state_dict())
+        self.demo_fit = {"warm_start": str(path)}
         write_json(self.out / "demo_fit.json", self.demo_fit)
 
     def demo_loss(self, x: np.ndarray, y: np.ndarray) -> float:
@@ -426,11 +451,17 @@ class Trainer:
         log_path = self.out / "train_log.csv"
         started = time.perf_counter() - self.elapsed
         if not resumed:
-            self.initialise()
+            self.best_path.unlink(missing_ok=True)
+            if self.cfg.init_model:
+                self.warm_start(Path(self.cfg.init_model))
+            else:
+                self.initialise()
             with log_path.open("w", newline="") as f:
                 csv.writer(f).writerow(self.LOG_FIELDS)
+            val = self.validate()
+            self.keep_if_best(val)
             self.log(self._row(-1, float("nan"), float("nan"), float("nan"), float("nan"), float("nan"),
-                               {}, self.validate(), started))
+                               {}, val, started))
         bar = tqdm(total=self.cfg.episodes, initial=self.episode, unit="episode", disable=not progress,
                    desc=f"train {self.cfg.variant}")
         while self.episode < self.cfg.episodes:
@@ -446,6 +477,8 @@ class Trainer:
             sinr_loss = self.fit_sinr(self.cfg.sinr_updates)
             self.episode += 1
             val = self.validate() if self.episode % self.cfg.validate_every == 0 else {}
+            if val:
+                self.keep_if_best(val)
             self.elapsed = time.perf_counter() - started
             self.log(self._row(self.episode, eps, value_loss, roll.initial_value, accuracy, sinr_loss,
                                summary(roll.outcome, roll.end_time), val, started))
@@ -454,9 +487,28 @@ class Trainer:
             bar.set_postfix(sr=f"{val.get('sr', float('nan')):.2f}", acc=f"{accuracy:.2f}")
             bar.update(1)
         bar.close()
+        best = torch.load(self.best_path, map_location="cpu", weights_only=False)
+        self.model.value.load_state_dict(best["value"])
+        self.model.sinr.load_state_dict(best["sinr"])
         self.model.training = {"config": self.cfg.as_dict(), "episodes": self.episode,
-                               "wall_time_s": round(self.elapsed, 1)}
+                               "wall_time_s": round(self.elapsed, 1), "selected_episode": best["episode"],
+                               "selected_validation": best["validation"]}
         return self.model
+
+    @property
+    def best_path(self) -> Path:
+        return self.out / "best.pt"
+
+    def keep_if_best(self, val: dict) -> None:
+        """Model selection on the validation cases (never the test ones): keep the best SR so far."""
+        score = (val["sr"], -val["cr"] - val["dr"])
+        if self.best_path.is_file():
+            best = torch.load(self.best_path, map_location="cpu", weights_only=False)
+            if tuple(best["score"]) >= score:
+                return
+        torch.save({"episode": self.episode, "score": score, "validation": val,
+                    "value": self.model.value.state_dict(), "sinr": self.model.sinr.state_dict()},
+                   self.best_path)
 
     def _row(self, episode, eps, value_loss, mean_value, accuracy, sinr_loss, train, val, started) -> dict:
         return {"episode": episode, "epsilon": eps, "value_loss": value_loss, "mean_value": mean_value,

@@ -95,6 +95,8 @@ class RltcwModel:
     sinr: SinrNetwork
     assumptions: dict = field(default_factory=dict)
     training: dict = field(default_factory=dict)
+    decision: dict = field(default_factory=dict)
+    """Lookahead settings the networks were trained with (reward terms, γ, R_s projection)."""
 
     @classmethod
     def fresh(cls, layout: FeatureLayout, level_edges_linear: tuple[float, ...], assumptions: dict,
@@ -118,6 +120,7 @@ class RltcwModel:
             "sinr": self.sinr.state_dict(),
             "assumptions": self.assumptions,
             "training": self.training,
+            "decision": self.decision,
         }, path)
         return path
 
@@ -149,7 +152,7 @@ class RltcwModel:
                     ValueNetwork(layout.value_size, tuple(blob.get("value_hidden", VALUE_HIDDEN))),
                     SinrNetwork(layout.sinr_size, len(edges) + 1,
                                 tuple(blob.get("sinr_hidden", SINR_HIDDEN))),
-                    blob.get("assumptions", {}), blob.get("training", {}))
+                    blob.get("assumptions", {}), blob.get("training", {}), blob.get("decision", {}))
         model.value.load_state_dict(blob["value"])
         model.sinr.load_state_dict(blob["sinr"])
         model.value.eval()

@@ -78,7 +78,8 @@ class RltcwPolicy:
     def __init__(self, model: RltcwModel, variant: str = "rltcw-sp", reward: RewardConfig | None = None,
                  epsilon: float = 0.0, seed: int = 0, filter_backend: str = "batched",
                  filter_config: FilterConfig = FilterConfig(), speeds: int = 5, headings: int = 9,
-                 project_to_check: bool = False):
+                 project_to_check: bool | None = None):
+        """Reward terms, γ and the R_s projection default to those the model was trained with."""
         if variant not in VARIANTS:
             raise ValueError(f"unknown variant {variant!r}; choose from {', '.join(VARIANTS)}")
         if model.layout.include_gbs != (variant != "cadrl"):
@@ -89,13 +90,15 @@ class RltcwPolicy:
         self.name = variant
         self.variant = variant
         self.model = model
-        self.reward = reward or RewardConfig()
+        decision = model.decision
+        self.reward = reward or RewardConfig(**decision.get("reward", {}))
         self.epsilon = epsilon
         self.rng = np.random.default_rng(seed)
         self.filter_backend = filter_backend
         self.filter_config = filter_config
         self.speeds, self.headings = speeds, headings
-        self.project_to_check = project_to_check
+        self.project_to_check = (bool(decision.get("project_to_check", False))
+                                 if project_to_check is None else project_to_check)
 
     def reset(self, scenario: Scenario, batch: int, agents: int) -> None:
         self.scenario = scenario
@@ -178,7 +181,7 @@ class RltcwPolicy:
         expand = (slice(None), slice(None), None)
         nb_next = obs.neighbour_position + v_hat * self.dt
         feats = value_features(
-            nxt, vel, head, np.broadcast_to(obs.goal[..., None, :], nxt.shape),
+            nxt, np.broadcast_to(obs.goal[..., None, :], nxt.shape),
             np.broadcast_to(radius, head.shape), np.broadcast_to(obs.max_speed[..., None], head.shape),
             np.broadcast_to(nb_next[expand], nxt.shape[:-1] + nb_next.shape[-2:]),
             np.broadcast_to(v_hat[expand], nxt.shape[:-1] + v_hat.shape[-2:]),
@@ -202,7 +205,7 @@ class RltcwPolicy:
 
     def state_features(self, obs: Observation) -> np.ndarray:
         """Value-network features (B, J, F) of the observed joint state s_t (training targets)."""
-        return value_features(obs.position, obs.velocity, obs.heading, obs.goal, obs.radius,
+        return value_features(obs.position, obs.goal, obs.radius,
                               obs.max_speed, obs.neighbour_position, obs.neighbour_velocity,
                               obs.neighbour_radius, obs.neighbour_mask, obs.gbs_position,
                               self.model.layout)

@@ -56,7 +56,9 @@ class SimEpisodeSource:
 
         With ``randomise_gbs`` every world gets its own re-drawn layout. Flights keep the
         connectivity rule, so only flights that really kept the link become value targets.
+        ``cadrl`` ignores connectivity: plain ORCA at the destinations, and no disconnections.
         """
+        connectivity = self.cfg.variant != "cadrl"
         first = SPLITS["train"][0] + self.cfg.seed * 10_000
         rng = np.random.default_rng((self.cfg.seed, 23))
         for start in range(0, self.cfg.demo_cases, DEMO_BATCH):
@@ -65,8 +67,9 @@ class SimEpisodeSource:
                 scenario, generator = random_layout(self.scenario, rng)
             count = min(DEMO_BATCH, self.cfg.demo_cases - start)
             cases = generator.make_many("random", self.cfg.agents, first + start, count)
-            expert = OrcaPolicy(preferred=RoutePlanner(generator).preferred_velocity)
-            yield BatchedWorld(scenario, cases), expert
+            expert = (OrcaPolicy(preferred=RoutePlanner(generator).preferred_velocity)
+                      if connectivity else OrcaPolicy())
+            yield BatchedWorld(scenario, cases, disconnection_ends_flight=connectivity), expert
 
     def training_world(self, episode: int) -> BatchedWorld:
         n = self.cfg.cases_per_episode
