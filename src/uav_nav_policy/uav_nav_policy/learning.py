@@ -17,7 +17,7 @@ import json
 import time
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
-from typing import Iterable, Protocol
+from typing import Callable, Iterable, Protocol
 
 import numpy as np
 import torch
@@ -355,39 +355,28 @@ class Trainer:
                            project_to_check=self.cfg.project_to_check)
 
     def fit_value(self, updates: int, demo_fraction: float | None = None) -> float:
+        """Minibatch updates of the value network on D (and the demonstrations' share)."""
         if self.replay.size == 0:
             return float("nan")
         share = self.cfg.demo_fraction if demo_fraction is None else demo_fraction
         from_demos = int(round(share * self.cfg.batch_size)) if self.demos.size else 0
-        self.model.value.train()
-        losses = []
-        for _ in range(updates):
+
+        def batch() -> tuple[np.ndarray, np.ndarray]:
             x, y = self.replay.sample(self.rng, self.cfg.batch_size - from_demos)
             if from_demos:
                 dx, dy = self.demos.sample(self.rng, from_demos)
                 x, y = np.concatenate([x, dx]), np.concatenate([y, dy])
-            loss = nn.functional.mse_loss(self.model.value(torch.from_numpy(x)), torch.from_numpy(y))
-            self.value_opt.zero_grad()
-            loss.backward()
-            self.value_opt.step()
-            losses.append(loss.item())
-        self.model.value.eval()
-        return float(np.mean(losses))
+            return x, y
+
+        return _fit(self.model.value, self.value_opt, batch, nn.functional.mse_loss, updates)
 
     def fit_sinr(self, updates: int) -> float:
+        """Minibatch updates of the SINR-prediction network on D_w (cross-entropy over levels)."""
         if self.sinr_memory.size == 0:
             return float("nan")
-        self.model.sinr.train()
-        losses = []
-        for _ in range(updates):
-            x, y = self.sinr_memory.sample(self.rng, self.cfg.batch_size)
-            loss = nn.functional.cross_entropy(self.model.sinr(torch.from_numpy(x)), torch.from_numpy(y))
-            self.sinr_opt.zero_grad()
-            loss.backward()
-            self.sinr_opt.step()
-            losses.append(loss.item())
-        self.model.sinr.eval()
-        return float(np.mean(losses))
+        return _fit(self.model.sinr, self.sinr_opt,
+                    lambda: self.sinr_memory.sample(self.rng, self.cfg.batch_size),
+                    nn.functional.cross_entropy, updates)
 
     def sinr_accuracy(self, x: np.ndarray, y: np.ndarray) -> float:
         """Accuracy on data not yet trained on (the newest episode's measurements)."""
@@ -522,6 +511,22 @@ class Trainer:
         with (self.out / "train_log.csv").open("a", newline="") as f:
             csv.DictWriter(f, self.LOG_FIELDS).writerow(
                 {k: (f"{v:.5g}" if isinstance(v, float) else v) for k, v in row.items()})
+
+
+def _fit(net: nn.Module, optimiser: torch.optim.Optimizer, batch: Callable[[], tuple[np.ndarray, np.ndarray]],
+         loss_fn: Callable, updates: int) -> float:
+    """``updates`` gradient steps of ``net`` on minibatches from ``batch``; the mean loss."""
+    net.train()
+    losses = []
+    for _ in range(updates):
+        x, y = batch()
+        loss = loss_fn(net(torch.from_numpy(x)), torch.from_numpy(y))
+        optimiser.zero_grad()
+        loss.backward()
+        optimiser.step()
+        losses.append(loss.item())
+    net.eval()
+    return float(np.mean(losses))
 
 
 def scenario_assumptions(scenario: Scenario) -> dict:
