@@ -8,7 +8,7 @@ seed: 0
 scenario: paper
 variant: cadrl
 agents: 2
-episodes: 60
+episodes: 20
 cases_per_episode: 50
 demo_cases: 800
 demo_epochs: 30

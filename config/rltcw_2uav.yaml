@@ -8,13 +8,13 @@ seed: 0
 scenario: paper
 variant: rltcw
 agents: 2
-episodes: 120
+episodes: 30
 cases_per_episode: 50
 demo_cases: 800
 demo_epochs: 30
 epsilon_start: 0.5
 epsilon_end: 0.1
-epsilon_decay_episodes: 90
+epsilon_decay_episodes: 20
 replay_capacity: 60000
 sinr_capacity: 100000
 batch_size: 200
@@ -31,3 +31,4 @@ project_to_check: true
 reward:
   gamma_per_s: 0.99
   stuck: -1.0
+demo_fraction: 0.5

@@ -8,7 +8,7 @@ seed: 0
 scenario: paper
 variant: rltcw-sp
 agents: 2
-episodes: 100
+episodes: 30
 cases_per_episode: 50
 demo_cases: 800
 demo_epochs: 30

@@ -5,12 +5,12 @@ seed: 1
 scenario: paper
 variant: rltcw-sp
 agents: 5
-episodes: 40
+episodes: 10
 cases_per_episode: 20
 demo_cases: 0
 epsilon_start: 0.2
 epsilon_end: 0.1
-epsilon_decay_episodes: 30
+epsilon_decay_episodes: 8
 replay_capacity: 100000
 sinr_capacity: 100000
 batch_size: 200
@@ -18,7 +18,7 @@ learning_rate: 0.01
 weight_decay: 0.0001
 value_updates: 50
 sinr_updates: 20
-validate_every: 10
+validate_every: 5
 validation_cases: 40
 checkpoint_every: 5
 randomise_gbs: false

@@ -90,3 +90,23 @@ def test_tiny_training_run_lowers_value_loss_and_raises_sinr_accuracy(tmp_path):
     other = dataclasses.replace(cfg, learning_rate=0.001)
     with pytest.raises(ValueError, match="another config"):
         Trainer(other, SimEpisodeSource(SCENARIO, other), tmp_path).run(progress=False)
+
+
+def test_shipped_models_load_with_their_layout():
+    from uav_nav_policy.registry import SHIPPED_MODELS, shipped_model
+
+    for variant in SHIPPED_MODELS:
+        for agents in (2, 5):
+            path = shipped_model(variant, agents)
+            model = RltcwModel.load(path, expect=layout_for(SCENARIO, variant))
+            assert model.training.get("command", "").startswith("uav-train --config config/")
+
+
+def test_shipped_cadrl_model_flies_two_uavs_through_swap_cases():
+    from uav_nav_policy.registry import make_policy
+    from uav_sim_world.evaluate import run_policy
+
+    cases = CaseGenerator(SCENARIO).make_many("swap", 2, 2_000_000, 20)
+    result = run_policy(SCENARIO, make_policy("cadrl", agents=2), cases, disconnection_ends_flight=False)
+    assert result.metrics.success_rate >= 0.9
+    assert result.metrics.collision_rate == 0.0

@@ -65,10 +65,15 @@ def evaluate_and_write_card(model_path: Path, cfg: TrainConfig, episodes: int, l
         lines.append(f"| {r['scenario']} | {r['agents']} | {r['episodes']} | {r['seed']} | "
                      f"{r['success_rate']:.3f} | {r['collision_rate']:.3f} | {r['disconnection_rate']:.3f} | "
                      f"{r['stuck_rate']:.3f} | {r['amt_s']:.2f} |")
-    if validations:
-        last = validations[-1]
-        lines += ["", f"Last validation during training (episode {last['episode']}): SR {last['val_sr']}, "
-                      f"CR {last['val_cr']}, DR {last['val_dr']}."]
+    if cfg.variant == "cadrl":
+        lines += ["", "Connectivity is ignored by this variant: flights are measured with disconnection "
+                      "not ending them (the paper's CADRL comparison)."]
+    selected = training.get("selected_validation")
+    if selected is not None:
+        lines += ["", f"Model selection: the networks of episode {training.get('selected_episode')} "
+                      f"(0 = the initial fit on the demonstrations, before refinement), the best of {len(validations)} validation rounds on "
+                      f"{cfg.validation_cases} validation cases (SR {selected['sr']:.3f}, CR {selected['cr']:.3f}, "
+                      f"DR {selected['dr']:.3f}); the training log is `{model_path.stem}.train_log.csv`."]
     lines += ["", "More results, each beside the paper's number: `docs/results.md` "
                   "(made by `scripts/reproduce_paper.sh`)."]
     card.write_text("\n".join(lines) + "\n")
