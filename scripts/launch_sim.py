@@ -157,6 +157,10 @@ def stop_all(children: list[Child], grace_s: float = STOP_GRACE_S) -> None:
         running = [c for c in children if c.poll() is None]
         if not running:
             return
+        if sig == signal.SIGKILL:  # ask for stack traces (node_main registers SIGUSR1) first
+            for c in running:
+                c.signal(signal.SIGUSR1)
+            time.sleep(0.5)
         for c in running:
             c.stopped = True
             c.signal(sig)
@@ -181,7 +185,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--online-sinr-learning", action="store_true", help="policy nodes learn SINR online")
     p.add_argument("--container", type=int, default=0, metavar="K",
                    help="host K policy nodes per process (policy_container); 0: one process each")
+    p.add_argument("--executor", choices=("single", "events"), default="single",
+                   help="rclpy executor of every node process (events: EventsExecutor)")
     p.add_argument("--params-file", default="", help="ROS parameters file passed to every node")
+    p.add_argument("--sim-param", action="append", default=[], metavar="NAME:=VALUE",
+                   help="extra sim_world_node parameter (repeatable)")
+    p.add_argument("--policy-param", action="append", default=[], metavar="NAME:=VALUE",
+                   help="extra policy node parameter (repeatable)")
     p.add_argument("--run-dir", default="", help="logs and record go here (default runs/<time>)")
     p.add_argument("--domain-id", type=int, default=None, help="use this ROS_DOMAIN_ID")
     p.add_argument("--no-isolate", action="store_true",
@@ -195,7 +205,10 @@ def build_parser() -> argparse.ArgumentParser:
 def stack(args: argparse.Namespace, run_dir: Path, use_ros2: bool | None = None) -> list[Child]:
     """The children of one run, in start order."""
     logs = run_dir / "logs"
-    common = ["-p", f"scenario:={args.scenario}"]
+    # Each policy process subscribes once to every odometry topic (a container shares one
+    # subscription among its hosted nodes); the simulator waits for all of them before step 0.
+    policy_processes = -(-args.uavs // args.container) if args.container > 0 else args.uavs
+    common = ["-p", f"scenario:={args.scenario}", "-p", f"executor:={args.executor}"]
     if args.params_file:
         common += ["--params-file", str(Path(args.params_file).resolve())]
     sim_args = common + [
@@ -203,7 +216,8 @@ def stack(args: argparse.Namespace, run_dir: Path, use_ros2: bool | None = None)
         "-p", f"rate_hz:={float(args.rate_hz)}", "-p", f"cmd_timeout:={float(args.cmd_timeout)}",
         "-p", f"step_mode:={'lockstep' if args.lockstep else 'realtime'}",
         "-p", f"record:={run_dir / 'record.json'}",
-        "-p", f"expect_subscribers:={args.uavs + (0 if args.no_cellular else 1)}"]
+        "-p", f"expect_subscribers:={policy_processes + (0 if args.no_cellular else 1)}"]
+    sim_args += [a for extra in args.sim_param for a in ("-p", extra)]
     children = [Child("sim_world_node", node_command("uav_sim_world", "sim_world_node", sim_args, use_ros2),
                       logs / "sim_world_node.log")]
     if not args.no_cellular:
@@ -217,6 +231,7 @@ def stack(args: argparse.Namespace, run_dir: Path, use_ros2: bool | None = None)
         policy_args += ["-p", f"model:={Path(args.model).resolve()}"]
     if args.lockstep:
         policy_args += ["-p", "sync_timeout:=2.0"]
+    policy_args += [a for extra in args.policy_param for a in ("-p", extra)]
     if args.container > 0:
         for first in range(0, args.uavs, args.container):
             ids = list(range(first, min(first + args.container, args.uavs)))

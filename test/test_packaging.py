@@ -23,6 +23,7 @@ EXPECTED_EXECUTABLES = {
     },
     'uav_nav_policy': {
         'policy_node': 'uav_nav_policy.policy_node:main',
+        'policy_container': 'uav_nav_policy.policy_container:main',
     },
     'uav_sim_world': {
         'uav-eval': 'uav_sim_world.eval_cli:main',

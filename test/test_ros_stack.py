@@ -36,7 +36,9 @@ from uav_sim_world.run_record import read_record  # noqa: E402
 AGENTS = 3
 SCENARIO = "paper"
 FIRST_SEED = 2_000_000
-PARITY_POLICIES = ["orca"] + ([v] if (v := learned_variant(AGENTS)) else [])
+CONTAINER = ("--container", "2", "--executor", "events")  # 2 + 1 policy nodes in two processes
+PARITY_RUNS = [("orca", ()), ("orca", CONTAINER)] + (
+    [(v, ()), (v, CONTAINER)] if (v := learned_variant(AGENTS)) else [])
 
 
 def core_run(policy: str, seed: int):
@@ -57,17 +59,18 @@ def easy_seed(policy: str) -> int:
 
 @pytest.fixture(scope="module")
 def lockstep_run(tmp_path_factory):
-    """``launch_sim.sh --lockstep`` runs, cached per (policy, seed): (process, record)."""
-    cache: dict[tuple[str, int], tuple] = {}
+    """``launch_sim.sh --lockstep`` runs, cached per (policy, seed, extra arguments)."""
+    cache: dict[tuple, tuple] = {}
 
-    def get(policy: str, seed: int):
-        if (policy, seed) not in cache:
+    def get(policy: str, seed: int, extra: tuple[str, ...] = ()):
+        key = (policy, seed, extra)
+        if key not in cache:
             run_dir = tmp_path_factory.mktemp(f"lockstep-{policy}")
             proc = launch(run_dir, "--uavs", str(AGENTS), "--scenario", SCENARIO, "--policy", policy,
-                          "--seed", str(seed), "--case", "random", "--lockstep")
+                          "--seed", str(seed), "--case", "random", "--lockstep", *extra)
             record = read_record(run_dir / "record.json") if (run_dir / "record.json").is_file() else None
-            cache[(policy, seed)] = (proc, record, run_dir)
-        return cache[(policy, seed)]
+            cache[key] = (proc, record, run_dir)
+        return cache[key]
 
     return get
 
@@ -91,10 +94,11 @@ def test_three_uavs_launched_in_lockstep_reach_their_goals(lockstep_run):
     assert f"variant {policy}" in log
 
 
-@pytest.mark.parametrize("policy", PARITY_POLICIES)
-def test_lockstep_ros_run_equals_the_core_run(policy, lockstep_run):
+@pytest.mark.parametrize("policy,extra", PARITY_RUNS,
+                         ids=[f"{p}-{'container' if e else 'processes'}" for p, e in PARITY_RUNS])
+def test_lockstep_ros_run_equals_the_core_run(policy, extra, lockstep_run):
     seed = easy_seed(policy)
-    proc, record, run_dir = lockstep_run(policy, seed)
+    proc, record, run_dir = lockstep_run(policy, seed, extra)
     assert proc.returncode == 0, _explain(proc, run_dir)
     core = core_run(policy, seed)
     ros_xy = np.array(record["positions"])
@@ -226,14 +230,19 @@ def test_policy_node_survives_bad_messages_and_keeps_publishing(tmp_path):
     procs = {}
     try:
         procs["sim"] = domain.node("uav_sim_world", "sim_world_node", [
-            "-p", "uavs:=2", "-p", "rate_hz:=5.0", "-p", "step_mode:=realtime", "-p", "case:=swap",
-            "-p", "seed:=2000001", "-p", "expect_subscribers:=2", "-p", "cmd_timeout:=fast"],
+            "-p", "uavs:=2", "-p", "rate_hz:=3.0", "-p", "step_mode:=realtime", "-p", "case:=swap",
+            "-p", "seed:=2000001", "-p", "expect_subscribers:=2", "-p", "cmd_timeout:=fast",
+            # a long flight that outlasts the fuzzing, and a simulator that stays up after it
+            "-p", "disconnection_ends_flight:=false", "-p", "exit_when_done:=false"],
             tmp_path / "sim.log")
-        for i in range(2):
-            procs[f"uav{i}"] = domain.node("uav_nav_policy", "policy_node", [
-                "-r", f"__ns:=/uav{i}", "-p", "use_sim_time:=true", "-p", "variant:=orca",
-                "-p", "sync_timeout:=not-a-number", "-p", "sensing_range_m:=-5.0",
-                "-p", "online_sinr_learning:=maybe"], tmp_path / f"uav{i}.log")
+        bad_params = ["-p", "use_sim_time:=true", "-p", "variant:=orca", "-p", "sync_timeout:=not-a-number",
+                      "-p", "sensing_range_m:=-5.0", "-p", "online_sinr_learning:=maybe"]
+        procs["uav0"] = domain.node("uav_nav_policy", "policy_node", ["-r", "__ns:=/uav0", *bad_params],
+                                    tmp_path / "uav0.log")
+        # uav1 in a container: its odometry (fuzzed too) goes through the shared subscription
+        procs["uav1"] = domain.node("uav_nav_policy", "policy_container",
+                                    ["-p", "uavs:=[1]", "-p", "executor:=events", *bad_params],
+                                    tmp_path / "uav1.log")
         context = rclpy.Context()
         rclpy.init(context=context, domain_id=domain.id)
         node = rclpy.create_node("fuzzer", context=context)
@@ -317,7 +326,7 @@ def test_policy_node_survives_bad_messages_and_keeps_publishing(tmp_path):
         codes = {name: stop(p) for name, p in procs.items()}
         domain.close()
     logs = {name: (tmp_path / f"{name}.log").read_text() for name in procs}
-    assert "ignored" in logs["uav0"] and "ignored" in logs["sim"]
+    assert "ignored" in logs["uav0"] and "ignored" in logs["uav1"] and "ignored" in logs["sim"]
     assert "parameter sync_timeout" in logs["uav0"] and "parameter cmd_timeout" in logs["sim"]
     assert "falling back to the SINR prediction" in logs["uav0"]  # no cellular node here
     assert fuzz_clock >= 5 * 0.5, "the simulator stopped stepping under bad commands"

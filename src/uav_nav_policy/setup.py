@@ -29,6 +29,7 @@ setup(
     entry_points={
         'console_scripts': [
             'policy_node = uav_nav_policy.policy_node:main',
+            'policy_container = uav_nav_policy.policy_container:main',
         ],
     },
 )

@@ -23,7 +23,7 @@ from rclpy.node import Node
 from visualization_msgs.msg import Marker, MarkerArray
 
 from uav_msgs_py import conversions, frames, params, qos, topics
-from uav_msgs_py.node_main import run_nodes
+from uav_msgs_py.node_main import declare_executor, run_nodes
 from uav_msgs_py.scenario import Scenario, ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
 from uav_cellular_model.coverage import coverage_map
@@ -73,6 +73,7 @@ class CellularNode(Node):
         super().__init__("cellular_node", **kwargs)
         log = self.get_logger()
         self.throttle = Throttle(log.warning)
+        declare_executor(self)
         name = params.declare(self, "scenario", "paper", "scenario name or YAML path")
         try:
             self.scenario = load_scenario(name)

@@ -84,8 +84,8 @@ def odometry_msg(namespace: str, t_s: float, position, altitude: float, yaw: flo
     p.x, p.y, p.z = float(position[0]), float(position[1]), float(altitude)
     q = msg.pose.pose.orientation
     q.x, q.y, q.z, q.w = frames.yaw_to_quaternion(yaw)
-    body = frames.world_to_body(np.asarray(world_velocity, dtype=float), yaw)
-    msg.twist.twist.linear.x, msg.twist.twist.linear.y = float(body[0]), float(body[1])
+    msg.twist.twist.linear.x, msg.twist.twist.linear.y = frames.rotate(
+        float(world_velocity[0]), float(world_velocity[1]), -yaw)
     msg.twist.twist.angular.z = float(yaw_rate)
     return msg
 
@@ -109,15 +109,15 @@ def odometry_to_state(msg: Odometry, namespace: str | None = None) -> OdomState:
                          + (f" (expected {frames.base_link(namespace)!r})" if namespace else ""))
     p, q = msg.pose.pose.position, msg.pose.pose.orientation
     lin = msg.twist.twist.linear
-    require_finite("odometry", p.x, p.y, p.z, q.x, q.y, q.z, q.w, lin.x, lin.y)
+    values = (p.x, p.y, p.z, q.x, q.y, q.z, q.w, lin.x, lin.y)
+    if not all(map(math.isfinite, values)):  # the hot path: scalars, no numpy
+        raise BadMessage(f"odometry: non-finite value in {values!r}")
     if q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w < 1e-12:
         raise BadMessage("odometry: zero quaternion")
     yaw = frames.quaternion_to_yaw(q.x, q.y, q.z, q.w)
-    velocity = np.array([lin.x, lin.y], dtype=float)
-    if body:
-        velocity = frames.body_to_world(velocity, yaw)
-    return OdomState(from_stamp(msg.header.stamp), np.array([p.x, p.y], dtype=float), float(p.z),
-                     yaw, velocity, child)
+    vx, vy = frames.rotate(lin.x, lin.y, yaw) if body else (lin.x, lin.y)
+    return OdomState(from_stamp(msg.header.stamp), np.array([p.x, p.y]), p.z, yaw,
+                     np.array([vx, vy]), child)
 
 
 # --- commands ----------------------------------------------------------------------------------
@@ -143,10 +143,8 @@ def command_to_world(msg: TwistStamped, namespace: str, yaw: float) -> tuple[flo
                          f"(expected 'map' or {frames.base_link(namespace)!r})")
     lin = msg.twist.linear
     require_finite("cmd_vel", lin.x, lin.y)
-    velocity = np.array([lin.x, lin.y], dtype=float)
-    if kind == frames.BODY:
-        velocity = frames.body_to_world(velocity, yaw)
-    return from_stamp(msg.header.stamp), velocity
+    vx, vy = frames.rotate(lin.x, lin.y, yaw) if kind == frames.BODY else (lin.x, lin.y)
+    return from_stamp(msg.header.stamp), np.array([vx, vy])
 
 
 # --- goal and GBSs -----------------------------------------------------------------------------

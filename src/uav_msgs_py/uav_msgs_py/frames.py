@@ -49,6 +49,12 @@ def frame_uav_index(frame_id: str) -> int | None:
     return parse_uav_ns(head) if sep and tail == BASE_LINK else None
 
 
+def rotate(x: float, y: float, yaw: float) -> tuple[float, float]:
+    """One planar vector rotated by ``yaw``: body to world (``-yaw``: world to body). Scalars only."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return c * x - s * y, s * x + c * y
+
+
 def body_to_world(vec: np.ndarray, yaw: float | np.ndarray) -> np.ndarray:
     """Rotate body-frame (FLU) planar vectors (..., 2) into the map frame (ENU)."""
     vec = np.asarray(vec, dtype=float)

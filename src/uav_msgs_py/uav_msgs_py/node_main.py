@@ -7,6 +7,10 @@ printed to stderr); 1 for anything unexpected (with the traceback).
 
 from __future__ import annotations
 
+import ctypes
+import faulthandler
+import os
+import signal
 import sys
 import time
 import traceback
@@ -17,19 +21,45 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 
+EXECUTORS = ("single", "events")
+
+
+def make_executor(kind: str):
+    """``single``: rclpy's SingleThreadedExecutor; ``events``: rclpy's EventsExecutor
+    (rclpy.experimental in Jazzy: the same callbacks, dispatched from an event queue instead of
+    a wait set rebuilt on every wake-up, so far less overhead per message)."""
+    if kind == "events":
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor()
+    return SingleThreadedExecutor()
+
+
 def run_nodes(build: Callable[[], list[Node]], argv: list[str] | None = None,
-              done: Callable[[], bool] | None = None, linger_s: float = 0.0) -> int:
+              done: Callable[[], bool] | None = None, linger_s: float = 0.0,
+              hard_exit: bool | None = None) -> int:
     """Create the nodes ``build()`` returns, spin them in one executor until shutdown or ``done()``.
 
-    After ``done()`` the nodes keep spinning for ``linger_s`` seconds (so latched or last
-    messages reach their subscribers) before the process exits.
+    The executor is the one the first node's ``executor`` parameter names (``single``, the
+    default, or ``events``; see ``declare_executor``). After ``done()`` the nodes keep spinning
+    for ``linger_s`` seconds (so latched or last messages reach their subscribers) before the
+    process exits.
+
+    ``hard_exit`` (default: when ``argv`` is None, i.e. called as a process's main) ends the
+    process right after the nodes and the context are shut down, with output flushed, without
+    Python's interpreter teardown: with torch loaded that teardown can take seconds of CPU, which
+    dozens of nodes stopping together on two cores turn into a stop timeout.
     """
+    # `kill -USR1 <pid>` prints every thread's stack to the log (launch_sim does it to a node
+    # that does not stop in time, before killing it).
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     rclpy.init(args=sys.argv if argv is None else argv)
     nodes: list[Node] = []
     code = 0
     try:
         nodes = build()
-        executor = SingleThreadedExecutor()
+        kind = nodes[0].get_parameter("executor").value if nodes[0].has_parameter("executor") else "single"
+        executor = make_executor(kind)
         for node in nodes:
             executor.add_node(node)
         while rclpy.ok() and not (done is not None and done()):
@@ -55,4 +85,22 @@ def run_nodes(build: Callable[[], list[Node]], argv: list[str] | None = None,
             except Exception:  # noqa: BLE001 - shutting down anyway
                 pass
         rclpy.try_shutdown()
+    if hard_exit is None:
+        hard_exit = argv is None
+    if hard_exit:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        try:
+            ctypes.CDLL(None).fflush(None)  # C stdio: rcutils writes the console log there
+        except OSError:
+            pass
+        os._exit(code)
     return code
+
+
+def declare_executor(node: Node) -> str:
+    """Declare the ``executor`` parameter (read by ``run_nodes``) on a process's first node."""
+    from uav_msgs_py import params
+
+    return params.declare(node, "executor", "single", "single | events (rclpy EventsExecutor)",
+                          params.one_of(*EXECUTORS))

@@ -30,7 +30,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from uav_msgs_py import conversions, frames, params, qos, topics
-from uav_msgs_py.node_main import run_nodes
+from uav_msgs_py.node_main import declare_executor, run_nodes
 from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
 from uav_nav_policy.decider import Decider, node_variants
@@ -42,7 +42,9 @@ STAMP_EPS = 1e-9
 
 
 class PolicyNode(Node):
-    def __init__(self, namespace: str | None = None, **kwargs):
+    def __init__(self, namespace: str | None = None, odometry_hub=None, **kwargs):
+        """``odometry_hub`` (a policy_container's): feeds this node every UAV's validated
+        odometry from one shared subscription per topic instead of its own subscriptions."""
         super().__init__("policy_node", namespace=namespace, **kwargs)
         self.ns = self.get_namespace().strip("/")
         own = topics.parse_uav_ns(self.ns)
@@ -52,6 +54,7 @@ class PolicyNode(Node):
         self.own_id = own
         log = self.get_logger()
         self.throttle = Throttle(log.warning)
+        declare_executor(self)
         scenario_name = params.declare(self, "scenario", "paper", "scenario name or YAML path "
                                        "(static data: limits, obstacles, GBSs until /gbs arrives)")
         try:
@@ -97,6 +100,7 @@ class PolicyNode(Node):
         self.decider = Decider(variant, model or None, scenario, fallback, report=log.error,
                                fleet_size=fleet_size)
         self.pending: float | None = None      # own stamp a decision is being prepared for
+        self.waiting: set[int | str] = set()   # what the pending decision still waits for
         self.last: tuple[float, TwistStamped] | None = None  # last decision (stamp, command)
         self.sinr_fallback = False
         self.learner = None
@@ -106,8 +110,6 @@ class PolicyNode(Node):
         self.sinr_topic = topics.uav_topic(own, topics.SINR)
         self.cmd_pub = self.create_publisher(TwistStamped, topics.uav_topic(own, topics.CMD_VEL),
                                              qos.COMMAND)
-        self.create_subscription(Odometry, topics.uav_topic(own, topics.ODOM), self.on_own_odom,
-                                 qos.SENSOR_SUB)
         self.create_subscription(PoseStamped, topics.uav_topic(own, topics.GOAL), self.on_goal,
                                  qos.LATCHED)
         self.create_subscription(DiagnosticArray, self.sinr_topic, self.on_sinr, qos.SENSOR_SUB)
@@ -116,8 +118,13 @@ class PolicyNode(Node):
         self.peer_subs: dict[int, object] = {}
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.deadline = self.create_timer(sync_timeout, self.on_deadline, clock=wall, autostart=False)
-        self.create_timer(discovery_period, self.discover, clock=wall)
-        self.discover()
+        if odometry_hub is None:
+            self.create_subscription(Odometry, topics.uav_topic(own, topics.ODOM), self.on_own_odom,
+                                     qos.SENSOR_SUB)
+            self.create_timer(discovery_period, self.discover, clock=wall)
+            self.discover()
+        else:
+            odometry_hub.register(self)
         log.info(f"{self.ns}: variant {self.decider.variant}"
                  + (f" (requested {variant})" if self.decider.variant != variant else "")
                  + f", scenario {scenario.name}, sensing range {sensing:g} m"
@@ -148,6 +155,7 @@ class PolicyNode(Node):
 
     # --- discovery ---------------------------------------------------------------------------
     def discover(self) -> None:
+        """Subscribe to every UAV odometry topic in the graph (skipped when a hub feeds us)."""
         odom_topics = [name for name, types in self.get_topic_names_and_types() if ODOM_TYPE in types]
         for j, topic in topics.uav_topics_in(odom_topics, topics.ODOM).items():
             if j == self.own_id or j in self.peer_subs:
@@ -156,11 +164,22 @@ class PolicyNode(Node):
             self.peer_subs[j] = self.create_subscription(
                 Odometry, topic, lambda msg, j=j, ns=ns: self.on_peer_odom(j, ns, msg), qos.SENSOR_SUB)
             self.view.add_known(j)
+        self.refresh_sinr_source()
+
+    def refresh_sinr_source(self) -> None:
         self.view.sinr_expected = self.count_publishers(self.sinr_topic) > 0
 
     # --- callbacks ---------------------------------------------------------------------------
     def on_own_odom(self, msg: Odometry) -> None:
-        state = self.state_of(msg, self.ns, f"{self.ns}/odom")
+        self.on_own_state(self.state_of(msg, self.ns, f"{self.ns}/odom"))
+
+    def on_peer_odom(self, j: int, ns: str, msg: Odometry) -> None:
+        state = self.state_of(msg, ns, f"{ns}/odom")
+        if state is not None:
+            self.on_peer_state(j, state)
+
+    def on_own_state(self, state: State | None) -> None:
+        """A validated own odometry (None: a bad one, already reported) starts a decision."""
         if state is None:
             self.hold()
             return
@@ -180,12 +199,13 @@ class PolicyNode(Node):
             return
         self.view.set_own(state)
         self.pending = t
+        self.waiting = self.view.waiting_for(t)
         self.try_decide()
 
-    def on_peer_odom(self, j: int, ns: str, msg: Odometry) -> None:
-        state = self.state_of(msg, ns, f"{ns}/odom")
-        if state is not None:
-            self.view.set_peer(j, state)
+    def on_peer_state(self, j: int, state: State) -> None:
+        self.view.set_peer(j, state)
+        if self.pending is not None and j in self.waiting and state.stamp_s >= self.pending - STAMP_EPS:
+            self.waiting.discard(j)
             self.try_decide()
 
     def on_goal(self, msg: PoseStamped) -> None:
@@ -206,7 +226,9 @@ class PolicyNode(Node):
         self.view.set_sinr(reading.stamp_s, reading.sinr_db)
         if self.learner is not None and self.view.own is not None:
             self.learner.add(self.view.own.position, self.view.gbs_xy, reading.sinr_db)
-        self.try_decide()
+        if self.pending is not None and reading.stamp_s >= self.pending - STAMP_EPS:
+            self.waiting.discard("sinr")
+            self.try_decide()
 
     def on_gbs(self, msg: PoseArray) -> None:
         try:
@@ -230,13 +252,15 @@ class PolicyNode(Node):
         if mine is not None and mine.outcome != "flying" and self.pending is not None:
             self.pending = None
             self.deadline.cancel()
-        self.try_decide()
+        if self.pending is not None:
+            self.waiting &= self.view.waiting_for(self.pending)
+            self.try_decide()
 
     def on_deadline(self) -> None:
         self.deadline.cancel()
         if self.pending is None or self.view.goal is None:
             return
-        waiting = self.view.waiting_for(self.pending)
+        waiting = self.view.waiting_for(self.pending) & self.waiting
         if waiting:
             self.view.give_up(waiting)
             names = ", ".join(str(w) if w == "sinr" else topics.uav_ns(int(w))
@@ -246,12 +270,17 @@ class PolicyNode(Node):
 
     # --- decisions ---------------------------------------------------------------------------
     def try_decide(self) -> None:
+        """Decide for the pending stamp once nothing it waits for is missing (and a goal is known).
+
+        ``waiting`` is computed once per stamp (FleetView.waiting_for) and shrinks as the data
+        arrives, so a message costs O(1) here, not a scan of the fleet.
+        """
         if self.pending is None:
             return
         if self.view.goal is None:
             self.throttle.report("no-goal", f"no goal on {self.ns}/goal yet: holding")
             return
-        if self.view.waiting_for(self.pending):
+        if self.waiting:
             if self.deadline.is_canceled():
                 self.deadline.reset()
             return
@@ -259,6 +288,7 @@ class PolicyNode(Node):
 
     def decide(self) -> None:
         t, self.pending = self.pending, None
+        self.waiting = set()
         self.deadline.cancel()
         obs = self.view.observation()
         if math.isnan(float(obs.sinr_db[0, 0])):
@@ -280,6 +310,7 @@ class PolicyNode(Node):
         self.view.reset()
         self.decider.reset()
         self.pending, self.last = None, None
+        self.waiting = set()
         self.deadline.cancel()
 
     def _make_learner(self):

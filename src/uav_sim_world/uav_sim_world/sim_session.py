@@ -22,11 +22,13 @@ STAMP_TOLERANCE_S = 1e-6
 class SimSession:
     """A single episode stepped with externally supplied world-frame velocity commands."""
 
-    def __init__(self, scenario: Scenario, case: Case, cmd_timeout_s: float = 0.5):
+    def __init__(self, scenario: Scenario, case: Case, cmd_timeout_s: float = 0.5,
+                 disconnection_ends_flight: bool = True):
         self.scenario = scenario
         self.case = case
         self.cmd_timeout_s = cmd_timeout_s
-        self.world = BatchedWorld(scenario, [case], record=True)
+        self.world = BatchedWorld(scenario, [case], record=True,
+                                  disconnection_ends_flight=disconnection_ends_flight)
         self.agents = case.agents
         self.cmd = np.zeros((self.agents, 2))
         self.cmd_stamp = np.full(self.agents, -np.inf)
@@ -119,6 +121,7 @@ class SimSession:
             "end_time_s": w.end_time[0].tolist(),
             "straight_time_s": w.straight_time[0].tolist(),
             "min_separation_m": w.min_separation[0].tolist(),
+            "disconnected_checks": w.disconnected_checks[0].tolist(),
             "held_steps": self.held.tolist(),
             "commanded_steps": self.commanded.tolist(),
         }

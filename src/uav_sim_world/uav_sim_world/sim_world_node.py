@@ -37,7 +37,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from uav_msgs_py import conversions, params, qos, topics
-from uav_msgs_py.node_main import run_nodes
+from uav_msgs_py.node_main import declare_executor, run_nodes
 from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle
 from uav_sim_world.cases import KINDS, SPLITS, CaseError, CaseGenerator
@@ -50,6 +50,7 @@ class SimWorldNode(Node):
     def __init__(self, **kwargs):
         super().__init__("sim_world_node", **kwargs)
         self.throttle = Throttle(self.get_logger().warning)
+        declare_executor(self)
         scenario_name = params.declare(self, "scenario", "paper", "shipped scenario name or YAML path")
         uavs = params.declare(self, "uavs", 2, "number of UAVs (namespaces uav0..uav<N-1>)",
                               lambda v: None if 1 <= v <= 1000 else "must be in 1..1000")
@@ -76,6 +77,9 @@ class SimWorldNode(Node):
         self.expect_subscribers = params.declare(self, "expect_subscribers", -1,
                                                  "subscribers per odometry topic to wait for "
                                                  "before step 0 (-1: uavs)")
+        ends_flight = params.declare(self, "disconnection_ends_flight", True,
+                                     "a disconnection ends the UAV's flight (as in the paper); "
+                                     "false: it is only counted")
         self.record_path = params.declare(self, "record", "", "write the run record (JSON) here")
         self.exit_when_done = params.declare(self, "exit_when_done", True,
                                              "exit when every UAV has finished")
@@ -87,7 +91,7 @@ class SimWorldNode(Node):
             case = CaseGenerator(self.scenario).make(case_kind, uavs, seed)
         except (ScenarioError, CaseError, ValueError) as exc:
             raise SystemExit(f"sim_world_node: error: {exc}") from None
-        self.session = SimSession(self.scenario, case, cmd_timeout)
+        self.session = SimSession(self.scenario, case, cmd_timeout, ends_flight)
         self.altitude = self.scenario.uav.altitude_m
         self.ns = [topics.uav_ns(j) for j in range(uavs)]
         self.odom_topics = [topics.uav_topic(j, topics.ODOM) for j in range(uavs)]

@@ -1,0 +1,227 @@
+#!/usr/bin/env python3
+"""Benchmark the ROS 2 stack in realtime mode: latency, on-time cycles, CPU and memory per node.
+
+    .venv/bin/python scripts/bench_ros.py --uavs 8 [--container K] [--policy V] [--json FILE]
+
+Runs the whole stack through launch_sim (realtime, ``--rate-hz`` steps per second, default 10;
+``disconnection_ends_flight`` off so every UAV keeps flying until it arrives, collides or is
+stuck) for ``--episodes`` cases and reports:
+
+- odometry-to-command latency p50 / p99: from the simulator publishing a step's odometry to it
+  receiving that UAV's command for the step (the full loop: DDS out, peer sync, the policy,
+  DDS back), as the simulator measures it;
+- the fraction of control cycles on time: commands that came back within one period (1 /
+  rate_hz), over every UAV-step flown;
+- CPU (percent of one core, averaged over the flight, start-up excluded) and peak resident
+  memory of every node process, read from /proc.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+import launch_sim  # noqa: E402
+
+CLK_TCK = __import__("os").sysconf("SC_CLK_TCK")
+
+
+def _tree(pid: int) -> list[int]:
+    """pid and all its descendants (a `ros2 run` wrapper's node included)."""
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        out.append(p)
+        try:
+            for task in Path(f"/proc/{p}/task").iterdir():
+                todo += [int(c) for c in (task / "children").read_text().split()]
+        except OSError:
+            pass
+    return out
+
+
+def _cpu_rss(pid: int) -> tuple[float, int]:
+    """(CPU seconds, RSS kB) of a process tree."""
+    cpu, rss = 0.0, 0
+    for p in _tree(pid):
+        try:
+            fields = Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()
+            cpu += (int(fields[11]) + int(fields[12])) / CLK_TCK
+            for line in Path(f"/proc/{p}/status").read_text().splitlines():
+                if line.startswith("VmRSS:"):
+                    rss += int(line.split()[1])
+        except (OSError, IndexError, ValueError):
+            pass
+    return cpu, rss
+
+
+class Sampler(threading.Thread):
+    """Samples CPU time and RSS of every child every ``period`` s; marks the flight's start."""
+
+    def __init__(self, children, sim_log: Path, period: float = 0.25):
+        super().__init__(daemon=True)
+        self.children, self.sim_log, self.period = children, sim_log, period
+        self.samples: list[tuple[float, dict[str, tuple[float, int]]]] = []
+        self.flight_start: float | None = None
+        self.stop_flag = threading.Event()
+
+    def run(self):
+        while not self.stop_flag.is_set():
+            now = time.monotonic()
+            if self.flight_start is None and self.sim_log.is_file() \
+                    and "starting the flight" in self.sim_log.read_text(errors="replace"):
+                self.flight_start = now
+            running = {c.name: _cpu_rss(c.proc.pid) for c in self.children
+                       if c.proc is not None and c.proc.poll() is None}
+            self.samples.append((now, running))
+            if not running:
+                return
+            self.stop_flag.wait(self.period)
+
+    def per_node(self) -> dict[str, dict[str, float]]:
+        """CPU % of one core over the flight and peak RSS (MB) per node."""
+        start = self.flight_start if self.flight_start is not None else self.samples[0][0]
+        flight = [(t, s) for t, s in self.samples if t >= start]
+        out = {}
+        names = {n for _, s in flight for n in s}
+        for name in sorted(names):
+            seen = [(t, s[name]) for t, s in flight if name in s]
+            if len(seen) < 2:
+                continue
+            (t0, (c0, _)), (t1, (c1, _)) = seen[0], seen[-1]
+            out[name] = {"cpu_percent": 100.0 * (c1 - c0) / max(t1 - t0, 1e-9),
+                         "rss_mb": max(r for _, (_, r) in seen) / 1024.0}
+        return out
+
+
+def run_once(args, seed: int, run_dir: Path) -> dict:
+    launch_args = launch_sim.build_parser().parse_args([
+        "--uavs", str(args.uavs), "--scenario", args.scenario, "--policy", args.policy,
+        "--seed", str(seed), "--case", args.case, "--rate-hz", str(args.rate_hz),
+        "--container", str(args.container), "--run-dir", str(run_dir), "--quiet",
+        "--executor", args.executor,
+        "--sim-param", "disconnection_ends_flight:=false", "--sim-param", "startup_timeout:=300.0",
+        "--timeout", str(args.timeout)])
+    holder = {}
+
+    def on_started(children):
+        holder["sampler"] = Sampler(children, run_dir / "logs" / "sim_world_node.log")
+        holder["sampler"].start()
+
+    status = launch_sim.run(launch_args, on_started=on_started)
+    sampler = holder["sampler"]
+    sampler.stop_flag.set()
+    sampler.join(5)
+    record = json.loads((run_dir / "record.json").read_text()) if (run_dir / "record.json").is_file() else {}
+    return {"status": status, "record": record, "nodes": sampler.per_node()}
+
+
+def summarise(runs: list[dict], args) -> dict:
+    latency = np.concatenate([np.array(l, dtype=float) for r in runs for l in r["record"].get("latency_s", [])]
+                             or [np.array([])]) * 1000.0
+    cycles = sum(sum(r["record"].get("cycles", [])) for r in runs)
+    on_time = sum(sum(r["record"].get("on_time_cycles", [])) for r in runs)
+    held = sum(sum(r["record"].get("held_steps", [])) for r in runs)
+    roles: dict[str, list[dict]] = {}
+    for r in runs:
+        for name, stats in r["nodes"].items():
+            role = ("policy_container" if name.startswith("policy_container")
+                    else "policy_node" if name.startswith("policy_uav") else name)
+            roles.setdefault(role, []).append(stats)
+    nodes = {role: {"processes_per_run": len(v) // len(runs),
+                    "cpu_percent_mean": float(np.mean([s["cpu_percent"] for s in v])),
+                    "cpu_percent_max": float(np.max([s["cpu_percent"] for s in v])),
+                    "rss_mb_mean": float(np.mean([s["rss_mb"] for s in v])),
+                    "rss_mb_max": float(np.max([s["rss_mb"] for s in v]))} for role, v in roles.items()}
+    total_cpu = float(np.mean([sum(s["cpu_percent"] for s in r["nodes"].values()) for r in runs]))
+    total_rss = float(np.mean([sum(s["rss_mb"] for s in r["nodes"].values()) for r in runs]))
+    outcomes: dict[str, int] = {}
+    for r in runs:
+        for o in r["record"].get("outcomes", []):
+            outcomes[o] = outcomes.get(o, 0) + 1
+    return {
+        "uavs": args.uavs, "policy": args.policy, "container": args.container, "rate_hz": args.rate_hz,
+        "executor": args.executor,
+        "scenario": args.scenario, "case": args.case, "episodes": len(runs),
+        "status": [r["status"] for r in runs],
+        "latency_ms_p50": float(np.percentile(latency, 50)) if latency.size else float("nan"),
+        "latency_ms_p99": float(np.percentile(latency, 99)) if latency.size else float("nan"),
+        "latency_ms_max": float(latency.max()) if latency.size else float("nan"),
+        "latency_samples": int(latency.size),
+        "cycles": int(cycles), "on_time_fraction": on_time / cycles if cycles else float("nan"),
+        "held_fraction": held / cycles if cycles else float("nan"),
+        "total_cpu_percent": total_cpu, "total_rss_mb": total_rss, "nodes": nodes,
+        "outcomes": outcomes,
+    }
+
+
+def print_summary(s: dict) -> None:
+    how = f"{s['container']} per container" if s["container"] else "one process each"
+    print(f"\nROS stack, {s['uavs']} UAVs ({s['policy']}, policy nodes {how}, {s['executor']} executor), "
+          f"realtime {s['rate_hz']:g} Hz, "
+          f"{s['episodes']} episode(s) of {s['scenario']}/{s['case']}")
+    print(f"  odometry-to-command latency: p50 {s['latency_ms_p50']:.1f} ms, p99 {s['latency_ms_p99']:.1f} ms, "
+          f"max {s['latency_ms_max']:.1f} ms ({s['latency_samples']} commands)")
+    print(f"  cycles on time: {100 * s['on_time_fraction']:.2f} % of {s['cycles']} UAV-steps "
+          f"(held for lack of a fresh command: {100 * s['held_fraction']:.2f} %)")
+    print(f"  {'node':<18} {'procs':>5} {'CPU % mean':>10} {'CPU % max':>9} {'RSS MB mean':>11} {'RSS MB max':>10}")
+    for role, n in s["nodes"].items():
+        print(f"  {role:<18} {n['processes_per_run']:>5} {n['cpu_percent_mean']:>10.1f} "
+              f"{n['cpu_percent_max']:>9.1f} {n['rss_mb_mean']:>11.0f} {n['rss_mb_max']:>10.0f}")
+    print(f"  total: CPU {s['total_cpu_percent']:.0f} % of one core, RSS {s['total_rss_mb']:.0f} MB; "
+          f"outcomes {s['outcomes']}; exit status {s['status']}")
+
+
+def default_policy(agents: int) -> str:
+    try:
+        from uav_nav_policy.registry import make_policy
+
+        make_policy("rltcw-sp", agents=agents)
+        return "rltcw-sp"
+    except Exception:  # noqa: BLE001 - no trained model: benchmark ORCA
+        return "orca"
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--uavs", type=int, required=True)
+    p.add_argument("--policy", default="", help="default: rltcw-sp if its model loads, else orca")
+    p.add_argument("--container", type=int, default=0, help="policy nodes per process (0: one each)")
+    p.add_argument("--rate-hz", type=float, default=10.0)
+    p.add_argument("--executor", choices=("single", "events"), default="single",
+                   help="rclpy executor of every node process")
+    p.add_argument("--scenario", default="paper")
+    p.add_argument("--case", default="circle")
+    p.add_argument("--seed", type=int, default=2_000_000)
+    p.add_argument("--episodes", type=int, default=1)
+    p.add_argument("--timeout", type=float, default=600.0)
+    p.add_argument("--run-dir", default="", help="default: runs/bench-<time>")
+    p.add_argument("--json", type=Path, help="write the summary here")
+    args = p.parse_args(argv)
+    args.policy = args.policy or default_policy(args.uavs)
+    base = Path(args.run_dir or ROOT / "runs" / time.strftime("bench-%Y%m%d-%H%M%S"))
+    runs = []
+    for e in range(args.episodes):
+        run_dir = base / f"n{args.uavs}-c{args.container}-e{e}"
+        runs.append(run_once(args, args.seed + e, run_dir))
+        print(f"episode {e}: exit {runs[-1]['status']}, outcomes {runs[-1]['record'].get('outcomes')}",
+              flush=True)
+    summary = summarise(runs, args)
+    print_summary(summary)
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(summary, indent=2) + "\n")
+    return 0 if all(r["status"] == 0 for r in runs) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,102 @@
+"""``ros2 run uav_nav_policy policy_container --ros-args -p uavs:="[0, 1, 2]" ...``: several policy nodes.
+
+Hosts one ``PolicyNode`` per listed UAV in one process, as a ROS component container does: each
+is its own node (``/uav<i>/policy_node``) with its own namespace, parameters, publishers,
+subscriptions (goal, SINR, GBSs, outcomes) and decision state. What they share is the process
+(one import of numpy / torch / rclpy, one executor) and, like intra-process communication in a
+component container, the odometry transport: the container holds one subscription per
+``/uav<j>/odom`` topic and hands every validated message to each hosted node (as its own state
+or as a peer's), so N hosted nodes cost N odometry callbacks per step instead of N².
+
+Parameters given with ``-p`` or ``--params-file`` apply to every hosted node (a params file may
+also target one node by its full name, ``/uav3/policy_node``). The container's own parameters:
+``uavs`` (the UAV indices to host) and ``discovery_period``.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+
+from uav_msgs_py import conversions, params, qos, topics
+from uav_msgs_py.node_main import declare_executor, run_nodes
+from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
+from uav_nav_policy.fleet_view import State
+from uav_nav_policy.policy_node import ODOM_TYPE, PolicyNode
+
+
+def _uav_list(value) -> str | None:
+    ids = list(value)
+    if not ids or not all(isinstance(i, int) and not isinstance(i, bool) and i >= 0 for i in ids):
+        return "must be a non-empty list of UAV indices >= 0"
+    return None if len(set(ids)) == len(ids) else "lists a UAV twice"
+
+
+class OdometryHub:
+    """One subscription per UAV odometry topic in the process, fanned out to the hosted nodes."""
+
+    def __init__(self, host: Node, discovery_period: float):
+        self.host = host
+        self.nodes: dict[int, PolicyNode] = {}
+        self.subs: dict[int, object] = {}
+        self.throttle = Throttle(host.get_logger().warning)
+        host.create_timer(discovery_period, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def register(self, node: PolicyNode) -> None:
+        self.nodes[node.own_id] = node
+
+    def discover(self) -> None:
+        odom_topics = [n for n, types in self.host.get_topic_names_and_types() if ODOM_TYPE in types]
+        wanted = topics.uav_topics_in(odom_topics, topics.ODOM)
+        for i in self.nodes:  # every hosted UAV's own odometry, even before it appears
+            wanted.setdefault(i, topics.uav_topic(i, topics.ODOM))
+        for j, topic in wanted.items():
+            if j in self.subs:
+                continue
+            self.subs[j] = self.host.create_subscription(
+                Odometry, topic, lambda msg, j=j: self.on_odom(j, msg), qos.SENSOR_SUB)
+            for node in self.nodes.values():
+                node.view.add_known(j)
+        for node in self.nodes.values():
+            node.refresh_sinr_source()
+
+    def on_odom(self, j: int, msg: Odometry) -> None:
+        ns = topics.uav_ns(j)
+        what = f"{ns}/odom"
+        state = None
+        try:
+            odom = conversions.odometry_to_state(msg, ns)
+            node = self.nodes.get(j)
+            clock_node = node if node is not None else next(iter(self.nodes.values()))
+            check_stamp(odom.stamp_s, clock_node.now_s(), clock_node.max_future, clock_node.max_age, what)
+            state = State(odom.stamp_s, odom.position, odom.velocity, odom.yaw)
+        except BadMessage as exc:
+            self.throttle.report(what, f"{what}: ignored: {exc}")
+        for i, node in self.nodes.items():
+            if i == j:
+                node.on_own_state(state)
+            elif state is not None:
+                node.on_peer_state(j, state)
+
+
+def main(argv: list[str] | None = None) -> int:
+    def build() -> list[Node]:
+        host = Node("policy_container")
+        ids = params.declare(host, "uavs", [0], "UAV indices to host (one policy node each)", _uav_list)
+        period = params.declare(host, "discovery_period", 0.5, "wall s between ROS graph scans",
+                                params.positive)
+        declare_executor(host)
+        hub = OdometryHub(host, period)
+        nodes: list[Node] = [host] + [PolicyNode(namespace=f"/uav{i}", odometry_hub=hub) for i in ids]
+        hub.discover()
+        host.get_logger().info(f"hosting {len(ids)} policy nodes: {', '.join(f'uav{i}' for i in ids)}")
+        return nodes
+
+    return run_nodes(build, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
