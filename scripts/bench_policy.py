@@ -30,15 +30,18 @@ from uav_sim_world.world import BatchedWorld  # noqa: E402
 
 def crowded_observations(scenario, count: int):
     """Observations of UAV 0 among 5 UAVs (so 4 neighbours), from flights of test cases."""
-    cases = CaseGenerator(scenario).make_many("circle", 5, SPLITS["test"][0], 8)
-    world = BatchedWorld(scenario, cases, disconnection_ends_flight=False)
-    observations = []
+    generator = CaseGenerator(scenario)
     rng = np.random.default_rng(0)
-    while len(observations) < count and not world.done:
-        obs = world.observe()
-        for b in range(len(cases)):
-            observations.append(slice_obs(obs, b))
-        world.step(rng.normal(0, 3, world.position.shape) + (world.goal - world.position) * 0.05)
+    observations = []
+    first = SPLITS["test"][0]
+    while len(observations) < count:
+        cases = generator.make_many("circle", 5, first, 16)
+        first += 16
+        world = BatchedWorld(scenario, cases, disconnection_ends_flight=False)
+        for _ in range(20):
+            obs = world.observe()
+            observations += [slice_obs(obs, b) for b in range(len(cases)) if obs.neighbour_mask[b, 0].sum() == 4]
+            world.step(rng.normal(0, 3, world.position.shape) + (world.goal - world.position) * 0.05)
     return observations[:count]
 
 
@@ -84,7 +87,7 @@ def main() -> None:
     result = {"p50_ms": round(float(np.percentile(lat, 50)), 3), "p99_ms": round(float(np.percentile(lat, 99)), 3),
               "decisions_per_s": round(float(per_s)), "decisions_timed": len(lat), "threads": 1,
               "actions": single.actions.size, "neighbours": int(observations[0].neighbour_mask.sum())}
-    print(f"single UAV decision ({result['actions']} actions, 4 neighbours, 8 GBSs, filterpy filter): "
+    print(f"single UAV decision ({result['actions']} actions, {result['neighbours']} neighbours, 8 GBSs, filterpy filter): "
           f"p50 {result['p50_ms']:.3f} ms, p99 {result['p99_ms']:.3f} ms over {len(lat)} decisions")
     print(f"batched (256 episodes x 2 UAVs): {result['decisions_per_s']:,} decisions/s")
     if args.json:
