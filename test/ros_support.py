@@ -22,7 +22,7 @@ LEARNED = "rltcw-sp"
 
 
 def learned_variant(agents: int) -> str | None:
-    """``rltcw-sp`` if the registry has it and its shipped model loads, else None."""
+    """``rltcw-sp`` if the registry has it and its shipped model for ``agents`` UAVs loads."""
     from uav_nav_policy.registry import make_policy, policy_names
 
     if LEARNED not in policy_names():
@@ -34,9 +34,12 @@ def learned_variant(agents: int) -> str | None:
     return LEARNED
 
 
-def flying_policy(agents: int) -> str:
-    """The policy the ROS tests fly: the learned one when available, else ORCA."""
-    return learned_variant(agents) or "orca"
+def learned_fleet(preferred: int = 3) -> int | None:
+    """The largest fleet size <= ``preferred`` (at least 2) the shipped rltcw-sp weights serve."""
+    for agents in range(preferred, 1, -1):
+        if learned_variant(agents):
+            return agents
+    return None
 
 
 def launch(run_dir: Path, *args: str, timeout_s: float = 150.0) -> subprocess.CompletedProcess:

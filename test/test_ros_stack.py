@@ -8,11 +8,15 @@
 - a failing node makes launch_sim exit non-zero;
 - a policy node (and the simulator) survive a stream of bad messages and keep publishing.
 
-The policy flown is ``rltcw-sp`` when its model is available, else ORCA (see ros_support).
+ORCA is always flown; ``rltcw-sp`` too when its shipped weights load: in the goal test with 3
+UAVs (skipped, saying why, if the core run of the shipped model wins none of the candidate
+cases), in the parity tests with the largest fleet its weights serve (2 UAVs for the 2-UAV
+networks).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import re
@@ -25,7 +29,7 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from ros_support import ROOT, Domain, flying_policy, launch, launch_sim, learned_variant, stop  # noqa: E402
+from ros_support import LEARNED, ROOT, Domain, launch, launch_sim, learned_fleet, learned_variant, stop  # noqa: E402
 
 from uav_msgs_py.scenario import load_scenario  # noqa: E402
 from uav_nav_policy.registry import make_policy  # noqa: E402
@@ -36,25 +40,40 @@ from uav_sim_world.run_record import read_record  # noqa: E402
 AGENTS = 3
 SCENARIO = "paper"
 FIRST_SEED = 2_000_000
-CONTAINER = ("--container", "2", "--executor", "events")  # 2 + 1 policy nodes in two processes
-PARITY_RUNS = [("orca", ()), ("orca", CONTAINER)] + (
-    [(v, ()), (v, CONTAINER)] if (v := learned_variant(AGENTS)) else [])
+CANDIDATES = 60
+LEARNED_CANDIDATES = 16
+CONTAINER = ("--container", "2", "--executor", "events")  # policy nodes in two processes
+LEARNED_AGENTS = learned_fleet(AGENTS)
+LEARNED_SEED = 2_000_005   # a random case where the shipped 2-UAV rltcw-sp UAVs pass within 14 m
+GOAL_POLICIES = ["orca"] + ([LEARNED] if learned_variant(AGENTS) else [])
 
 
-def core_run(policy: str, seed: int):
+def parity_runs() -> list[tuple[str, int, str, tuple]]:
+    """(policy, UAVs, seed kind, extra launch arguments) of every parity check."""
+    runs = [("orca", AGENTS, "easy", ("--executor", "single")), ("orca", AGENTS, "easy", CONTAINER)]
+    if LEARNED_AGENTS:
+        runs += [(LEARNED, LEARNED_AGENTS, "fixed", ("--executor", "events")),
+                 (LEARNED, LEARNED_AGENTS, "fixed", CONTAINER)]
+    return runs
+
+
+def core_run(policy: str, seed: int, agents: int = AGENTS):
+    """The run ``uav-eval`` makes of this case: run_policy with the registry's policy."""
     scenario = load_scenario(SCENARIO)
-    case = CaseGenerator(scenario).make("random", AGENTS, seed)
-    return run_policy(scenario, make_policy(policy, agents=AGENTS), [case], record=1)
+    case = CaseGenerator(scenario).make("random", agents, seed)
+    return run_policy(scenario, make_policy(policy, agents=agents), [case], record=1)
 
 
-def easy_seed(policy: str) -> int:
-    """The first test-range case the core run of ``policy`` wins with every UAV."""
+@functools.cache
+def easy_seed(policy: str, agents: int = AGENTS) -> int | None:
+    """The first test-range case the core run of ``policy`` wins with every UAV (None: none)."""
     scenario = load_scenario(SCENARIO)
-    cases = CaseGenerator(scenario).make_many("random", AGENTS, FIRST_SEED, 60)
-    result = run_policy(scenario, make_policy(policy, agents=AGENTS), cases)
+    # the learned policies decide far slower in the batched core than ORCA: fewer candidates
+    count = CANDIDATES if policy == "orca" else LEARNED_CANDIDATES
+    cases = CaseGenerator(scenario).make_many("random", agents, FIRST_SEED, count)
+    result = run_policy(scenario, make_policy(policy, agents=agents), cases)
     wins = np.flatnonzero((result.outcome == 1).all(axis=1))
-    assert wins.size, f"{policy} wins no case of {AGENTS} UAVs among the first 60 on {SCENARIO}"
-    return FIRST_SEED + int(wins[0])
+    return FIRST_SEED + int(wins[0]) if wins.size else None
 
 
 @pytest.fixture(scope="module")
@@ -62,11 +81,11 @@ def lockstep_run(tmp_path_factory):
     """``launch_sim.sh --lockstep`` runs, cached per (policy, seed, extra arguments)."""
     cache: dict[tuple, tuple] = {}
 
-    def get(policy: str, seed: int, extra: tuple[str, ...] = ()):
-        key = (policy, seed, extra)
+    def get(policy: str, seed: int, extra: tuple[str, ...] = (), agents: int = AGENTS):
+        key = (policy, seed, extra, agents)
         if key not in cache:
             run_dir = tmp_path_factory.mktemp(f"lockstep-{policy}")
-            proc = launch(run_dir, "--uavs", str(AGENTS), "--scenario", SCENARIO, "--policy", policy,
+            proc = launch(run_dir, "--uavs", str(agents), "--scenario", SCENARIO, "--policy", policy,
                           "--seed", str(seed), "--case", "random", "--lockstep", *extra)
             record = read_record(run_dir / "record.json") if (run_dir / "record.json").is_file() else None
             cache[key] = (proc, record, run_dir)
@@ -80,9 +99,14 @@ def _explain(proc, run_dir: Path) -> str:
     return f"rc={proc.returncode}\nstdout:\n{proc.stdout}\nstderr:\n{proc.stderr}{logs}"
 
 
-def test_three_uavs_launched_in_lockstep_reach_their_goals(lockstep_run):
-    policy = flying_policy(AGENTS)
-    proc, record, run_dir = lockstep_run(policy, easy_seed(policy))
+@pytest.mark.parametrize("policy", GOAL_POLICIES)
+def test_three_uavs_launched_in_lockstep_reach_their_goals(policy, lockstep_run):
+    seed = easy_seed(policy)
+    if seed is None:
+        assert policy != "orca", f"ORCA wins none of the first {CANDIDATES} cases"
+        pytest.skip(f"the core run of the shipped {policy} wins none of the first {LEARNED_CANDIDATES} "
+                    f"{AGENTS}-UAV cases either: nothing for the ROS run to reproduce")
+    proc, record, run_dir = lockstep_run(policy, seed)
     assert proc.returncode == 0, _explain(proc, run_dir)
     assert record["outcomes"] == ["success"] * AGENTS, proc.stdout
     assert record["policy"] == policy and record["step_mode"] == "lockstep"
@@ -94,13 +118,15 @@ def test_three_uavs_launched_in_lockstep_reach_their_goals(lockstep_run):
     assert f"variant {policy}" in log
 
 
-@pytest.mark.parametrize("policy,extra", PARITY_RUNS,
-                         ids=[f"{p}-{'container' if e else 'processes'}" for p, e in PARITY_RUNS])
-def test_lockstep_ros_run_equals_the_core_run(policy, extra, lockstep_run):
-    seed = easy_seed(policy)
-    proc, record, run_dir = lockstep_run(policy, seed, extra)
+@pytest.mark.parametrize("policy,agents,seed_kind,extra", parity_runs(),
+                         ids=[f"{p}-{n}uav-{'container' if '--container' in e else 'processes'}"
+                              for p, n, _, e in parity_runs()])
+def test_lockstep_ros_run_equals_the_core_run(policy, agents, seed_kind, extra, lockstep_run):
+    seed = easy_seed(policy) if seed_kind == "easy" else LEARNED_SEED
+    proc, record, run_dir = lockstep_run(policy, seed, extra, agents)
     assert proc.returncode == 0, _explain(proc, run_dir)
-    core = core_run(policy, seed)
+    assert f"variant {policy}" in next((run_dir / "logs").glob("policy_*.log")).read_text()
+    core = core_run(policy, seed, agents)
     ros_xy = np.array(record["positions"])
     core_xy = core.trajectories[0]
     assert ros_xy.shape == core_xy.shape, (ros_xy.shape, core_xy.shape)
@@ -331,3 +357,15 @@ def test_policy_node_survives_bad_messages_and_keeps_publishing(tmp_path):
     assert "falling back to the SINR prediction" in logs["uav0"]  # no cellular node here
     assert fuzz_clock >= 5 * 0.5, "the simulator stopped stepping under bad commands"
     assert all(code == 0 for code in codes.values()), codes
+
+
+@pytest.mark.skipif(not LEARNED_AGENTS, reason="no shipped rltcw-sp weights")
+def test_policy_nodes_learn_sinr_online(tmp_path):
+    proc = launch(tmp_path, "--uavs", str(LEARNED_AGENTS), "--scenario", SCENARIO, "--policy", LEARNED,
+                  "--seed", str(LEARNED_SEED), "--lockstep", "--online-sinr-learning", *CONTAINER)
+    assert proc.returncode == 0, _explain(proc, tmp_path)
+    log = "".join(p.read_text() for p in (tmp_path / "logs").glob("policy_*.log"))
+    assert "online SINR learning" in log
+    pairs = [int(n) for n in re.findall(r"online SINR learning: (\d+) pairs in D_w", log)]
+    # every step's own measurement went into D_w (the refits themselves: test_online_sinr.py)
+    assert pairs and max(pairs) >= 50, log[-3000:]

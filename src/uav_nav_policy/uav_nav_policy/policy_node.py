@@ -97,13 +97,18 @@ class PolicyNode(Node):
             scenario = replace(scenario, uav=replace(scenario.uav, sensing_range_m=sensing))
         self.scenario = scenario
         self.view = FleetView(own, scenario, sensing, neighbour_timeout, peer_timeout, sinr_timeout)
+        torch_threads = params.declare(self, "torch_threads", 1, "torch intra-op threads (small "
+                                       "networks, many nodes: 1)", lambda v: None if v >= 1 else "must be >= 1")
         self.decider = Decider(variant, model or None, scenario, fallback, report=log.error,
                                fleet_size=fleet_size)
+        if "torch" in sys.modules:
+            sys.modules["torch"].set_num_threads(torch_threads)
         self.pending: float | None = None      # own stamp a decision is being prepared for
         self.waiting: set[int | str] = set()   # what the pending decision still waits for
         self.last: tuple[float, TwistStamped] | None = None  # last decision (stamp, command)
         self.sinr_fallback = False
         self.learner = None
+        self.unlabelled = None  # a SINR reading waiting for the own position of its stamp
         if self.online_learning:
             self.learner = self._make_learner()
 
@@ -125,6 +130,8 @@ class PolicyNode(Node):
             self.discover()
         else:
             odometry_hub.register(self)
+        if self.learner is not None:
+            self.create_timer(10.0, lambda: self.get_logger().info(self.learning_status()), clock=wall)
         log.info(f"{self.ns}: variant {self.decider.variant}"
                  + (f" (requested {variant})" if self.decider.variant != variant else "")
                  + f", scenario {scenario.name}, sensing range {sensing:g} m"
@@ -198,6 +205,8 @@ class PolicyNode(Node):
         if self.pending is not None and t <= self.pending + STAMP_EPS:
             return
         self.view.set_own(state)
+        if self.learner is not None:
+            self.label_measurement()
         self.pending = t
         self.waiting = self.view.waiting_for(t)
         self.try_decide()
@@ -224,8 +233,9 @@ class PolicyNode(Node):
             self.throttle.report("sinr", f"{self.sinr_topic}: ignored: {exc}")
             return
         self.view.set_sinr(reading.stamp_s, reading.sinr_db)
-        if self.learner is not None and self.view.own is not None:
-            self.learner.add(self.view.own.position, self.view.gbs_xy, reading.sinr_db)
+        if self.learner is not None:
+            self.unlabelled = reading
+            self.label_measurement()
         if self.pending is not None and reading.stamp_s >= self.pending - STAMP_EPS:
             self.waiting.discard("sinr")
             self.try_decide()
@@ -322,6 +332,25 @@ class PolicyNode(Node):
             self.get_logger().error(f"online_sinr_learning: variant {self.decider.variant} has no "
                                     "SINR network to learn; ignored")
         return learner
+
+    def label_measurement(self) -> None:
+        """Add the latest SINR reading to D_w with the own position of the same stamp (the SINR
+        and the odometry of a step may arrive in either order)."""
+        own, reading = self.view.own, self.unlabelled
+        if own is not None and reading is not None and abs(own.stamp_s - reading.stamp_s) <= STAMP_EPS:
+            self.learner.add(own.position, self.view.gbs_xy, reading.sinr_db)
+            self.unlabelled = None
+
+    def learning_status(self) -> str:
+        lr = self.learner
+        return (f"online SINR learning: {lr.memory.size} pairs in D_w ({lr.added} measured), "
+                f"{lr.rounds} refits, last loss {lr.last_loss:.3f}")
+
+    def destroy_node(self):
+        if self.learner is not None:
+            self.get_logger().info(self.learning_status())
+            self.learner.close()
+        return super().destroy_node()
 
 
 def main(argv: list[str] | None = None) -> int:
