@@ -197,7 +197,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--policy", default="", help="default: rltcw-sp if its model loads, else orca")
     p.add_argument("--container", type=int, default=0, help="policy nodes per process (0: one each)")
     p.add_argument("--rate-hz", type=float, default=10.0)
-    p.add_argument("--executor", choices=("single", "events"), default="single",
+    p.add_argument("--executor", choices=("single", "events"), default="events",
                    help="rclpy executor of every node process")
     p.add_argument("--scenario", default="paper")
     p.add_argument("--case", default="circle")

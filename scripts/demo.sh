@@ -1,5 +1,13 @@
 #!/usr/bin/env bash
-# Bootstrap, then produce the demo outputs under out/.
+# The main job: bootstrap, then fly 5 UAVs on the `paper` scenario through the ROS 2 stack
+# (scripts/launch_sim.sh: one sim_world_node, one cellular_node, one policy_node per UAV, real
+# DDS between them, realtime at 10 Hz) and draw their trajectories over the coverage map.
+#
+#   scripts/demo.sh                       # the default policy (rltcw-sp)
+#   POLICY=orca UAVS=8 scripts/demo.sh    # other policy / fleet size; SEED, CASE likewise
+#
+# Outputs in out/: demo_ros.png (trajectories), demo_ros.json (the run record), demo_ros/ (the
+# run directory with one log per node), coverage_paper.png.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -11,8 +19,23 @@ source "$ROOT/scripts/env.sh"
 export MPLBACKEND=Agg
 mkdir -p out
 
-"$ROOT/.venv/bin/uav-eval" --scenario paper --agents 2 --episodes 100 --seed 2000000 \
-    --policy orca --plot out/demo_orca.png --json out/demo_orca.json
-"$ROOT/.venv/bin/uav-coverage" --scenario paper --png out/coverage_paper.png
+POLICY="${POLICY:-rltcw-sp}"
+UAVS="${UAVS:-5}"
+SEED="${SEED:-2000002}"
+CASE="${CASE:-circle}"
+RUN="$ROOT/out/demo_ros"
+rm -rf "$RUN"
 
-echo "demo: outputs in out/ (demo_orca.png, demo_orca.json, coverage_paper.png)"
+status=0
+bash "$ROOT/scripts/launch_sim.sh" --uavs "$UAVS" --scenario paper --policy "$POLICY" \
+    --seed "$SEED" --case "$CASE" --run-dir "$RUN" --timeout 300 || status=$?
+
+if [ -f "$RUN/record.json" ]; then
+    cp "$RUN/record.json" out/demo_ros.json
+    "$ROOT/.venv/bin/python" -c 'import sys; from uav_sim_world.run_record import read_record, save_record_png
+save_record_png(read_record(sys.argv[1]), sys.argv[2])' out/demo_ros.json out/demo_ros.png
+fi
+"$ROOT/.venv/bin/uav-coverage" --scenario paper --png out/coverage_paper.png >/dev/null
+
+echo "demo: outputs in out/ (demo_ros.png, demo_ros.json, demo_ros/logs/, coverage_paper.png)"
+exit "$status"

@@ -185,8 +185,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--online-sinr-learning", action="store_true", help="policy nodes learn SINR online")
     p.add_argument("--container", type=int, default=0, metavar="K",
                    help="host K policy nodes per process (policy_container); 0: one process each")
-    p.add_argument("--executor", choices=("single", "events"), default="single",
-                   help="rclpy executor of every node process (events: EventsExecutor)")
+    p.add_argument("--executor", choices=("single", "events"), default="events",
+                   help="rclpy executor of every node process: events (rclpy's EventsExecutor, "
+                        "about half the per-message cost, default) or single (SingleThreadedExecutor)")
     p.add_argument("--params-file", default="", help="ROS parameters file passed to every node")
     p.add_argument("--sim-param", action="append", default=[], metavar="NAME:=VALUE",
                    help="extra sim_world_node parameter (repeatable)")

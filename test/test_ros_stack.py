@@ -43,6 +43,7 @@ FIRST_SEED = 2_000_000
 CANDIDATES = 60
 LEARNED_CANDIDATES = 16
 CONTAINER = ("--container", "2", "--executor", "events")  # policy nodes in two processes
+SINGLE = ("--executor", "single")                          # one process per node, rclpy's default
 LEARNED_AGENTS = learned_fleet(AGENTS)
 LEARNED_SEED = 2_000_005   # a random case where the shipped 2-UAV rltcw-sp UAVs pass within 14 m
 GOAL_POLICIES = ["orca"] + ([LEARNED] if learned_variant(AGENTS) else [])
@@ -50,7 +51,7 @@ GOAL_POLICIES = ["orca"] + ([LEARNED] if learned_variant(AGENTS) else [])
 
 def parity_runs() -> list[tuple[str, int, str, tuple]]:
     """(policy, UAVs, seed kind, extra launch arguments) of every parity check."""
-    runs = [("orca", AGENTS, "easy", ("--executor", "single")), ("orca", AGENTS, "easy", CONTAINER)]
+    runs = [("orca", AGENTS, "easy", SINGLE), ("orca", AGENTS, "easy", CONTAINER)]
     if LEARNED_AGENTS:
         runs += [(LEARNED, LEARNED_AGENTS, "fixed", ("--executor", "events")),
                  (LEARNED, LEARNED_AGENTS, "fixed", CONTAINER)]
@@ -106,7 +107,7 @@ def test_three_uavs_launched_in_lockstep_reach_their_goals(policy, lockstep_run)
         assert policy != "orca", f"ORCA wins none of the first {CANDIDATES} cases"
         pytest.skip(f"the core run of the shipped {policy} wins none of the first {LEARNED_CANDIDATES} "
                     f"{AGENTS}-UAV cases either: nothing for the ROS run to reproduce")
-    proc, record, run_dir = lockstep_run(policy, seed)
+    proc, record, run_dir = lockstep_run(policy, seed, SINGLE)  # the orca one is parity's run too
     assert proc.returncode == 0, _explain(proc, run_dir)
     assert record["outcomes"] == ["success"] * AGENTS, proc.stdout
     assert record["policy"] == policy and record["step_mode"] == "lockstep"
