@@ -29,7 +29,7 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -127,7 +127,6 @@ class Child:
     log: Path
     proc: subprocess.Popen | None = None
     rc: int | None = None
-    stopped: bool = field(default=False)   # we asked it to stop
 
     def start(self, env: dict, cwd: Path) -> None:
         self.log.parent.mkdir(parents=True, exist_ok=True)
@@ -162,7 +161,6 @@ def stop_all(children: list[Child], grace_s: float = STOP_GRACE_S) -> None:
                 c.signal(signal.SIGUSR1)
             time.sleep(0.5)
         for c in running:
-            c.stopped = True
             c.signal(sig)
         end = time.monotonic() + wait
         while time.monotonic() < end and any(c.poll() is None for c in running):

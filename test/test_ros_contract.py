@@ -50,12 +50,10 @@ def test_quaternion_round_trip_and_body_world_rotation(yaw):
     assert math.isclose(sum(c * c for c in q), 1.0)
     assert math.isclose(frames.quaternion_to_yaw(*q), yaw, abs_tol=1e-12)
     assert math.isclose(frames.quaternion_to_yaw(*(3.0 * c for c in q)), yaw, abs_tol=1e-12)
-    v = np.array([3.0, -4.0])
-    body = frames.world_to_body(v, yaw)
-    np.testing.assert_allclose(frames.body_to_world(body, yaw), v, atol=1e-12)
+    body = frames.rotate(3.0, -4.0, -yaw)            # world -> body
+    np.testing.assert_allclose(frames.rotate(*body, yaw), [3.0, -4.0], atol=1e-12)
     # Flying along the heading is pure forward (x) motion in FLU.
-    np.testing.assert_allclose(frames.world_to_body([math.cos(yaw), math.sin(yaw)], yaw), [1, 0],
-                               atol=1e-12)
+    np.testing.assert_allclose(frames.rotate(math.cos(yaw), math.sin(yaw), -yaw), [1, 0], atol=1e-12)
 
 
 def test_odometry_round_trip_body_twist():

@@ -23,14 +23,13 @@ from rclpy.node import Node
 from visualization_msgs.msg import Marker, MarkerArray
 
 from uav_msgs_py import conversions, frames, params, qos, topics
-from uav_msgs_py.node_main import declare_executor, run_nodes
+from uav_msgs_py.node_main import declare_executor, run_nodes, uav_odometry_topics
 from uav_msgs_py.scenario import Scenario, ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
 from uav_cellular_model.coverage import coverage_map
 from uav_cellular_model.levels import SinrLevels
 from uav_cellular_model.radio import RadioModel, to_db
 
-ODOM_TYPE = "nav_msgs/msg/Odometry"
 SINR_STAMP_EPS = 1e-9
 
 
@@ -109,8 +108,7 @@ class CellularNode(Node):
                  f"N_m = {r.measurements}")
 
     def discover(self) -> None:
-        odom_topics = [n for n, types in self.get_topic_names_and_types() if ODOM_TYPE in types]
-        for j, topic in topics.uav_topics_in(odom_topics, topics.ODOM).items():
+        for j, topic in uav_odometry_topics(self).items():
             if j in self.sinr_pub:
                 continue
             self.sinr_pub[j] = self.create_publisher(DiagnosticArray, topics.uav_topic(j, topics.SINR),

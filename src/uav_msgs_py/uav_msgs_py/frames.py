@@ -11,8 +11,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from uav_msgs_py.topics import parse_uav_ns, uav_ns
 
 MAP_FRAME = "map"
@@ -53,20 +51,6 @@ def rotate(x: float, y: float, yaw: float) -> tuple[float, float]:
     """One planar vector rotated by ``yaw``: body to world (``-yaw``: world to body). Scalars only."""
     c, s = math.cos(yaw), math.sin(yaw)
     return c * x - s * y, s * x + c * y
-
-
-def body_to_world(vec: np.ndarray, yaw: float | np.ndarray) -> np.ndarray:
-    """Rotate body-frame (FLU) planar vectors (..., 2) into the map frame (ENU)."""
-    vec = np.asarray(vec, dtype=float)
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.stack([c * vec[..., 0] - s * vec[..., 1], s * vec[..., 0] + c * vec[..., 1]], axis=-1)
-
-
-def world_to_body(vec: np.ndarray, yaw: float | np.ndarray) -> np.ndarray:
-    """Rotate map-frame planar vectors (..., 2) into the body frame of a UAV with this yaw."""
-    vec = np.asarray(vec, dtype=float)
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.stack([c * vec[..., 0] + s * vec[..., 1], -s * vec[..., 0] + c * vec[..., 1]], axis=-1)
 
 
 def yaw_to_quaternion(yaw: float) -> tuple[float, float, float, float]:

@@ -104,3 +104,15 @@ def declare_executor(node: Node) -> str:
 
     return params.declare(node, "executor", "single", "single | events (rclpy EventsExecutor)",
                           params.one_of(*EXECUTORS))
+
+
+ODOMETRY_TYPE = "nav_msgs/msg/Odometry"
+
+
+def uav_odometry_topics(node: Node) -> dict[int, str]:
+    """The ``/uav<i>/odom`` topics of type Odometry in the ROS graph, by UAV index: how nodes find
+    the fleet without being given a list of peers."""
+    from uav_msgs_py import topics
+
+    names = [name for name, types in node.get_topic_names_and_types() if ODOMETRY_TYPE in types]
+    return topics.uav_topics_in(names, topics.ODOM)

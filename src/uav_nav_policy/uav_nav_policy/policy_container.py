@@ -21,11 +21,9 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from uav_msgs_py import conversions, params, qos, topics
-from uav_msgs_py.node_main import declare_executor, run_nodes
-from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
-from uav_nav_policy.fleet_view import State
-from uav_nav_policy.policy_node import ODOM_TYPE, PolicyNode
+from uav_msgs_py import params, qos, topics
+from uav_msgs_py.node_main import declare_executor, run_nodes, uav_odometry_topics
+from uav_nav_policy.policy_node import PolicyNode
 
 
 def _uav_list(value) -> str | None:
@@ -42,15 +40,13 @@ class OdometryHub:
         self.host = host
         self.nodes: dict[int, PolicyNode] = {}
         self.subs: dict[int, object] = {}
-        self.throttle = Throttle(host.get_logger().warning)
         host.create_timer(discovery_period, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def register(self, node: PolicyNode) -> None:
         self.nodes[node.own_id] = node
 
     def discover(self) -> None:
-        odom_topics = [n for n, types in self.host.get_topic_names_and_types() if ODOM_TYPE in types]
-        wanted = topics.uav_topics_in(odom_topics, topics.ODOM)
+        wanted = uav_odometry_topics(self.host)
         for i in self.nodes:  # every hosted UAV's own odometry, even before it appears
             wanted.setdefault(i, topics.uav_topic(i, topics.ODOM))
         for j, topic in wanted.items():
@@ -64,17 +60,10 @@ class OdometryHub:
             node.refresh_sinr_source()
 
     def on_odom(self, j: int, msg: Odometry) -> None:
+        """Validate once (with UAV j's node if hosted here, else any), hand to every node."""
         ns = topics.uav_ns(j)
-        what = f"{ns}/odom"
-        state = None
-        try:
-            odom = conversions.odometry_to_state(msg, ns)
-            node = self.nodes.get(j)
-            clock_node = node if node is not None else next(iter(self.nodes.values()))
-            check_stamp(odom.stamp_s, clock_node.now_s(), clock_node.max_future, clock_node.max_age, what)
-            state = State(odom.stamp_s, odom.position, odom.velocity, odom.yaw)
-        except BadMessage as exc:
-            self.throttle.report(what, f"{what}: ignored: {exc}")
+        checker = self.nodes.get(j) or next(iter(self.nodes.values()))
+        state = checker.state_of(msg, ns, f"{ns}/odom")
         for i, node in self.nodes.items():
             if i == j:
                 node.on_own_state(state)

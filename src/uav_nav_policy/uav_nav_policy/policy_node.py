@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 import sys
+from dataclasses import replace
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
@@ -30,13 +31,12 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from uav_msgs_py import conversions, frames, params, qos, topics
-from uav_msgs_py.node_main import declare_executor, run_nodes
+from uav_msgs_py.node_main import declare_executor, run_nodes, uav_odometry_topics
 from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
 from uav_nav_policy.decider import Decider, node_variants
 from uav_nav_policy.fleet_view import FleetView, State
 
-ODOM_TYPE = "nav_msgs/msg/Odometry"
 DEFAULT_VARIANT = "rltcw-sp"
 STAMP_EPS = 1e-9
 
@@ -93,7 +93,6 @@ class PolicyNode(Node):
         discovery_period = params.declare(self, "discovery_period", 0.5,
                                           "wall s between ROS graph scans for peers", params.positive)
         if sensing != scenario.uav.sensing_range_m:
-            from dataclasses import replace
             scenario = replace(scenario, uav=replace(scenario.uav, sensing_range_m=sensing))
         self.scenario = scenario
         self.view = FleetView(own, scenario, sensing, neighbour_timeout, peer_timeout, sinr_timeout)
@@ -163,8 +162,7 @@ class PolicyNode(Node):
     # --- discovery ---------------------------------------------------------------------------
     def discover(self) -> None:
         """Subscribe to every UAV odometry topic in the graph (skipped when a hub feeds us)."""
-        odom_topics = [name for name, types in self.get_topic_names_and_types() if ODOM_TYPE in types]
-        for j, topic in topics.uav_topics_in(odom_topics, topics.ODOM).items():
+        for j, topic in uav_odometry_topics(self).items():
             if j == self.own_id or j in self.peer_subs:
                 continue
             ns = topics.uav_ns(j)
