@@ -7,7 +7,8 @@ the same code trains on the batched core today and could train on another world 
 2. per episode: n cases flown by all UAVs at once with the current networks (ε-greedy), then
    TD targets V_t = R_t + γ^Δt V(s_{t+1}) (V_T = R_T at terminal events) into the replay memory D
    and measured (location, SINR level) pairs into D_w; then minibatch updates of both networks.
-3. the networks of the validation round with the best success rate are the ones returned.
+3. the value network of the validation round with the best success rate is the one returned,
+   with the SINR-prediction network as trained on all measurements.
 """
 
 from __future__ import annotations
@@ -477,8 +478,7 @@ class Trainer:
             bar.update(1)
         bar.close()
         best = torch.load(self.best_path, map_location="cpu", weights_only=False)
-        self.model.value.load_state_dict(best["value"])
-        self.model.sinr.load_state_dict(best["sinr"])
+        self.model.value.load_state_dict(best["value"])  # the SINR network keeps all its data
         self.model.training = {"config": self.cfg.as_dict(), "episodes": self.episode,
                                "wall_time_s": round(self.elapsed, 1), "selected_episode": best["episode"],
                                "selected_validation": best["validation"]}

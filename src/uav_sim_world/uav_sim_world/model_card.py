@@ -70,10 +70,11 @@ def evaluate_and_write_card(model_path: Path, cfg: TrainConfig, episodes: int, l
                       "not ending them (the paper's CADRL comparison)."]
     selected = training.get("selected_validation")
     if selected is not None:
-        lines += ["", f"Model selection: the networks of episode {training.get('selected_episode')} "
+        lines += ["", f"Model selection: the value network of episode {training.get('selected_episode')} "
                       f"(0 = the initial fit on the demonstrations, before refinement), the best of {len(validations)} validation rounds on "
                       f"{cfg.validation_cases} validation cases (SR {selected['sr']:.3f}, CR {selected['cr']:.3f}, "
-                      f"DR {selected['dr']:.3f}); the training log is `{model_path.stem}.train_log.csv`."]
+                      f"DR {selected['dr']:.3f}), with the SINR network trained through the last episode; "
+                      f"the training log is `{model_path.stem}.train_log.csv`."]
     lines += ["", "More results, each beside the paper's number: `docs/results.md` "
                   "(made by `scripts/reproduce_paper.sh`)."]
     card.write_text("\n".join(lines) + "\n")
