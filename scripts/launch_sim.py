@@ -230,6 +230,8 @@ def stack(args: argparse.Namespace, run_dir: Path, use_ros2: bool | None = None)
         policy_args += ["-p", f"model:={Path(args.model).resolve()}"]
     if args.lockstep:
         policy_args += ["-p", "sync_timeout:=2.0"]
+    else:  # realtime: no decision waits for the cellular node (nothing in it is deterministic)
+        policy_args += ["-p", "wait_for_sinr:=false"]
     policy_args += [a for extra in args.policy_param for a in ("-p", extra)]
     if args.container > 0:
         for first in range(0, args.uavs, args.container):
@@ -259,6 +261,10 @@ def run(args: argparse.Namespace, on_started=None) -> int:
         env["ROS_DOMAIN_ID"] = str(args.domain_id)
     env.setdefault("PYTHONUNBUFFERED", "1")
     env.setdefault("OMP_NUM_THREADS", "1")
+    # Fast DDS: write samples in the publishing thread. Measured here (2 cores): a publish to one
+    # subscriber costs p50 65 us / p90 90 us, against 160 us / 815 us handed to the asynchronous
+    # writer thread (its wake-ups compete with the nodes for the cores).
+    env.setdefault("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
     env["ROS_LOG_DIR"] = str(run_dir / "ros_log")
     env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
     try:

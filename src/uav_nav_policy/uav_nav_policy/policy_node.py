@@ -84,6 +84,9 @@ class PolicyNode(Node):
                                       "s: an older SINR counts as missing", params.positive)
         sync_timeout = params.declare(self, "sync_timeout", 0.05,
                                       "wall s a decision waits for peers and SINR", params.positive)
+        self.wait_for_sinr = params.declare(self, "wait_for_sinr", True,
+                                            "a decision waits for the SINR measured at its stamp "
+                                            "(false: it uses the latest, at most a step old)")
         self.max_future = params.declare(self, "max_future", 1.0,
                                          "s: stamps further ahead of the node clock are refused",
                                          params.positive)
@@ -172,7 +175,7 @@ class PolicyNode(Node):
         self.refresh_sinr_source()
 
     def refresh_sinr_source(self) -> None:
-        self.view.sinr_expected = self.count_publishers(self.sinr_topic) > 0
+        self.view.sinr_expected = self.wait_for_sinr and self.count_publishers(self.sinr_topic) > 0
 
     # --- callbacks ---------------------------------------------------------------------------
     def on_own_odom(self, msg: Odometry) -> None:
