@@ -109,6 +109,7 @@ class SimWorldNode(Node):
         self.sent_wall: dict[int, float] = {}
         self.latency_s: list[list[float]] = [[] for _ in range(uavs)]
         self.on_time = np.zeros(uavs, dtype=np.int64)
+        self.answered = np.full(uavs, -1, dtype=np.int64)  # last step each UAV answered
         self.cycles = np.zeros(uavs, dtype=np.int64)
         self.started_wall = None
         self.finished = False
@@ -146,14 +147,15 @@ class SimWorldNode(Node):
         except BadMessage as exc:
             self.throttle.report(f"cmd{j}", f"{self.cmd_topics[j]}: ignored: {exc}")
             return
-        had = self.session.has_command_for_now(j)
         why = self.session.submit(j, stamp, velocity)
         if why is not None:
             if stamp > self.session.time_s:
                 self.throttle.report(f"cmd{j}-stamp", f"{self.cmd_topics[j]}: ignored: {why}")
             return
-        k = self.session.step_index
-        if not had and self.session.has_command_for_now(j) and k in self.sent_wall:
+        # The first answer to step k's odometry (late ones included) gives the loop latency.
+        k = int(round(stamp / self.session.world.dt))
+        if k in self.sent_wall and self.answered[j] < k:
+            self.answered[j] = k
             delay = time.monotonic() - self.sent_wall[k]
             self.latency_s[j].append(delay)
             self.on_time[j] += delay <= 1.0 / self.rate_hz
@@ -207,7 +209,7 @@ class SimWorldNode(Node):
     def publish_step(self) -> None:
         self.step_wall = time.monotonic()
         self.sent_wall[self.session.step_index] = self.step_wall
-        self.sent_wall.pop(self.session.step_index - 2, None)
+        self.sent_wall.pop(self.session.step_index - 4, None)
         self.clock_pub.publish(conversions.clock_msg(self.session.time_s))
         self.publish_odometry(self.session.active())
 
