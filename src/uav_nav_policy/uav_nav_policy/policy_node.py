@@ -105,6 +105,7 @@ class PolicyNode(Node):
                                fleet_size=fleet_size)
         if "torch" in sys.modules:
             sys.modules["torch"].set_num_threads(torch_threads)
+        self.warm_up()
         self.pending: float | None = None      # own stamp a decision is being prepared for
         self.waiting: set[int | str] = set()   # what the pending decision still waits for
         self.last: tuple[float, TwistStamped] | None = None  # last decision (stamp, command)
@@ -140,6 +141,19 @@ class PolicyNode(Node):
                  + (", online SINR learning" if self.learner is not None else ""))
 
     # --- helpers -----------------------------------------------------------------------------
+    def warm_up(self) -> None:
+        """One throw-away decision at start-up, then a reset: the first call into torch (or RVO2)
+        is far slower than the others and would make the first real command late."""
+        area = self.scenario.area
+        view = FleetView(self.own_id, self.scenario, self.view.sensing_range_m)
+        view.goal = np.array([area.x_max, area.y_max])
+        view.set_own(State(0.0, np.array([area.x_min, area.y_min]), np.zeros(2), 0.0))
+        try:
+            self.decider.act(view.observation())
+        except Exception as exc:  # noqa: BLE001 - reported again, throttled, when it recurs
+            self.get_logger().warning(f"warm-up decision failed: {exc}")
+        self.decider.reset()
+
     def now_s(self) -> float:
         return self.get_clock().now().nanoseconds / 1e9
 
