@@ -185,11 +185,14 @@ def test_launch_uses_ros2_run_when_available_in_realtime(tmp_path):
     fake.chmod(fake.stat().st_mode | stat.S_IXUSR)
     env_path = f"{bin_dir}{os.pathsep}{os.environ['PATH']}"
     run_dir = tmp_path / "run"
+    params_file = tmp_path / "params.yaml"   # and --params-file reaches every node
+    params_file.write_text("sim_world_node:\n  ros__parameters:\n    cmd_timeout: 0.75\n"
+                           "/**:\n  ros__parameters:\n    sensing_range_m: 90.0\n")
     old = os.environ["PATH"]
     os.environ["PATH"] = env_path
     try:
         proc = launch(run_dir, "--uavs", "2", "--scenario", SCENARIO, "--policy", "orca",
-                      "--seed", str(FIRST_SEED), "--rate-hz", "20")
+                      "--seed", str(FIRST_SEED), "--rate-hz", "20", "--params-file", str(params_file))
     finally:
         os.environ["PATH"] = old
     assert proc.returncode == 0, _explain(proc, run_dir)
@@ -199,6 +202,8 @@ def test_launch_uses_ros2_run_when_available_in_realtime(tmp_path):
          "run uav_nav_policy policy_node", "run uav_nav_policy policy_node"])
     record = read_record(run_dir / "record.json")
     assert record["step_mode"] == "realtime" and record["steps"] > 5
+    assert record["parameters"]["cmd_timeout"] == 0.75 and record["parameters"]["rate_hz"] == 20.0
+    assert "sensing range 90 m" in (run_dir / "logs" / "policy_uav1.log").read_text()
     assert all(o != "flying" for o in record["outcomes"])
     # Realtime at 20 Hz: nearly every command arrived in its period.
     assert sum(record["on_time_cycles"]) >= 0.8 * sum(record["cycles"]), record["on_time_cycles"]

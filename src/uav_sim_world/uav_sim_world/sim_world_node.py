@@ -240,7 +240,8 @@ class SimWorldNode(Node):
             record = self.session.record()
             record.update(step_mode=self.step_mode, rate_hz=self.rate_hz, wall_time_s=wall,
                           latency_s=self.latency_s, on_time_cycles=self.on_time.tolist(),
-                          cycles=self.cycles.tolist())
+                          cycles=self.cycles.tolist(),
+                          parameters={name: p.value for name, p in sorted(self._parameters.items())})
             write_record(self.record_path, record)
             self.get_logger().info(f"run record written to {self.record_path}")
 
