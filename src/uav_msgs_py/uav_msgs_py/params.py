@@ -59,6 +59,12 @@ def non_negative(value) -> str | None:
     return None if value >= 0 else "must be >= 0"
 
 
+def at_least(minimum) -> Callable[[Any], str | None]:
+    def check(value):
+        return None if value >= minimum else f"must be >= {minimum}"
+    return check
+
+
 def one_of(*choices) -> Callable[[Any], str | None]:
     def check(value):
         return None if value in choices else f"must be one of {', '.join(map(str, choices))}"

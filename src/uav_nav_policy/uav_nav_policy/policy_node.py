@@ -67,7 +67,7 @@ class PolicyNode(Node):
         model = params.declare(self, "model", "", "model file ('' = the shipped weights)")
         fleet_size = params.declare(self, "fleet_size", 2, "fleet size the shipped weights are "
                                     "chosen for (as uav-eval --agents); ignored with model set",
-                                    lambda v: None if v >= 1 else "must be >= 1")
+                                    params.at_least(1))
         fallback = params.declare(self, "fallback_variant", "orca",
                                   "used (with an error in the log) if variant is unavailable; "
                                   "'hold' = zero velocity")
@@ -100,7 +100,7 @@ class PolicyNode(Node):
         self.scenario = scenario
         self.view = FleetView(own, scenario, sensing, neighbour_timeout, peer_timeout, sinr_timeout)
         torch_threads = params.declare(self, "torch_threads", 1, "torch intra-op threads (small "
-                                       "networks, many nodes: 1)", lambda v: None if v >= 1 else "must be >= 1")
+                                       "networks, many nodes: 1)", params.at_least(1))
         self.decider = Decider(variant, model or None, scenario, fallback, report=log.error,
                                fleet_size=fleet_size)
         if "torch" in sys.modules:
