@@ -5,8 +5,8 @@ variant: rltcw-sp
 agents: 2
 episodes: 3
 cases_per_episode: 16
-demo_cases: 60
-demo_epochs: 5
+warmup_cases: 40
+sinr_warmup_epochs: 5
 validation_cases: 20
 validate_every: 1
 value_updates: 20

@@ -6,7 +6,7 @@ from hypothesis import given, settings, strategies as st
 
 from uav_msgs_py.scenario import load_scenario
 from uav_nav_policy.actions import ActionSpace
-from uav_nav_policy.features import sinr_features, value_features
+from uav_nav_policy.features import OWN_FEATURES, sinr_features, value_features
 from uav_nav_policy.rltcw import layout_for
 from uav_nav_policy.velocity_filter import BatchedVelocityFilter, FilterConfig, NeighbourTracker
 
@@ -37,7 +37,7 @@ def transform(state, angle, shift):
 
 
 def features(state):
-    return value_features(state["position"],
+    return value_features(state["position"], state["velocity"], np.asarray(state["heading"]),
                           state["goal"], np.asarray(state["radius"]), np.asarray(state["max_speed"]),
                           state["nb_position"], state["nb_velocity"], state["nb_radius"],
                           state["nb_mask"], state["gbs_xy"], LAYOUT)
@@ -54,7 +54,8 @@ def test_features_invariant_to_rotating_and_translating_the_world(seed, angle, d
     wrap = lambda x: (x + np.pi) % (2 * np.pi) - np.pi  # noqa: E731  (angles compare modulo 2 pi)
     diff = a - b
     angles = np.zeros_like(a, dtype=bool)
-    angles[3 + 8 * 4 + 1::3] = True
+    angles[OWN_FEATURES - 1] = True  # own heading in the goal frame
+    angles[OWN_FEATURES + 8 * 4 + 1::3] = True
     assert np.allclose(np.where(angles, wrap(diff), diff), 0.0, atol=1e-6)
     sa = sinr_features(state["position"], state["gbs_xy"], LAYOUT)
     sb = sinr_features(moved["position"], moved["gbs_xy"], LAYOUT)
@@ -64,10 +65,10 @@ def test_features_invariant_to_rotating_and_translating_the_world(seed, angle, d
 def test_padded_neighbour_slots_are_masked_far_away_at_rest():
     state = random_state(np.random.default_rng(1))
     f = features(state)
-    pad = f[3 + 8 * 3: 3 + 8 * 4]
+    pad = f[OWN_FEATURES + 8 * 3: OWN_FEATURES + 8 * 4]
     assert pad[7] == 0.0 and pad[3] == pad[4] == pad[5] == 0.0
     assert pad[6] == 2 * SCENARIO.uav.sensing_range_m
-    assert (f[3 + 7: 3 + 8 * 3: 8] == 1.0).all()
+    assert (f[OWN_FEATURES + 7: OWN_FEATURES + 8 * 3: 8] == 1.0).all()
 
 
 def test_action_set_respects_kinematic_limits():

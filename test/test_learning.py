@@ -1,4 +1,4 @@
-"""The RLTCW decision and a tiny run of Algorithm 1 on the batched world."""
+"""The RLTCW decision, the bounded value, and a tiny run of Algorithm 1 on the batched world."""
 
 import dataclasses
 
@@ -6,9 +6,12 @@ import numpy as np
 import pytest
 
 from uav_msgs_py.scenario import load_scenario
-from uav_nav_policy.learning import TrainConfig, Trainer
 from uav_nav_policy.networks import ModelFileError, RltcwModel
+from uav_nav_policy.reward import RewardConfig
 from uav_nav_policy.rltcw import RltcwPolicy, layout_for
+from uav_nav_policy.rollout import fly
+from uav_nav_policy.trainer import TrainConfig, Trainer
+from uav_nav_policy.value import straight_line_value, value_floor
 from uav_cellular_model.levels import SinrLevels
 from uav_sim_world.cases import CaseGenerator
 from uav_sim_world.train_cli import SimEpisodeSource
@@ -65,9 +68,45 @@ def test_model_file_round_trip_and_layout_check(tmp_path):
         RltcwModel.load(tmp_path / "junk.pt")
 
 
+def test_untrained_value_is_the_straight_line_value():
+    cases = CaseGenerator(SCENARIO).make_many("random", 2, 1_000_000, 3)
+    obs = BatchedWorld(SCENARIO, cases).observe()
+    policy = RltcwPolicy(fresh_model(), "rltcw-sp")
+    policy.reset(SCENARIO, *obs.shape)
+    rows = policy.state_features(obs)
+    d_goal = np.hypot(*(obs.goal - obs.position).transpose(2, 0, 1))
+    cfg, dt = policy.reward, SCENARIO.timing.step_s
+    steps = (d_goal - obs.radius) / (obs.max_speed * dt)  # flown straight at v_max
+    reach = cfg.gamma_per_s ** (steps * dt)
+    want = cfg.per_step * (1 - reach) / (1 - cfg.gamma_per_s ** dt) + cfg.arrival * reach
+    np.testing.assert_allclose(policy.values(rows), want, rtol=1e-6)
+    # the closed form is the per-step cost of each step flown, then the discounted arrival
+    rows[0, 0, 0] = 5 * SCENARIO.uav.max_speed_mps * dt + obs.radius[0, 0]  # exactly 5 steps
+    flown = sum(cfg.per_step * cfg.gamma_per_s ** (k * dt) for k in range(5))
+    assert np.isclose(policy.values(rows)[0, 0], flown + cfg.arrival * cfg.gamma_per_s ** (5 * dt))
+
+
+def test_value_targets_are_bounded_by_the_straight_line_value_and_the_floor():
+    cfg = RewardConfig(gamma_per_s=0.99)
+    model = fresh_model()
+    policy = RltcwPolicy(model, "rltcw-sp", cfg, epsilon=0.5, seed=3)
+    world = BatchedWorld(SCENARIO, CaseGenerator(SCENARIO).make_many("random", 2, 1_000_000, 12))
+    policy.reset(SCENARIO, *world.shape)
+    roll = fly(world, policy, lambda rows: straight_line_value(rows, cfg, SCENARIO.timing.step_s) + 5.0, td_lambda=0.9)
+    prior = straight_line_value(roll.state_x.astype(float), cfg, SCENARIO.timing.step_s)
+    floor = value_floor(cfg, SCENARIO.timing.step_s)
+    assert (roll.correction <= 0.0).all()
+    assert (prior + roll.correction >= floor - 1e-5).all()
+    assert (roll.correction < 0).any()
+    # the network's output can only lower V below the straight-line value
+    policy.model.value.net[-1].bias.data.fill_(3.0)
+    np.testing.assert_allclose(policy.values(roll.state_x[:50].astype(float)), prior[:50], rtol=1e-6)
+
+
 def test_tiny_training_run_lowers_value_loss_and_raises_sinr_accuracy(tmp_path):
-    cfg = TrainConfig(episodes=4, cases_per_episode=12, demo_cases=30, demo_epochs=3, validation_cases=8,
-                      validate_every=2, value_updates=30, sinr_updates=60, checkpoint_every=2)
+    cfg = TrainConfig(episodes=4, cases_per_episode=12, warmup_cases=30, sinr_warmup_epochs=0,
+                      validation_cases=8, validate_every=2, value_updates=60, sinr_updates=60,
+                      checkpoint_every=2)
     trainer = Trainer(cfg, SimEpisodeSource(SCENARIO, cfg), tmp_path)
     trainer.run(progress=False)
     import csv
@@ -79,7 +118,8 @@ def test_tiny_training_run_lowers_value_loss_and_raises_sinr_accuracy(tmp_path):
     assert accuracy[-1] > accuracy[0] + 0.1
     losses = [float(r["sinr_loss"]) for r in episodes]
     assert losses[-1] < losses[0]
-    assert trainer.demo_fit["loss_after"] < 0.5 * trainer.demo_fit["loss_before"]
+    value_losses = [float(r["value_loss"]) for r in episodes]
+    assert value_losses[-1] < value_losses[0]
     assert (tmp_path / "checkpoint.pt").is_file()
     # Resuming from the checkpoint continues where it stopped; another config is refused.
     longer = dataclasses.replace(cfg, episodes=5)
@@ -87,7 +127,7 @@ def test_tiny_training_run_lowers_value_loss_and_raises_sinr_accuracy(tmp_path):
     again.run(progress=False)
     assert again.episode == 5
     assert len(list(csv.DictReader((tmp_path / "train_log.csv").open()))) == len(rows) + 1
-    other = dataclasses.replace(cfg, learning_rate=0.001)
+    other = dataclasses.replace(cfg, learning_rate=0.01)
     with pytest.raises(ValueError, match="another config"):
         Trainer(other, SimEpisodeSource(SCENARIO, other), tmp_path).run(progress=False)
 

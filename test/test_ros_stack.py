@@ -31,6 +31,7 @@ pytest.importorskip("rclpy")
 
 from ros_support import LEARNED, ROOT, Domain, launch, launch_sim, learned_fleet, learned_variant, stop  # noqa: E402
 
+from uav_msgs_py.outcomes import OUTCOME_NAMES  # noqa: E402
 from uav_msgs_py.scenario import load_scenario  # noqa: E402
 from uav_nav_policy.registry import make_policy  # noqa: E402
 from uav_sim_world.cases import CaseGenerator  # noqa: E402
@@ -133,8 +134,7 @@ def test_lockstep_ros_run_equals_the_core_run(policy, agents, seed_kind, extra, 
     assert ros_xy.shape == core_xy.shape, (ros_xy.shape, core_xy.shape)
     gap = np.abs(ros_xy - core_xy).max(axis=(1, 2))
     assert gap.max() <= 1e-6, f"first step apart by > 1e-6 m: {int(np.argmax(gap > 1e-6))}"
-    assert record["outcomes"] == [["flying", "success", "collision", "disconnection", "stuck"][o]
-                                  for o in core.outcome[0]]
+    assert record["outcomes"] == [OUTCOME_NAMES[o] for o in core.outcome[0]]
     np.testing.assert_allclose(record["end_time_s"], core.end_time[0], atol=1e-9)
 
 

@@ -29,11 +29,10 @@ from nav_msgs.msg import OccupancyGrid, Odometry
 from rosgraph_msgs.msg import Clock
 
 from uav_msgs_py import frames
+from uav_msgs_py.outcomes import OUTCOME_NAMES
 from uav_msgs_py.topics import parse_uav_ns, uav_ns
 from uav_msgs_py.validation import BadMessage, require_finite
 
-OUTCOME_NAMES = ("flying", "success", "collision", "disconnection", "stuck")
-"""Outcome strings on /world/outcomes, in the order of uav_sim_world.world.Outcome."""
 _OUTCOME_LEVEL = {"flying": DiagnosticStatus.OK, "success": DiagnosticStatus.OK,
                   "stuck": DiagnosticStatus.WARN, "collision": DiagnosticStatus.ERROR,
                   "disconnection": DiagnosticStatus.ERROR}

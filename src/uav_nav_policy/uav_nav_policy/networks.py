@@ -54,12 +54,17 @@ def mlp(inputs: int, hidden: tuple[int, ...], outputs: int) -> nn.Sequential:
 
 
 class ValueNetwork(nn.Module):
-    """V(s^jn): the joint state's value (discounted return to go)."""
+    """The correction V(s^jn) - V_sl(s^jn) to the straight-line value (``value.py``).
+
+    The output layer starts at zero, so an untrained network gives the straight-line value.
+    """
 
     def __init__(self, inputs: int, hidden: tuple[int, ...] = VALUE_HIDDEN):
         super().__init__()
         self.hidden = tuple(hidden)
         self.net = mlp(inputs, self.hidden, 1)
+        nn.init.zeros_(self.net[-1].weight)
+        nn.init.zeros_(self.net[-1].bias)
 
     @property
     def standardise(self) -> Standardise:

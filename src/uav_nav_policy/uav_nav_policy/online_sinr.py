@@ -28,7 +28,7 @@ from uav_msgs_py.observation import nearest_gbs
 from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.levels import SinrLevels
 from uav_nav_policy.features import sinr_features
-from uav_nav_policy.learning import Memory
+from uav_nav_policy.replay import Memory
 
 
 class OnlineSinrLearner:

@@ -18,6 +18,9 @@ SHIPPED_MODELS = {
     "rltcw": ("rltcw_2uav.pt", "rltcw_2uav.pt"),
     "cadrl": ("cadrl_2uav.pt", "cadrl_2uav.pt"),
 }
+STRAIGHT_VALUE_BASELINES = {"slv-sp": "rltcw-sp", "slv-aw": "rltcw-aw"}
+"""The lookahead with the straight-line value instead of the value network (no learned value);
+``slv-sp`` predicts SINR with the shipped SINR network, ``slv-aw`` with the antenna model."""
 
 
 def shipped_model(variant: str, agents: int) -> Path:
@@ -32,10 +35,20 @@ def _learned(variant: str):
         return RltcwPolicy(RltcwModel.load(path), variant, **options)
     return factory
 
+
+def _straight_value(name: str, variant: str):
+    def factory(model: str | Path | None = None, agents: int = 2, **options) -> Policy:
+        path = Path(model) if model else shipped_model(variant, agents)
+        policy = RltcwPolicy(RltcwModel.load(path), variant, learned_value=False, **options)
+        policy.name = name
+        return policy
+    return factory
+
 _FACTORIES: dict[str, Callable[..., Policy]] = {
     "straight": lambda **_: StraightPolicy(),
     "orca": lambda **_: OrcaPolicy(),
     **{variant: _learned(variant) for variant in VARIANTS},
+    **{name: _straight_value(name, variant) for name, variant in STRAIGHT_VALUE_BASELINES.items()},
 }
 
 

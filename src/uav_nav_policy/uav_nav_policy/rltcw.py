@@ -12,7 +12,13 @@ through the value network in one batched forward pass. Variants:
 
 With ``project_to_check`` the connectivity term is also scored between check instants, at the
 position the candidate velocity would reach by the next check (see docs/results_notes.md: with
-n_t = 4 the paper's one-step R_s is blind three steps in four).
+n_t = 8 the paper's one-step R_s is blind seven steps in eight).
+
+V is the straight-line value plus the network's non-positive correction (``value.py``);
+``learned_value=False`` drops the network and keeps the straight-line value alone, the
+``slv-*`` baselines that show what learning adds. R_c holds each candidate for
+``collision_horizon_s`` (CADRL holds it 1 s): at closing speeds of 20 m/s a single 0.5 s step
+misses contacts that become unavoidable a step later.
 """
 
 from __future__ import annotations
@@ -31,9 +37,11 @@ from uav_nav_policy.actions import ActionSpace
 from uav_nav_policy.features import FeatureLayout, sinr_features, value_features
 from uav_nav_policy.networks import RltcwModel
 from uav_nav_policy.reward import RewardConfig, collision_reward, sinr_reward
+from uav_nav_policy.value import compose, straight_line_value
 from uav_nav_policy.velocity_filter import BatchedVelocityFilter, FilterConfig, NeighbourTracker
 
 VARIANTS = ("rltcw-sp", "rltcw-aw", "rltcw", "cadrl")
+COLLISION_HORIZON_S = 1.0
 
 
 def layout_for(scenario: Scenario, variant: str) -> FeatureLayout:
@@ -78,8 +86,9 @@ class RltcwPolicy:
     def __init__(self, model: RltcwModel, variant: str = "rltcw-sp", reward: RewardConfig | None = None,
                  epsilon: float = 0.0, seed: int = 0, filter_backend: str = "batched",
                  filter_config: FilterConfig = FilterConfig(), speeds: int = 5, headings: int = 9,
-                 project_to_check: bool | None = None):
-        """Reward terms, γ and the R_s projection default to those the model was trained with."""
+                 project_to_check: bool | None = None, learned_value: bool = True,
+                 collision_horizon_s: float | None = None):
+        """Reward terms, γ, the R_s projection and R_c's horizon default to the model's training."""
         if variant not in VARIANTS:
             raise ValueError(f"unknown variant {variant!r}; choose from {', '.join(VARIANTS)}")
         if model.layout.include_gbs != (variant != "cadrl"):
@@ -99,6 +108,9 @@ class RltcwPolicy:
         self.speeds, self.headings = speeds, headings
         self.project_to_check = (bool(decision.get("project_to_check", False))
                                  if project_to_check is None else project_to_check)
+        self.learned_value = learned_value
+        self.collision_horizon_s = float(decision.get("collision_horizon_s", COLLISION_HORIZON_S)
+                                         if collision_horizon_s is None else collision_horizon_s)
 
     def reset(self, scenario: Scenario, batch: int, agents: int) -> None:
         self.scenario = scenario
@@ -143,11 +155,14 @@ class RltcwPolicy:
         return logits.argmax(dim=-1).numpy().reshape(position.shape[:-1])
 
     def values(self, features: np.ndarray) -> np.ndarray:
-        """V for feature rows (..., F) in one forward pass."""
+        """V for feature rows (..., F): V_sl plus the network's correction, in one forward pass."""
+        prior = straight_line_value(features, self.reward, self.dt)
+        if not self.learned_value:
+            return prior
         with torch.no_grad():
-            v = self.model.value(torch.as_tensor(features.reshape(-1, features.shape[-1]),
-                                                 dtype=torch.float32))
-        return v.numpy().reshape(features.shape[:-1])
+            correction = self.model.value(torch.as_tensor(features.reshape(-1, features.shape[-1]),
+                                                          dtype=torch.float32))
+        return compose(prior, correction.numpy().reshape(features.shape[:-1]).astype(float))
 
     def lookahead(self, obs: Observation, v_hat: np.ndarray) -> Lookahead:
         """Score every candidate action of every UAV (Algorithm 2, lines 5-10)."""
@@ -161,7 +176,8 @@ class RltcwPolicy:
         rel_p = (obs.position[..., None, :] - obs.neighbour_position)[..., None, :, :]
         rel_v = vel[..., :, None, :] - v_hat[..., None, :, :]
         reach = (obs.radius[..., None] + obs.neighbour_radius)[..., None, :]
-        gap = min_distance_in_step(rel_p, rel_v, self.dt) - reach
+        horizon = max(self.dt, self.collision_horizon_s)
+        gap = min_distance_in_step(rel_p, rel_v, horizon) - reach
         gap = np.where(obs.neighbour_mask[..., None, :], gap, np.inf).min(axis=-1)
         reward = collision_reward(gap, cfg)
         reward = np.where(arrived & (gap > 0), cfg.arrival, reward)
@@ -181,7 +197,7 @@ class RltcwPolicy:
         expand = (slice(None), slice(None), None)
         nb_next = obs.neighbour_position + v_hat * self.dt
         feats = value_features(
-            nxt, np.broadcast_to(obs.goal[..., None, :], nxt.shape),
+            nxt, vel, head, np.broadcast_to(obs.goal[..., None, :], nxt.shape),
             np.broadcast_to(radius, head.shape), np.broadcast_to(obs.max_speed[..., None], head.shape),
             np.broadcast_to(nb_next[expand], nxt.shape[:-1] + nb_next.shape[-2:]),
             np.broadcast_to(v_hat[expand], nxt.shape[:-1] + v_hat.shape[-2:]),
@@ -205,7 +221,7 @@ class RltcwPolicy:
 
     def state_features(self, obs: Observation) -> np.ndarray:
         """Value-network features (B, J, F) of the observed joint state s_t (training targets)."""
-        return value_features(obs.position, obs.goal, obs.radius,
+        return value_features(obs.position, obs.velocity, obs.heading, obs.goal, obs.radius,
                               obs.max_speed, obs.neighbour_position, obs.neighbour_velocity,
                               obs.neighbour_radius, obs.neighbour_mask, obs.gbs_position,
                               self.model.layout)

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_sim_world.world import Outcome
+from uav_msgs_py.outcomes import Outcome
 
 
 @dataclass(frozen=True)

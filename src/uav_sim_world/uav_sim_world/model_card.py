@@ -8,7 +8,7 @@ import platform
 from pathlib import Path
 
 from uav_msgs_py.scenario import load_scenario
-from uav_nav_policy.learning import TrainConfig
+from uav_nav_policy.trainer import TrainConfig
 from uav_nav_policy.networks import RltcwModel
 from uav_nav_policy.rltcw import RltcwPolicy
 from uav_sim_world.cases import SPLITS, CaseGenerator

@@ -18,7 +18,7 @@ from uav_msgs_py.scenario import load_scenario
 from uav_msgs_py.topics import uav_ns
 from uav_sim_world.cases import Case
 from uav_sim_world.metrics import Metrics, summarise
-from uav_sim_world.world import Outcome
+from uav_msgs_py.outcomes import Outcome
 
 def write_record(path: str | Path, record: dict) -> Path:
     path = Path(path)

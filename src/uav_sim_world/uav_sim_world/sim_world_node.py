@@ -43,7 +43,7 @@ from uav_msgs_py.validation import BadMessage, Throttle
 from uav_sim_world.cases import KINDS, SPLITS, CaseError, CaseGenerator
 from uav_sim_world.run_record import write_record
 from uav_sim_world.sim_session import SimSession
-from uav_sim_world.world import Outcome
+from uav_msgs_py.outcomes import Outcome
 
 
 class SimWorldNode(Node):

@@ -1,10 +1,8 @@
 """``uav-train --config FILE``: train RLTCW networks (Algorithm 1) on the batched world.
 
-The learning algorithm lives in ``uav_nav_policy.learning`` and never imports the simulator;
-this module only hands it worlds: demonstrations (ORCA flying coverage-aware routes, see
-``planner.py``), training episodes (optionally on randomly
-re-drawn GBS layouts) and the fixed validation set, all from the training and validation seed
-ranges. After training it saves the model and, with ``--evaluate``, measures it on test cases and
+The learning algorithm lives in ``uav_nav_policy.trainer`` and never imports the simulator;
+this module only hands it worlds: warm-up and training episodes (optionally on randomly re-drawn
+GBS layouts) and the fixed validation set, all from the training and validation seed ranges. After training it saves the model and, with ``--evaluate``, measures it on test cases and
 writes a model card.
 """
 
@@ -23,17 +21,15 @@ import numpy as np
 import yaml
 
 from uav_msgs_py.scenario import Scenario, ScenarioError, load_scenario
-from uav_nav_policy.baselines import OrcaPolicy
-from uav_nav_policy.learning import TrainConfig, Trainer
+from uav_nav_policy.trainer import TrainConfig, Trainer
 from uav_sim_world.cases import SPLITS, CaseError, CaseGenerator
-from uav_sim_world.planner import RoutePlanner
 from uav_sim_world.world import BatchedWorld
 
 TRAIN_FIRST_EPISODE_SEED = 100_000
-"""Training episodes draw case seeds from here on (the demonstrations use the seeds below)."""
+"""Training episodes draw case seeds from here on (the warm-up flights use the seeds below)."""
 LAYOUT_JITTER_M = (20.0, 45.0)
 MAX_SWITCHED_OFF = 2
-DEMO_BATCH = 100
+WARMUP_BATCH = 100
 
 
 class SimEpisodeSource:
@@ -51,25 +47,17 @@ class SimEpisodeSource:
             return ["random"] * count
         return ["swap" if u < 0.2 else "random" for u in rng.random(count)]
 
-    def demonstrations(self) -> Iterator[tuple[BatchedWorld, OrcaPolicy]]:
-        """ORCA flights along coverage-aware routes, 100 cases a world, from the train seeds.
-
-        With ``randomise_gbs`` every world gets its own re-drawn layout. Flights keep the
-        connectivity rule, so only flights that really kept the link become value targets.
-        ``cadrl`` ignores connectivity: plain ORCA at the destinations, and no disconnections.
-        """
-        connectivity = self.cfg.variant != "cadrl"
+    def warmup_worlds(self) -> Iterator[BatchedWorld]:
+        """Worlds of ``warmup_cases`` random cases, 100 a world, from the train seeds."""
         first = SPLITS["train"][0] + self.cfg.seed * 10_000
         rng = np.random.default_rng((self.cfg.seed, 23))
-        for start in range(0, self.cfg.demo_cases, DEMO_BATCH):
+        for start in range(0, self.cfg.warmup_cases, WARMUP_BATCH):
             scenario, generator = self.scenario, self.generator
             if self.cfg.randomise_gbs:
                 scenario, generator = random_layout(self.scenario, rng)
-            count = min(DEMO_BATCH, self.cfg.demo_cases - start)
+            count = min(WARMUP_BATCH, self.cfg.warmup_cases - start)
             cases = generator.make_many("random", self.cfg.agents, first + start, count)
-            expert = (OrcaPolicy(preferred=RoutePlanner(generator).preferred_velocity)
-                      if connectivity else OrcaPolicy())
-            yield BatchedWorld(scenario, cases, disconnection_ends_flight=connectivity), expert
+            yield BatchedWorld(scenario, cases, disconnection_ends_flight=self.cfg.variant != "cadrl")
 
     def training_world(self, episode: int) -> BatchedWorld:
         n = self.cfg.cases_per_episode

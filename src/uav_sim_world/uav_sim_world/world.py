@@ -10,26 +10,18 @@ world at its first terminal event: it is no longer moved, observed or measured.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import IntEnum
 
 import numpy as np
 
 from uav_msgs_py.geometry import first_contact_time, min_distance_in_step
+from uav_msgs_py.outcomes import Outcome
 from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation, nearest_gbs, select_neighbours
 from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.radio import RadioModel, to_db
 from uav_sim_world.cases import Case
 from uav_sim_world.kinematics import apply_limits
 
-
-class Outcome(IntEnum):
-    """A UAV's state: flying, or the terminal event that ended its flight (Section VI)."""
-
-    FLYING = 0
-    SUCCESS = 1
-    COLLISION = 2
-    DISCONNECTION = 3
-    STUCK = 4
+__all__ = ["BatchedWorld", "Outcome", "StepReport"]
 
 
 @dataclass

@@ -8,7 +8,7 @@ radio:
   gbs_height_m: 32.0         # H_B (paper)
   tilt_deg: 10.0             # theta_tilt (paper)
   beamwidth_3db_deg: 15.0    # theta_3dB (paper)
-  max_attenuation_db: 20.0   # G_m (assumption)
+  max_attenuation_db: 15.0   # G_m (assumption; issue 7)
   pathloss_exponent: 2.0     # alpha (assumption)
   noise_power_w: 1.0e-6      # N_s (paper)
   sinr_threshold_db: -3.0    # T_s (paper)
@@ -27,7 +27,7 @@ uav:
   sensing_range_m: 100.0     # neighbours farther than this are not observed (assumption)
 timing:
   step_s: 0.5                # delta t (assumption)
-  connectivity_window_s: 2.0 # T_t, so n_t = 4 (assumption)
+  connectivity_window_s: 4.0 # T_t, so n_t = 8 (assumption; issue 7)
   stuck_factor: 3.0          # stuck if not arrived within 3x the straight-line time at v_max
 min_start_goal_distance_m: 150.0
 obstacles: []

@@ -1,0 +1,371 @@
+"""RLTCW-SP training (Algorithm 1) on any batched world, without importing a simulator.
+
+Read top to bottom, ``Trainer.run`` is the algorithm:
+
+1. warm-up: ``warmup_cases`` flights with the straight-line value (the value network's output
+   layer starts at zero, ``value.py``) give the standardisation statistics and the first SINR
+   measurements, on which the SINR-prediction network is fitted (this replaces the paper's ORCA
+   imitation step: the straight-line value already flies, and ORCA's waits taught hovering);
+2. per episode: ``cases_per_episode`` cases flown by all UAVs at once, ε-greedy, with the current
+   networks; TD(λ) targets bootstrapped from a *target* value network, bounded, into the replay
+   memory D; measured (location, SINR level) pairs into D_w; minibatch updates of both networks;
+   the target network follows every ``target_update_every`` episodes;
+3. the value network of the validation round with the best score is the one returned (episode 0
+   is the straight-line value itself), with the SINR network trained on every measurement.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import time
+from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
+from typing import Callable, Iterable, Protocol
+
+import numpy as np
+import torch
+from torch import nn
+from tqdm import tqdm
+
+from uav_msgs_py.scenario import Scenario
+from uav_cellular_model.levels import SinrLevels
+from uav_nav_policy.networks import SINR_HIDDEN, VALUE_HIDDEN, RltcwModel
+from uav_nav_policy.replay import Memory
+from uav_nav_policy.reward import RewardConfig
+from uav_nav_policy.rltcw import COLLISION_HORIZON_S, RltcwPolicy, layout_for
+from uav_nav_policy.rollout import World, fly, summary
+from uav_nav_policy.value import compose, straight_line_value
+
+
+class EpisodeSource(Protocol):
+    """Where worlds come from: warm-up and training episodes and the fixed validation set."""
+
+    scenario: Scenario
+
+    def warmup_worlds(self) -> Iterable[World]: ...
+
+    def training_world(self, episode: int) -> World: ...
+
+    def validation_world(self) -> World: ...
+
+
+@dataclass
+class TrainConfig:
+    """Hyper-parameters of Algorithm 1 (paper values where it gives them); read from YAML."""
+
+    seed: int = 0
+    scenario: str = "paper"
+    variant: str = "rltcw-sp"
+    agents: int = 2
+    episodes: int = 40
+    cases_per_episode: int = 50
+    warmup_cases: int = 200
+    sinr_warmup_epochs: int = 20
+    epsilon_start: float = 0.2
+    epsilon_end: float = 0.02
+    epsilon_decay_episodes: int = 30
+    replay_capacity: int = 100_000
+    sinr_capacity: int = 100_000
+    batch_size: int = 200
+    learning_rate: float = 1e-3
+    sinr_learning_rate: float = 0.01
+    weight_decay: float = 1e-4
+    value_updates: int = 400
+    sinr_updates: int = 100
+    target_update_every: int = 2
+    validate_every: int = 5
+    validation_cases: int = 200
+    checkpoint_every: int = 5
+    randomise_gbs: bool = False
+    td_lambda: float = 0.5
+    project_to_check: bool = True
+    collision_horizon_s: float = COLLISION_HORIZON_S
+    init_model: str = ""
+    """Warm start: a model file whose networks replace the warm-up's SINR fit (e.g. 2 -> 5 UAVs)."""
+    torch_threads: int = 1
+    value_hidden: tuple[int, ...] = VALUE_HIDDEN
+    sinr_hidden: tuple[int, ...] = SINR_HIDDEN
+    reward: RewardConfig = field(default_factory=RewardConfig)
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "config") -> "TrainConfig":
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise ValueError(f"{source}: unknown field '{unknown[0]}' (known: {', '.join(sorted(known))})")
+        data = dict(data)
+        reward = data.pop("reward", {}) or {}
+        rknown = {f.name for f in fields(RewardConfig)}
+        bad = sorted(set(reward) - rknown)
+        if bad:
+            raise ValueError(f"{source}: unknown field 'reward.{bad[0]}'")
+        for key in ("value_hidden", "sinr_hidden"):
+            if key in data:
+                data[key] = tuple(int(v) for v in data[key])
+        return cls(**data, reward=RewardConfig(**reward))
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+    def epsilon(self, episode: int) -> float:
+        frac = min(1.0, episode / max(1, self.epsilon_decay_episodes))
+        return self.epsilon_start + frac * (self.epsilon_end - self.epsilon_start)
+
+
+class Trainer:
+    """Runs Algorithm 1 with checkpoints, a CSV log and a progress bar."""
+
+    LOG_FIELDS = ("episode", "epsilon", "value_loss", "mean_value", "sinr_accuracy", "sinr_loss",
+                  "replay_size", "sinr_memory", "train_sr", "train_cr", "train_dr", "train_stuck",
+                  "val_sr", "val_cr", "val_dr", "val_stuck", "val_amt", "wall_s")
+
+    def __init__(self, config: TrainConfig, source: EpisodeSource, out_dir: str | Path):
+        self.cfg = config
+        self.source = source
+        self.out = Path(out_dir)
+        self.out.mkdir(parents=True, exist_ok=True)
+        torch.set_num_threads(config.torch_threads)
+        self.rng = np.random.default_rng(config.seed)
+        scenario = source.scenario
+        layout = layout_for(scenario, config.variant)
+        levels = SinrLevels.from_radio(scenario.radio)
+        self.model = RltcwModel.fresh(layout, levels.edges_linear, assumptions=scenario_assumptions(scenario),
+                                      seed=config.seed, value_hidden=config.value_hidden,
+                                      sinr_hidden=config.sinr_hidden)
+        self.model.decision = {"reward": asdict(config.reward), "project_to_check": config.project_to_check,
+                               "collision_horizon_s": config.collision_horizon_s}
+        self.target = copy.deepcopy(self.model.value)
+        self.value_opt = torch.optim.Adam(self.model.value.parameters(), lr=config.learning_rate,
+                                          weight_decay=config.weight_decay)
+        self.sinr_opt = torch.optim.Adam(self.model.sinr.parameters(), lr=config.sinr_learning_rate,
+                                         weight_decay=config.weight_decay)
+        self.replay = Memory(config.replay_capacity, layout.value_size)
+        self.sinr_memory = Memory(config.sinr_capacity, layout.sinr_size, target_dtype=np.int64)
+        self.episode = 0
+        self.elapsed = 0.0
+
+    # ----- the algorithm -----------------------------------------------------------------------
+    def run(self, progress: bool = True, resume: bool = True) -> RltcwModel:
+        """Train to ``cfg.episodes`` (resuming from the checkpoint if one exists)."""
+        resumed = resume and self.load_checkpoint()
+        log_path = self.out / "train_log.csv"
+        started = time.perf_counter() - self.elapsed
+        if not resumed:
+            self.best_path.unlink(missing_ok=True)
+            if self.cfg.init_model:
+                self.warm_start(Path(self.cfg.init_model))
+            else:
+                self.warm_up()
+            with log_path.open("w", newline="") as f:
+                csv.writer(f).writerow(self.LOG_FIELDS)
+            val = self.validate()
+            self.keep_if_best(val)
+            self.log(self._row(0, float("nan"), float("nan"), float("nan"), float("nan"), float("nan"),
+                               {}, val, started))
+        bar = tqdm(total=self.cfg.episodes, initial=self.episode, unit="episode", disable=not progress,
+                   desc=f"train {self.cfg.variant}")
+        while self.episode < self.cfg.episodes:
+            eps = self.cfg.epsilon(self.episode)
+            policy = self.policy(eps)
+            world = self.source.training_world(self.episode)
+            policy.reset(world.scenario, *world.outcome.shape)
+            roll = fly(world, policy, self.target_values, td_lambda=self.cfg.td_lambda)
+            accuracy = self.sinr_accuracy(roll.sinr_x, roll.sinr_level)
+            self.replay.add(roll.state_x, roll.correction)
+            self.sinr_memory.add(roll.sinr_x, roll.sinr_level)
+            value_loss = self.fit_value(self.cfg.value_updates)
+            sinr_loss = self.fit_sinr(self.cfg.sinr_updates)
+            self.episode += 1
+            if self.episode % self.cfg.target_update_every == 0:
+                self.target.load_state_dict(self.model.value.state_dict())
+            val = self.validate() if self.episode % self.cfg.validate_every == 0 else {}
+            if val:
+                self.keep_if_best(val)
+            self.elapsed = time.perf_counter() - started
+            self.log(self._row(self.episode, eps, value_loss, roll.initial_value, accuracy, sinr_loss,
+                               summary(roll.outcome, roll.end_time), val, started))
+            if self.episode % self.cfg.checkpoint_every == 0 or self.episode == self.cfg.episodes:
+                self.save_checkpoint()
+            bar.set_postfix(sr=f"{val.get('sr', float('nan')):.2f}", acc=f"{accuracy:.2f}")
+            bar.update(1)
+        bar.close()
+        best = torch.load(self.best_path, map_location="cpu", weights_only=False)
+        self.model.value.load_state_dict(best["value"])  # the SINR network keeps all its data
+        self.model.training = {"config": self.cfg.as_dict(), "episodes": self.episode,
+                               "wall_time_s": round(self.elapsed, 1), "selected_episode": best["episode"],
+                               "selected_validation": best["validation"]}
+        return self.model
+
+    def warm_up(self) -> None:
+        """Straight-line-value flights: standardisation statistics and the first SINR fit."""
+        policy = self.policy(self.cfg.epsilon_start)
+        rows, sx, sy = [], [], []
+        for world in self.source.warmup_worlds():
+            policy.reset(world.scenario, *world.outcome.shape)
+            roll = fly(world, policy, self.target_values)
+            rows.append(roll.state_x)
+            sx.append(roll.sinr_x)
+            sy.append(roll.sinr_level)
+        x, sx, sy = np.concatenate(rows), np.concatenate(sx), np.concatenate(sy)
+        self.model.value.standardise.fit(x)
+        self.target.standardise.fit(x)
+        self.model.sinr.standardise.fit(sx)
+        self.sinr_memory.add(sx, sy)
+        before = self.sinr_accuracy(sx, sy)
+        self.fit_sinr(max(1, self.cfg.sinr_warmup_epochs * len(sx) // self.cfg.batch_size))
+        self.warmup = {"state_rows": len(x), "sinr_pairs": len(sx),
+                       "sinr_accuracy_before": before, "sinr_accuracy_after": self.sinr_accuracy(sx, sy)}
+        write_json(self.out / "warmup.json", self.warmup)
+
+    def warm_start(self, path: Path) -> None:
+        """Start from another model's networks (e.g. the 2-UAV ones for the multi-UAV model)."""
+        source = RltcwModel.load(path, expect=self.model.layout)
+        self.model.value.load_state_dict(source.value.state_dict())
+        self.target.load_state_dict(source.value.state_dict())
+        self.model.sinr.load_state_dict(source.sinr.state_dict())
+        self.warmup = {"warm_start": str(path)}
+        write_json(self.out / "warmup.json", self.warmup)
+
+    # ----- pieces ------------------------------------------------------------------------------
+    def policy(self, epsilon: float) -> RltcwPolicy:
+        return RltcwPolicy(self.model, self.cfg.variant, self.cfg.reward, epsilon=epsilon,
+                           seed=int(self.rng.integers(2 ** 31)),
+                           project_to_check=self.cfg.project_to_check,
+                           collision_horizon_s=self.cfg.collision_horizon_s)
+
+    def target_values(self, rows: np.ndarray) -> np.ndarray:
+        """V of feature rows (..., F) by the target network: the bootstrap of the TD targets."""
+        with torch.no_grad():
+            correction = self.target(torch.as_tensor(rows.reshape(-1, rows.shape[-1]), dtype=torch.float32))
+        return compose(straight_line_value(rows, self.cfg.reward, self.source.scenario.timing.step_s),
+                       correction.numpy().reshape(rows.shape[:-1]).astype(float))
+
+    def fit_value(self, updates: int) -> float:
+        """Minibatch updates of the value network's correction on D (mean squared error)."""
+        if self.replay.size == 0:
+            return float("nan")
+        return _fit(self.model.value, self.value_opt,
+                    lambda: self.replay.sample(self.rng, self.cfg.batch_size),
+                    nn.functional.mse_loss, updates)
+
+    def fit_sinr(self, updates: int) -> float:
+        """Minibatch updates of the SINR-prediction network on D_w (cross-entropy over levels)."""
+        if self.sinr_memory.size == 0:
+            return float("nan")
+        return _fit(self.model.sinr, self.sinr_opt,
+                    lambda: self.sinr_memory.sample(self.rng, self.cfg.batch_size),
+                    nn.functional.cross_entropy, updates)
+
+    def sinr_accuracy(self, x: np.ndarray, y: np.ndarray) -> float:
+        """Accuracy on data not yet trained on (the newest episode's measurements)."""
+        if len(x) == 0:
+            return float("nan")
+        with torch.no_grad():
+            pred = self.model.sinr(torch.from_numpy(x)).argmax(dim=-1).numpy()
+        return float(np.mean(pred == y))
+
+    def validate(self) -> dict:
+        world = self.source.validation_world()
+        policy = self.policy(0.0)
+        policy.reset(world.scenario, *world.outcome.shape)
+        while not world.done:
+            world.step(policy.act(world.observe()))
+        return summary(world.outcome, world.end_time, getattr(world, "straight_time", None))
+
+    @property
+    def best_path(self) -> Path:
+        return self.out / "best.pt"
+
+    def keep_if_best(self, val: dict) -> None:
+        """Model selection on the validation cases (never the test ones): best SR, then fewest failures."""
+        score = (val["sr"], -val["cr"] - val["dr"])
+        if self.best_path.is_file():
+            best = torch.load(self.best_path, map_location="cpu", weights_only=False)
+            if tuple(best["score"]) >= score:
+                return
+        torch.save({"episode": self.episode, "score": score, "validation": val,
+                    "value": self.model.value.state_dict(), "sinr": self.model.sinr.state_dict()},
+                   self.best_path)
+
+    # ----- persistence and log -----------------------------------------------------------------
+    @property
+    def checkpoint_path(self) -> Path:
+        return self.out / "checkpoint.pt"
+
+    def save_checkpoint(self) -> None:
+        tmp = self.checkpoint_path.with_suffix(".tmp")
+        torch.save({"episode": self.episode, "elapsed": self.elapsed,
+                    "value": self.model.value.state_dict(), "target": self.target.state_dict(),
+                    "sinr": self.model.sinr.state_dict(),
+                    "value_opt": self.value_opt.state_dict(), "sinr_opt": self.sinr_opt.state_dict(),
+                    "replay": self.replay.state(), "sinr_memory": self.sinr_memory.state(),
+                    "rng": self.rng.bit_generator.state, "torch_rng": torch.get_rng_state(),
+                    "config": self.cfg.as_dict()}, tmp)
+        tmp.replace(self.checkpoint_path)
+
+    def load_checkpoint(self) -> bool:
+        if not self.checkpoint_path.is_file():
+            return False
+        blob = torch.load(self.checkpoint_path, map_location="cpu", weights_only=False)
+        saved, current = dict(blob["config"]), self.cfg.as_dict()
+        saved.pop("episodes"), current.pop("episodes")
+        if saved != current:
+            raise ValueError(f"{self.checkpoint_path}: checkpoint was made with another config; "
+                             "use a new --out directory or the same config (only 'episodes' may change)")
+        self.model.value.load_state_dict(blob["value"])
+        self.target.load_state_dict(blob["target"])
+        self.model.sinr.load_state_dict(blob["sinr"])
+        self.value_opt.load_state_dict(blob["value_opt"])
+        self.sinr_opt.load_state_dict(blob["sinr_opt"])
+        self.replay.restore(blob["replay"])
+        self.sinr_memory.restore(blob["sinr_memory"])
+        self.rng.bit_generator.state = blob["rng"]
+        torch.set_rng_state(blob["torch_rng"])
+        self.episode, self.elapsed = blob["episode"], blob["elapsed"]
+        return True
+
+    def _row(self, episode, eps, value_loss, mean_value, accuracy, sinr_loss, train, val, started) -> dict:
+        return {"episode": episode, "epsilon": eps, "value_loss": value_loss, "mean_value": mean_value,
+                "sinr_accuracy": accuracy, "sinr_loss": sinr_loss, "replay_size": self.replay.size,
+                "sinr_memory": self.sinr_memory.size,
+                **{f"train_{k}": train.get(k, "") for k in ("sr", "cr", "dr", "stuck")},
+                **{f"val_{k}": val.get(k, "") for k in ("sr", "cr", "dr", "stuck", "amt")},
+                "wall_s": round(time.perf_counter() - started, 2)}
+
+    def log(self, row: dict) -> None:
+        with (self.out / "train_log.csv").open("a", newline="") as f:
+            csv.DictWriter(f, self.LOG_FIELDS).writerow(
+                {k: (f"{v:.5g}" if isinstance(v, float) else v) for k, v in row.items()})
+
+
+def _fit(net: nn.Module, optimiser: torch.optim.Optimizer, batch: Callable[[], tuple[np.ndarray, np.ndarray]],
+         loss_fn: Callable, updates: int) -> float:
+    """``updates`` gradient steps of ``net`` on minibatches from ``batch``; the mean loss."""
+    net.train()
+    losses = []
+    for _ in range(updates):
+        x, y = batch()
+        loss = loss_fn(net(torch.from_numpy(x)), torch.from_numpy(y))
+        optimiser.zero_grad()
+        loss.backward()
+        optimiser.step()
+        losses.append(loss.item())
+    net.eval()
+    return float(np.mean(losses))
+
+
+def scenario_assumptions(scenario: Scenario) -> dict:
+    """The scenario facts a trained model depends on, stored in its file."""
+    return {"scenario": scenario.name, "radius_m": scenario.uav.radius_m,
+            "max_speed_mps": scenario.uav.max_speed_mps, "step_s": scenario.timing.step_s,
+            "max_turn_rate_dps": scenario.uav.max_turn_rate_dps,
+            "connectivity_window_s": scenario.timing.connectivity_window_s,
+            "sinr_threshold_db": scenario.radio.sinr_threshold_db,
+            "altitude_m": scenario.uav.altitude_m, "observed_neighbours": scenario.uav.observed_neighbours,
+            "observed_gbs": scenario.radio.observed_gbs}
+
+
+def write_json(path: Path, data: dict) -> None:
+    path.write_text(json.dumps(data, indent=2) + "\n")

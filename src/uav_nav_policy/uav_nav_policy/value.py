@@ -1,0 +1,44 @@
+"""The value of a joint state: the straight-line value, and the learned correction bounded below it.
+
+V_sl(s) is the return of flying straight at the destination at v_max, alone and in perfect
+coverage: the per-step cost for the n = (d_g - r)/(v_max Δt) steps it takes (continuous in the
+position, so every metre closer counts), then the arrival reward, R_step (1 - γ^{nΔt})/(1 - γ^Δt) + R_arrival γ^{nΔt}. No flight does better, so
+(as CADRL bounds its targets) it is an upper bound. Leaving out the per-step cost would make the
+average correction clearly negative and every unfamiliar state (clipped to a zero correction)
+look better than familiar ones. The value network learns only the correction V - V_sl, clipped to
+[V_floor - V_sl, 0]: V_floor is the worst return a flight can collect (a collision or
+disconnection after hovering for ever). A network whose output layer starts at zero is the
+straight-line value exactly, so learning starts from a policy that already flies.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from uav_nav_policy.features import D_GOAL, MAX_SPEED, RADIUS
+from uav_nav_policy.reward import RewardConfig
+
+
+def straight_line_value(rows: np.ndarray, reward: RewardConfig, step_s: float) -> np.ndarray:
+    """V_sl of value-network rows (..., F): the return of a straight flight at v_max."""
+    d_goal, speed, radius = rows[..., D_GOAL], rows[..., MAX_SPEED], rows[..., RADIUS]
+    steps = np.clip(d_goal - radius, 0.0, None) / (np.clip(speed, 1e-6, None) * step_s)
+    reach = reward.gamma_per_s ** (steps * step_s)
+    discount = reward.gamma_per_s ** step_s
+    return reward.per_step * (1.0 - reach) / (1.0 - discount) + reward.arrival * reach
+
+
+def value_floor(reward: RewardConfig, step_s: float) -> float:
+    """The lowest return: a collision or disconnection after the per-step cost for ever."""
+    hover_for_ever = reward.per_step / (1.0 - reward.gamma_per_s ** step_s)
+    return hover_for_ever + min(reward.collision, reward.disconnected)
+
+
+def bounded_correction(target: np.ndarray, prior: np.ndarray, floor: float) -> np.ndarray:
+    """The correction a value target asks for, clipped so that floor <= V <= V_sl."""
+    return np.clip(target - prior, floor - prior, 0.0)
+
+
+def compose(prior: np.ndarray, correction: np.ndarray) -> np.ndarray:
+    """V = V_sl + min(correction, 0): a network output can only lower the straight-line value."""
+    return prior + np.minimum(correction, 0.0)
