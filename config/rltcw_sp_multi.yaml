@@ -1,30 +1,31 @@
 # The multi-UAV RLTCW-SP networks shipped as uav_nav_policy/models/rltcw_sp_multi.pt: trained with
-# 5 UAVs per case (each observing its J_n = 4 nearest), warm-started from the 2-UAV networks.
-# Replay memory 100,000 as the paper uses beyond two agents.
+# 5 UAVs per case (each observing its J_n = 4 nearest), warm-started from the 2-UAV networks
+# (train rltcw_sp_2uav first). Replay memory 100,000 as the paper uses beyond two agents; the
+# other choices as in rltcw_sp_2uav.yaml.
 seed: 1
 scenario: paper
 variant: rltcw-sp
 agents: 5
-episodes: 10
+episodes: 20
 cases_per_episode: 20
-demo_cases: 0
-epsilon_start: 0.2
-epsilon_end: 0.1
-epsilon_decay_episodes: 8
+epsilon_start: 0.03
+epsilon_end: 0.01
+epsilon_decay_episodes: 15
 replay_capacity: 100000
 sinr_capacity: 100000
 batch_size: 200
-learning_rate: 0.01
+learning_rate: 0.001
+sinr_learning_rate: 0.01
 weight_decay: 0.0001
-value_updates: 50
-sinr_updates: 20
+value_updates: 200
+sinr_updates: 50
+target_update_every: 1
 validate_every: 5
-validation_cases: 40
+validation_cases: 60
 checkpoint_every: 5
-randomise_gbs: false
-td_lambda: 0.8
+td_lambda: 0.5
 project_to_check: true
+collision_horizon_s: 1.0
 init_model: src/uav_nav_policy/uav_nav_policy/models/rltcw_sp_2uav.pt
 reward:
   gamma_per_s: 0.99
-  stuck: -1.0

@@ -31,19 +31,24 @@ cell() {  # cell NAME uav-eval-args...
     uav-eval --episodes "$EPISODES" --seed "$SEED" --no-progress --json "$OUT/$name.json" "$@"
 }
 
-# Table II: three variants x four environments, 2 UAVs.
+# Table II: three variants x four environments, 2 UAVs, beside the straight-line-value baseline
+# (no learned value) and the privileged oracle (the world's ceiling).
 for scenario in paper de1 de2 de3; do
-    for policy in rltcw-aw rltcw-sp rltcw; do
+    for policy in rltcw-aw rltcw-sp rltcw slv-sp oracle; do
         cell "t2_${policy}_${scenario}" --policy "$policy" --scenario "$scenario" --agents 2
     done
 done
-# Table III: RLTCW-SP with 2, 5 and 8 UAVs.
+# Table III: RLTCW-SP with 2, 5 and 8 UAVs, with the same two references.
 for agents in 2 5 8; do
     cell "t3_rltcw-sp_${agents}" --policy rltcw-sp --scenario paper --agents "$agents" \
         --plot "$IMG/traj_rltcw-sp_${agents}uav.png" --plot-episodes 3
+    for policy in slv-sp oracle; do
+        cell "t3_${policy}_${agents}" --policy "$policy" --scenario paper --agents "$agents"
+    done
 done
 # Section VI-B AMT comparisons and baselines.
 cell "amt_cadrl_2" --policy cadrl --scenario paper --agents 2 --ignore-connectivity
+cell "amt_slv-cadrl_2" --policy slv-cadrl --scenario paper --agents 2 --ignore-connectivity
 cell "amt_rltcw-sp_1" --policy rltcw-sp --scenario paper --agents 1
 for policy in orca straight; do
     cell "base_${policy}_2" --policy "$policy" --scenario paper --agents 2
@@ -53,9 +58,11 @@ cell "base_orca_2_noconn" --policy orca --scenario paper --agents 2 --ignore-con
 for scenario in h100 tilt15; do
     cell "set_rltcw-sp_${scenario}" --policy rltcw-sp --scenario "$scenario" --agents 2 \
         --plot "$IMG/traj_rltcw-sp_${scenario}.png" --plot-episodes 3
+    cell "set_oracle_${scenario}" --policy oracle --scenario "$scenario" --agents 2
 done
 cell "set_rltcw-sp_obstacles" --policy rltcw-sp --scenario obstacles --agents 1 \
     --plot "$IMG/traj_rltcw-sp_obstacles.png" --plot-episodes 3
+cell "set_oracle_obstacles" --policy oracle --scenario obstacles --agents 1
 cell "swap_rltcw-sp_de" --policy rltcw-sp --scenario de2 --agents 2 --cases swap \
     --plot "$IMG/traj_rltcw-sp_de2_swap.png" --plot-episodes 3
 

@@ -27,7 +27,8 @@ def fraction(name: str, threshold_db: float | None = None, resolution_m: float =
 
 
 def test_paper_covered_fraction_in_range():
-    assert 0.55 < fraction("paper") < 0.75
+    # G_m = 15 dB (the learned-navigator issue): 89 % of the area is covered at -3 dB
+    assert 0.85 < fraction("paper") < 0.93
 
 
 @pytest.mark.parametrize("threshold_db", [-3.0, -4.0])
@@ -73,7 +74,7 @@ def test_cli_writes_json_and_png(tmp_path, capsys):
     assert set(data) == JSON_KEYS
     assert data["scenario"] == "paper"
     assert data["altitude_m"] == 50.0 and data["resolution_m"] == 5.0
-    assert 0.55 < data["covered_fraction"] < 0.75
+    assert 0.85 < data["covered_fraction"] < 0.93
     assert data["sinr_db_p10"] < data["sinr_db_p50"] < data["sinr_db_p90"]
     assert out_png.read_bytes()[:8] == PNG_MAGIC
     table = capsys.readouterr().out

@@ -37,7 +37,7 @@ def transform(state, angle, shift):
 
 
 def features(state):
-    return value_features(state["position"], state["velocity"], np.asarray(state["heading"]),
+    return value_features(state["position"], np.asarray(state["heading"]),
                           state["goal"], np.asarray(state["radius"]), np.asarray(state["max_speed"]),
                           state["nb_position"], state["nb_velocity"], state["nb_radius"],
                           state["nb_mask"], state["gbs_xy"], LAYOUT)

@@ -17,10 +17,14 @@ from uav_cellular_model.levels import DISCONNECTED, MARGINAL, SinrLevels
 from uav_cellular_model.radio import (RadioModel, gbs_gain, path_loss, received_power,
                                       serving_sinr, sinr_per_gbs, to_db, uav_gain)
 
-PAPER = load_scenario("paper")
-RADIO = PAPER.radio
+SHIPPED = load_scenario("paper")
 H_B, H_V = 32.0, 50.0          # paper: GBS height, UAV altitude
 TILT, BW3DB, G_M = 10.0, 15.0, 20.0
+SHIPPED_G_M = 15.0             # the shipped paper scenario's G_m (docs/assumptions.md)
+# The hand computations below were made for G_m = 20 dB; they check the formulas, so they run on
+# the shipped scenario with only G_m put back to 20 dB.
+PAPER = dataclasses.replace(SHIPPED, radio=dataclasses.replace(SHIPPED.radio, max_attenuation_db=G_M))
+RADIO = PAPER.radio
 P_W = 10.0 ** (1.0 / 10.0)     # P_B = 1 dBW
 NOISE = 1e-6
 ALPHA = 2.0
@@ -60,8 +64,10 @@ def toy(positions: list[list[float]], active: list[bool] | None = None):
 
 
 def test_paper_radio_parameters_are_the_ones_hand_computed_here():
-    assert (RADIO.gbs_height_m, PAPER.uav.altitude_m) == (H_B, H_V)
-    assert (RADIO.tilt_deg, RADIO.beamwidth_3db_deg, RADIO.max_attenuation_db) == (TILT, BW3DB, G_M)
+    radio = SHIPPED.radio
+    assert (radio.gbs_height_m, SHIPPED.uav.altitude_m) == (H_B, H_V)
+    assert (radio.tilt_deg, radio.beamwidth_3db_deg, radio.max_attenuation_db) == (TILT, BW3DB, SHIPPED_G_M)
+    assert dataclasses.replace(radio, max_attenuation_db=G_M) == RADIO
     assert RADIO.tx_power_w == pytest.approx(P_W)
     assert (RADIO.noise_power_w, RADIO.pathloss_exponent) == (NOISE, ALPHA)
 
@@ -251,7 +257,7 @@ def test_measured_mean_matches_an_independent_monte_carlo():
 
 
 def test_jensen_gap_measured_mean_exceeds_no_fading_sinr():
-    model = RadioModel(PAPER)
+    model = RadioModel(SHIPPED)
     xs, ys = np.arange(5.0, 400.0, 10.0), np.arange(5.0, 300.0, 10.0)
     grid = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
     sinr, _ = model.sinr(grid)
@@ -263,7 +269,7 @@ def test_jensen_gap_measured_mean_exceeds_no_fading_sinr():
     print(f"\nJensen gap over the paper map (10 m grid): median {median:.3f} dB, "
           f"mean {gap_db.mean():.3f} dB, p10 {np.percentile(gap_db, 10):.3f}, "
           f"p90 {np.percentile(gap_db, 90):.3f}, max {gap_db.max():.3f} dB")
-    assert 0.1 < median < 0.5
+    assert 0.3 < median < 0.8
 
 
 def test_levels_boundaries_count_and_monotonic():

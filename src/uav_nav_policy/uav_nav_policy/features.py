@@ -3,10 +3,11 @@
 The agent sits at the origin with the x axis pointing at its destination, so the features do not
 change when the whole world is rotated or translated. Layout of one value-network input row:
 
-- own state (6): d_g, v_max, r, v~_x, v~_y, phi~ (own velocity and heading in the goal frame, as
-  the paper's s~; layout version 4). The turn limit binds, so the heading matters to the value.
-  The network only learns a non-positive correction to the straight-line value (``value.py``),
-  so an unseen velocity cannot extrapolate to a value above the straight line;
+- own state (4): d_g, v_max, r, phi~ (own heading in the goal frame; layout version 4). The turn
+  limit binds, so the heading matters to the value. The paper's own velocity v~_x, v~_y is left
+  out: every flight starts at rest, so with it the state after the stop action looks like a
+  start state, whose value is high, and the learned value made hovering the best action
+  (measured: validation stuck rate 0.01 -> 0.18 within 5 episodes; docs/results_notes.md);
 - J_n neighbours (8 each, nearest first): p~_x, p~_y, H_V, v~_x, v~_y, r_j, d_j, present.
   Empty slots are padded with a virtual agent at rest ``PAD_DISTANCE_FACTOR`` x sensing range
   behind the agent, radius 0, and ``present`` = 0 (the paper's seven features plus this mask bit);
@@ -26,7 +27,7 @@ import numpy as np
 from uav_msgs_py.geometry import wrap_angle
 
 FEATURE_LAYOUT_VERSION = 4
-OWN_FEATURES = 6
+OWN_FEATURES = 4
 D_GOAL, MAX_SPEED, RADIUS = 0, 1, 2
 """Column of d_g, v_max and r in a value-network row (the straight-line value reads them)."""
 NEIGHBOUR_FEATURES = 8
@@ -93,23 +94,21 @@ def sinr_features(position: np.ndarray, gbs_xy: np.ndarray, layout: FeatureLayou
     return gbs_block(position, gbs_xy, reference, layout)
 
 
-def value_features(position: np.ndarray, velocity: np.ndarray, heading: np.ndarray,
+def value_features(position: np.ndarray, heading: np.ndarray,
                    goal: np.ndarray, radius: np.ndarray, max_speed: np.ndarray,
                    nb_position: np.ndarray, nb_velocity: np.ndarray, nb_radius: np.ndarray,
                    nb_mask: np.ndarray, gbs_xy: np.ndarray, layout: FeatureLayout) -> np.ndarray:
     """Value-network input rows (..., F) for agents with leading shape (...).
 
-    ``velocity`` (..., 2) and ``heading`` (...) are the agent's own (after the candidate action).
+    ``heading`` (...) is the agent's own (after the candidate action).
     Neighbour arrays carry a slot axis (..., J_n[, 2]); GBS positions (..., K_n, 2).
     """
     to_goal = goal - position
     d_goal = np.hypot(to_goal[..., 0], to_goal[..., 1])
     goal_angle = np.arctan2(to_goal[..., 1], to_goal[..., 0])
     cos, sin = np.cos(goal_angle), np.sin(goal_angle)
-    own_v = _rotate(velocity, cos, sin)
     own = np.stack([d_goal, np.broadcast_to(max_speed, d_goal.shape),
-                    np.broadcast_to(radius, d_goal.shape), own_v[..., 0], own_v[..., 1],
-                    wrap_angle(heading - goal_angle)], axis=-1)
+                    np.broadcast_to(radius, d_goal.shape), wrap_angle(heading - goal_angle)], axis=-1)
     c, s = cos[..., None], sin[..., None]
     rel = _rotate(nb_position - position[..., None, :], c, s)
     nb_v = _rotate(nb_velocity, c, s)

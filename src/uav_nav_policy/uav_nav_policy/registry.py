@@ -18,9 +18,11 @@ SHIPPED_MODELS = {
     "rltcw": ("rltcw_2uav.pt", "rltcw_2uav.pt"),
     "cadrl": ("cadrl_2uav.pt", "cadrl_2uav.pt"),
 }
-STRAIGHT_VALUE_BASELINES = {"slv-sp": "rltcw-sp", "slv-aw": "rltcw-aw"}
-"""The lookahead with the straight-line value instead of the value network (no learned value);
-``slv-sp`` predicts SINR with the shipped SINR network, ``slv-aw`` with the antenna model."""
+STRAIGHT_VALUE_BASELINES = {"slv-sp": "rltcw-sp", "slv-aw": "rltcw-aw", "slv-rltcw": "rltcw",
+                            "slv-cadrl": "cadrl"}
+"""The same lookahead with the straight-line value instead of the value network (no learned
+value): what learning adds is the gap to the learned variant. ``slv-sp`` predicts SINR with the
+shipped SINR network, ``slv-aw`` with the antenna model; ``slv-cadrl`` ignores connectivity."""
 
 
 def shipped_model(variant: str, agents: int) -> Path:

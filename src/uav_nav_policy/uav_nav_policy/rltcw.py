@@ -5,7 +5,9 @@ its *filtered* velocity for Δt (eq. Eq:filter_v; never a neighbour's true next 
 step with R = R_c + R_s + R_t and adds γ^Δt V(ŝ'). All candidates of all UAVs of all episodes go
 through the value network in one batched forward pass. Variants:
 
-- ``rltcw-sp``: R_s from the SINR-prediction network (the paper's method);
+- ``rltcw-sp``: R_s from the SINR-prediction network (the paper's method), as its expectation
+  over the network's predicted level probabilities (the paper takes the most likely level; the
+  expectation makes a candidate near a coverage edge, where the network is unsure, pay for it);
 - ``rltcw-aw``: R_s from the true antenna model without fading ("antenna pattern aware");
 - ``rltcw``: no R_s in the lookahead; the value network alone must encode connectivity;
 - ``cadrl``: connectivity ignored: no R_s and no GBS features.
@@ -19,11 +21,17 @@ V is the straight-line value plus the network's non-positive correction (``value
 ``slv-*`` baselines that show what learning adds. R_c holds each candidate for
 ``collision_horizon_s`` (CADRL holds it 1 s): at closing speeds of 20 m/s a single 0.5 s step
 misses contacts that become unavoidable a step later.
+
+The stop action is scored by what waiting enables, one step deeper: R_stop + γ^Δt times the best
+moving candidate from the same place a step later (neighbours advanced by their filtered
+velocities, the check phase advanced). Scored with V(s) instead, stop would lead to the very
+state it leaves, so any local maximum of V became a place to hover for ever; waiting is worth
+something only because the world moves on (a neighbour passes, a check goes by).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import torch
@@ -31,12 +39,12 @@ import torch
 from uav_msgs_py.geometry import first_contact_time, min_distance_in_step
 from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation
 from uav_msgs_py.scenario import Scenario
-from uav_cellular_model.levels import DISCONNECTED, SinrLevels
+from uav_cellular_model.levels import DISCONNECTED, MARGINAL, SinrLevels
 from uav_cellular_model.radio import received_power, serving_sinr
 from uav_nav_policy.actions import ActionSpace
 from uav_nav_policy.features import FeatureLayout, sinr_features, value_features
 from uav_nav_policy.networks import RltcwModel
-from uav_nav_policy.reward import RewardConfig, collision_reward, sinr_reward
+from uav_nav_policy.reward import RewardConfig, collision_reward
 from uav_nav_policy.value import compose, straight_line_value
 from uav_nav_policy.velocity_filter import BatchedVelocityFilter, FilterConfig, NeighbourTracker
 
@@ -59,7 +67,7 @@ class Lookahead:
     velocity: np.ndarray   # (B, J, A, 2)
     reward: np.ndarray     # (B, J, A)
     terminal: np.ndarray   # (B, J, A)
-    next_value: np.ndarray  # (B, J, A)
+    next_value: np.ndarray  # (B, J, A): V(ŝ'); for the stop action, the best score a step later
     score: np.ndarray      # (B, J, A): R + γ^Δt V(ŝ') (V dropped at terminal candidates)
 
 
@@ -143,16 +151,22 @@ class RltcwPolicy:
             f.p = np.concatenate([f.p, np.zeros(f.p.shape[:2] + (extra, 4, 4))], axis=2)
             f.last = np.concatenate([f.last, np.full(f.last.shape[:2] + (extra,), -np.inf)], axis=2)
 
-    def predict_levels(self, position: np.ndarray, gbs_xy: np.ndarray) -> np.ndarray:
-        """SINR level expected at positions (..., 2): by the network (sp) or the antenna model (aw)."""
+    def level_probabilities(self, position: np.ndarray, gbs_xy: np.ndarray) -> np.ndarray:
+        """P(SINR level) (..., L) at positions (..., 2): the network's softmax (sp), or one-hot on the
+        antenna model's level without fading (aw)."""
         if self.variant == "rltcw-aw":
             power = received_power(position, gbs_xy, self.scenario.radio, self.scenario.uav.altitude_m)
             sinr, _ = serving_sinr(power, self.scenario.radio.noise_power_w)
-            return self.levels.quantise(sinr)
+            return np.eye(self.levels.count)[self.levels.quantise(sinr)]
         x = sinr_features(position, gbs_xy, self.model.layout)
         with torch.no_grad():
             logits = self.model.sinr(torch.as_tensor(x.reshape(-1, x.shape[-1]), dtype=torch.float32))
-        return logits.argmax(dim=-1).numpy().reshape(position.shape[:-1])
+        probs = torch.softmax(logits, dim=-1).numpy().astype(float)
+        return probs.reshape(position.shape[:-1] + (probs.shape[-1],))
+
+    def predict_levels(self, position: np.ndarray, gbs_xy: np.ndarray) -> np.ndarray:
+        """The most likely SINR level at positions (..., 2)."""
+        return self.level_probabilities(position, gbs_xy).argmax(axis=-1)
 
     def values(self, features: np.ndarray) -> np.ndarray:
         """V for feature rows (..., F): V_sl plus the network's correction, in one forward pass."""
@@ -165,7 +179,20 @@ class RltcwPolicy:
         return compose(prior, correction.numpy().reshape(features.shape[:-1]).astype(float))
 
     def lookahead(self, obs: Observation, v_hat: np.ndarray) -> Lookahead:
-        """Score every candidate action of every UAV (Algorithm 2, lines 5-10)."""
+        """Score every candidate action of every UAV (Algorithm 2, lines 5-10); stop one step deeper."""
+        look = self.one_step(obs, v_hat)
+        waited = replace(obs, step=obs.step + 1, time_s=obs.time_s + self.dt,
+                         velocity=np.zeros_like(obs.velocity),
+                         neighbour_position=obs.neighbour_position + v_hat * self.dt,
+                         neighbour_velocity=v_hat)
+        after = self.one_step(waited, v_hat).score[..., :-1].max(axis=-1)
+        stop = look.reward[..., -1] + np.where(look.terminal[..., -1], 0.0, self.discount * after)
+        look.score[..., -1] = stop
+        look.next_value[..., -1] = after
+        return look
+
+    def one_step(self, obs: Observation, v_hat: np.ndarray) -> Lookahead:
+        """R + γ^Δt V(ŝ') of every candidate, each held for one step."""
         cfg = self.reward
         vel, head = self.actions.candidates(obs.heading, obs.max_speed)
         pos = obs.position[..., None, :]
@@ -189,15 +216,16 @@ class RltcwPolicy:
             at_check = pos + vel * self.dt * to_check
             gbs = np.broadcast_to(obs.gbs_position[..., None, :, :],
                                   nxt.shape[:-1] + obs.gbs_position.shape[-2:])
-            level = self.predict_levels(at_check, gbs)
-            reward = reward + np.where(arrived, 0.0, sinr_reward(level, cfg))
+            probs = self.level_probabilities(at_check, gbs)
+            expected = probs[..., DISCONNECTED] * cfg.disconnected + probs[..., MARGINAL] * cfg.marginal_sinr
+            reward = reward + np.where(arrived, 0.0, expected)
             if to_check == 1:
-                terminal |= level == DISCONNECTED
+                terminal |= probs.argmax(axis=-1) == DISCONNECTED
         reward = reward + cfg.per_step
         expand = (slice(None), slice(None), None)
         nb_next = obs.neighbour_position + v_hat * self.dt
         feats = value_features(
-            nxt, vel, head, np.broadcast_to(obs.goal[..., None, :], nxt.shape),
+            nxt, head, np.broadcast_to(obs.goal[..., None, :], nxt.shape),
             np.broadcast_to(radius, head.shape), np.broadcast_to(obs.max_speed[..., None], head.shape),
             np.broadcast_to(nb_next[expand], nxt.shape[:-1] + nb_next.shape[-2:]),
             np.broadcast_to(v_hat[expand], nxt.shape[:-1] + v_hat.shape[-2:]),
@@ -221,7 +249,7 @@ class RltcwPolicy:
 
     def state_features(self, obs: Observation) -> np.ndarray:
         """Value-network features (B, J, F) of the observed joint state s_t (training targets)."""
-        return value_features(obs.position, obs.velocity, obs.heading, obs.goal, obs.radius,
+        return value_features(obs.position, obs.heading, obs.goal, obs.radius,
                               obs.max_speed, obs.neighbour_position, obs.neighbour_velocity,
                               obs.neighbour_radius, obs.neighbour_mask, obs.gbs_position,
                               self.model.layout)

@@ -279,8 +279,10 @@ class Trainer:
         return self.out / "best.pt"
 
     def keep_if_best(self, val: dict) -> None:
-        """Model selection on the validation cases (never the test ones): best SR, then fewest failures."""
-        score = (val["sr"], -val["cr"] - val["dr"])
+        """Model selection on the validation cases (never the test ones): best SR, then fewest
+        failures, then the shortest added mission time."""
+        amt = val.get("amt", float("nan"))
+        score = (val["sr"], -val["cr"] - val["dr"], -amt if amt == amt else -1e9)
         if self.best_path.is_file():
             best = torch.load(self.best_path, map_location="cpu", weights_only=False)
             if tuple(best["score"]) >= score:

@@ -16,21 +16,25 @@ from uav_sim_world.evaluate import run_policy
 
 
 def evaluate_model(model_path: Path, variant: str, scenario_name: str, agents: int, episodes: int,
-                   seed: int = SPLITS["test"][0], connectivity: bool = True) -> dict:
-    """Metrics of a model file on ``episodes`` test cases (the uav-eval measurement)."""
+                   seed: int = SPLITS["test"][0], connectivity: bool = True,
+                   learned_value: bool = True) -> dict:
+    """Metrics of a model file on ``episodes`` test cases (the uav-eval measurement);
+    ``learned_value=False`` flies the same networks with the straight-line value (``slv-*``)."""
     scenario = load_scenario(scenario_name)
     cases = CaseGenerator(scenario).make_many("random", agents, seed, episodes)
-    policy = RltcwPolicy(RltcwModel.load(model_path), variant)
+    policy = RltcwPolicy(RltcwModel.load(model_path), variant, learned_value=learned_value)
     result = run_policy(scenario, policy, cases, disconnection_ends_flight=connectivity)
+    name = variant if learned_value else "slv-" + variant.removeprefix("rltcw-")
     return {"scenario": scenario_name, "agents": agents, "episodes": episodes, "seed": seed,
-            "variant": variant, **result.metrics.as_dict()}
+            "variant": name, **result.metrics.as_dict()}
 
 
 def evaluate_and_write_card(model_path: Path, cfg: TrainConfig, episodes: int, log: Path) -> Path:
     """Evaluate the model on the test split and write ``<model>.md`` beside it."""
     model = RltcwModel.load(model_path)
     rows = [evaluate_model(model_path, cfg.variant, cfg.scenario, cfg.agents, episodes,
-                           connectivity=cfg.variant != "cadrl")]
+                           connectivity=cfg.variant != "cadrl", learned_value=learned)
+            for learned in (True, False)]
     history = list(csv.DictReader(log.open())) if log.is_file() else []
     validations = [r for r in history if r.get("val_sr")]
     card = model_path.with_suffix(".md")
@@ -39,7 +43,10 @@ def evaluate_and_write_card(model_path: Path, cfg: TrainConfig, episodes: int, l
         f"# Model card: `{model_path.name}`",
         "",
         f"RLTCW networks (variant `{cfg.variant}`) for {cfg.agents} UAV(s), trained by this project's "
-        "own `uav-train` (Algorithm 1 of the paper) on the batched world.",
+        "own `uav-train` (Algorithm 1 of the paper) on the batched world. The value network learns "
+        "a non-positive correction to the straight-line value (`uav_nav_policy/value.py`); the "
+        "second row of the table flies the same SINR network with the straight-line value alone, "
+        "so the gain from learning is the difference.",
         "",
         "## How it was made",
         "",
@@ -52,17 +59,19 @@ def evaluate_and_write_card(model_path: Path, cfg: TrainConfig, episodes: int, l
         f"- value network {list(model.value.hidden)}, SINR network {list(model.sinr.hidden)}, "
         f"Adam lr {cfg.learning_rate}, batch {cfg.batch_size}, L2 {cfg.weight_decay}, "
         f"epsilon {cfg.epsilon_start} -> {cfg.epsilon_end} over {cfg.epsilon_decay_episodes} episodes, "
-        f"replay {cfg.replay_capacity}, gamma {cfg.reward.gamma_per_s}/s",
+        f"replay {cfg.replay_capacity}, gamma {cfg.reward.gamma_per_s}/s, TD(lambda {cfg.td_lambda}), "
+        f"{cfg.value_updates} value updates per episode, target network every "
+        f"{cfg.target_update_every} episode(s)",
         f"- feature layout: {json.dumps(model.layout.as_dict())}",
         f"- scenario assumptions: {json.dumps(model.assumptions)}",
         "",
         "## Measured on held-out test cases",
         "",
-        "| scenario | UAVs | episodes | seed | SR | CR | DR | stuck | AMT (s) |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| policy | scenario | UAVs | episodes | seed | SR | CR | DR | stuck | AMT (s) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
-        lines.append(f"| {r['scenario']} | {r['agents']} | {r['episodes']} | {r['seed']} | "
+        lines.append(f"| `{r['variant']}` | {r['scenario']} | {r['agents']} | {r['episodes']} | {r['seed']} | "
                      f"{r['success_rate']:.3f} | {r['collision_rate']:.3f} | {r['disconnection_rate']:.3f} | "
                      f"{r['stuck_rate']:.3f} | {r['amt_s']:.2f} |")
     if cfg.variant == "cadrl":
@@ -71,7 +80,7 @@ def evaluate_and_write_card(model_path: Path, cfg: TrainConfig, episodes: int, l
     selected = training.get("selected_validation")
     if selected is not None:
         lines += ["", f"Model selection: the value network of episode {training.get('selected_episode')} "
-                      f"(0 = the initial fit on the demonstrations, before refinement), the best of {len(validations)} validation rounds on "
+                      f"(0 = the straight-line value, before any value update), the best of {len(validations)} validation rounds on "
                       f"{cfg.validation_cases} validation cases (SR {selected['sr']:.3f}, CR {selected['cr']:.3f}, "
                       f"DR {selected['dr']:.3f}), with the SINR network trained through the last episode; "
                       f"the training log is `{model_path.stem}.train_log.csv`."]
