@@ -3,7 +3,7 @@
 # Paper values: networks (64, 32, 16) and (32, 16, 8), Adam, batch 200, L2 1e-4.
 # Our choices (docs/results_notes.md says why): the value network learns a bounded correction to
 # the straight-line value (so no ORCA imitation step), a target network, Adam 1e-3 for the value
-# (CrowdNav/RGL), gamma 0.99 per second, TD(lambda = 0.5) targets, the stuck limit a truncation,
+# (CrowdNav/RGL), gamma 0.95 per second (the paper default of RewardConfig), TD(lambda = 0.5) targets, the stuck limit a truncation,
 # R_s projected to the next check instant and R_c over a 1 s hold of each candidate (CADRL).
 seed: 0
 scenario: paper
@@ -32,4 +32,4 @@ td_lambda: 0.5
 project_to_check: false
 collision_horizon_s: 1.0
 reward:
-  gamma_per_s: 0.99
+  gamma_per_s: 0.95

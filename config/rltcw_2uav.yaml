@@ -2,7 +2,7 @@
 # Paper values: networks (64, 32, 16) and (32, 16, 8), Adam, batch 200, L2 1e-4.
 # Our choices (docs/results_notes.md says why): the value network learns a bounded correction to
 # the straight-line value (so no ORCA imitation step), a target network, Adam 1e-3 for the value
-# (CrowdNav/RGL), gamma 0.99 per second, TD(lambda = 0.9) targets, the stuck limit a truncation,
+# (CrowdNav/RGL), gamma 0.95 per second (the paper default of RewardConfig), TD(lambda = 0.5) targets, the stuck limit a truncation,
 # R_s projected to the next check instant and R_c over a 1 s hold of each candidate (CADRL).
 seed: 0
 scenario: paper
@@ -12,8 +12,8 @@ episodes: 40
 cases_per_episode: 50
 warmup_cases: 200
 sinr_warmup_epochs: 20
-epsilon_start: 0.2
-epsilon_end: 0.02
+epsilon_start: 0.05
+epsilon_end: 0.01
 epsilon_decay_episodes: 30
 replay_capacity: 100000
 sinr_capacity: 100000
@@ -21,14 +21,14 @@ batch_size: 200
 learning_rate: 0.001
 sinr_learning_rate: 0.01
 weight_decay: 0.0001
-value_updates: 400
+value_updates: 200
 sinr_updates: 100
-target_update_every: 2
+target_update_every: 1
 validate_every: 5
 validation_cases: 200
 checkpoint_every: 5
-td_lambda: 0.9
+td_lambda: 0.5
 project_to_check: true
 collision_horizon_s: 1.0
 reward:
-  gamma_per_s: 0.99
+  gamma_per_s: 0.95

@@ -28,4 +28,4 @@ project_to_check: true
 collision_horizon_s: 1.0
 init_model: src/uav_nav_policy/uav_nav_policy/models/rltcw_sp_2uav.pt
 reward:
-  gamma_per_s: 0.99
+  gamma_per_s: 0.95

@@ -62,3 +62,11 @@ def test_random_cases_guarantee_interaction(gen):
     for case in gen.make_many("random", 4, 500, 20):
         for k in range(1, case.agents):
             assert any(straight_paths_conflict(case, k, j) for j in range(k))
+
+
+def test_a_seed_whose_first_draw_cannot_be_placed_draws_again_deterministically():
+    generator = CaseGenerator(load_scenario("paper"))
+    # seed 95 with 5 UAVs: the first draw cannot place agent 4 (it ended uav-eval before)
+    a, b = generator.make("random", 5, 95), generator.make("random", 5, 95)
+    assert a.agents == 5
+    assert np.array_equal(a.starts, b.starts) and np.array_equal(a.goals, b.goals)

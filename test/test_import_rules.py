@@ -92,3 +92,13 @@ def test_core_modules_do_not_import_rclpy():
                          env={**__import__("os").environ, "MPLBACKEND": "Agg"})
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "", f"core modules pulled in: {out.stdout.strip()}"
+
+
+def test_policy_node_does_not_load_the_trainer():
+    pytest.importorskip("rclpy")
+    trainer = ("uav_nav_policy.trainer", "uav_nav_policy.rollout")
+    code = ("import sys, uav_nav_policy.policy_node, uav_nav_policy.policy_container\n"
+            f"print(','.join(sorted(m for m in sys.modules if m in {trainer!r})))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "", f"the policy node loads the trainer: {out.stdout.strip()}"

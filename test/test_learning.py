@@ -150,3 +150,13 @@ def test_shipped_cadrl_model_flies_two_uavs_through_swap_cases():
     result = run_policy(SCENARIO, make_policy("cadrl", agents=2), cases, disconnection_ends_flight=False)
     assert result.metrics.success_rate >= 0.9
     assert result.metrics.collision_rate == 0.0
+
+
+def test_shipped_rltcw_sp_model_flies_two_uavs_through_swap_cases():
+    from uav_nav_policy.registry import make_policy
+    from uav_sim_world.evaluate import run_policy
+
+    cases = CaseGenerator(SCENARIO).make_many("swap", 2, 2_000_000, 10)
+    result = run_policy(SCENARIO, make_policy("rltcw-sp", agents=2), cases)
+    assert result.metrics.success_rate >= 0.9
+    assert result.metrics.collision_rate == 0.0

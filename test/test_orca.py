@@ -29,3 +29,13 @@ def test_orca_swaps_succeed_when_connectivity_is_not_enforced():
           f" DR {enforced.disconnection_rate:.3f}")
     assert enforced.disconnection_rate > 0.0  # ORCA ignores the network, and pays for it
     assert (world.outcome == Outcome.SUCCESS).sum() >= (enforced.success_rate * world.outcome.size)
+
+
+def test_orca_steers_around_no_fly_discs():
+    # RVO2 reads a polygon obstacle's vertices counter-clockwise; clockwise ones (an old bug here)
+    # turn the disc inside out and the UAVs flew through it in 65 % of flights.
+    scenario = load_scenario("obstacles")
+    cases = CaseGenerator(scenario).make_many("random", 1, SPLITS["test"][0], 20)
+    m = run_policy(scenario, OrcaPolicy(), cases, disconnection_ends_flight=False).metrics
+    assert m.collision_rate == 0.0
+    assert m.success_rate == 1.0

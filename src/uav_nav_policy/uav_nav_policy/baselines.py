@@ -68,7 +68,7 @@ class OrcaPolicy:
             for _ in range(agents):
                 sim.add_agent((0.0, 0.0))
             for x, y, radius in scenario.obstacles:
-                angles = -np.linspace(0, 2 * np.pi, OBSTACLE_SIDES, endpoint=False)
+                angles = np.linspace(0, 2 * np.pi, OBSTACLE_SIDES, endpoint=False)  # counter-clockwise (RVO2)
                 ring = radius / np.cos(np.pi / OBSTACLE_SIDES)
                 sim.add_obstacle([(float(x + ring * np.cos(a)), float(y + ring * np.sin(a)))
                                   for a in angles])

@@ -24,10 +24,17 @@ SPLITS: dict[str, tuple[int, int]] = {
 KINDS = ("random", "swap", "circle")
 _KIND_CODE = {kind: i for i, kind in enumerate(KINDS)}
 MAX_TRIES = 20_000
+MAX_REDRAWS = 20
+"""A seed whose draw cannot place every UAV draws again from its sub-streams 1, 2, ... (same seed,
+same case, always); only a scenario where no draw succeeds fails."""
 
 
 class CaseError(RuntimeError):
     """No winnable case could be drawn (e.g. a scenario with too little coverage)."""
+
+
+class _PlacementFailed(CaseError):
+    """This draw could not place every UAV; another draw of the same seed may."""
 
 
 def split_of(seed: int) -> str:
@@ -103,10 +110,19 @@ class CaseGenerator:
             raise ValueError(f"unknown case kind {kind!r}; choose from {KINDS}")
         if split is not None and split_of(seed) != split:
             raise ValueError(f"seed {seed} is not in the {split} range {SPLITS[split]}")
-        rng = np.random.default_rng((seed, _KIND_CODE[kind], agents))
         maker = {"random": self._random, "swap": self._swap, "circle": self._circle}[kind]
-        starts, goals = maker(agents, rng)
-        return Case(seed, kind, starts, goals)
+        for redraw in range(MAX_REDRAWS):
+            key = (seed, _KIND_CODE[kind], agents) + ((redraw,) if redraw else ())
+            try:
+                starts, goals = maker(agents, np.random.default_rng(key))
+            except _PlacementFailed as failed:
+                reason = failed
+                continue
+            return Case(seed, kind, starts, goals)
+        raise CaseError(f"{self.scenario.source}: no winnable {kind} case of {agents} UAVs in "
+                        f"{MAX_REDRAWS} draws of seed {seed} ({reason}); the covered area is probably "
+                        f"too small or too split for {agents} missions of at least "
+                        f"{self.scenario.min_start_goal_distance_m:g} m")
 
     def make_many(self, kind: str, agents: int, first_seed: int, count: int) -> list[Case]:
         return [self.make(kind, agents, first_seed + i) for i in range(count)]
@@ -145,7 +161,7 @@ class CaseGenerator:
                     goals.append(new_goal)
                     break
             else:
-                raise CaseError(f"{self.scenario.source}: could not place agent {len(starts)} of {agents}")
+                raise _PlacementFailed(f"could not place agent {len(starts)} of {agents}")
         return np.array(starts), np.array(goals)
 
     def _swap(self, agents: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
@@ -162,7 +178,7 @@ class CaseGenerator:
                     goals += [b, a]
                     break
             else:
-                raise CaseError(f"{self.scenario.source}: could not place swap pair")
+                raise _PlacementFailed("could not place a swap pair")
         return np.array(starts), np.array(goals)
 
     def _circle(self, agents: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
