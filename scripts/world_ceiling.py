@@ -19,8 +19,8 @@ from uav_msgs_py.scenario import available_scenarios, load_scenario
 from uav_cellular_model.coverage import coverage_map
 from uav_nav_policy.baselines import StraightPolicy
 from uav_sim_world.cases import SPLITS, CaseGenerator
-from uav_sim_world.evaluate import run_policy
-from uav_sim_world.oracle import OraclePolicy
+from uav_harness.evaluate import run_policy
+from uav_harness.oracle import OraclePolicy
 
 DOC = Path(__file__).resolve().parents[1] / "docs/assumptions.md"
 BEGIN, END = "<!-- world-ceiling:begin -->", "<!-- world-ceiling:end -->"

@@ -1,9 +1,16 @@
-"""Import rules of the architecture (no ROS processes).
+"""Import rules of the architecture (no ROS processes). The layers, bottom to top:
+
+    uav_msgs_py (contract) <- uav_cellular_model (radio) <- uav_sim_world (world)
+                                                         <- uav_nav_policy (navigator)
+    uav_harness (evaluation, training entry points, planner, oracle, model cards) on top of both
 
 - The policy package never imports the simulator package: a policy sees the world only through
   topics, so a real autopilot bridge can replace the sim. Checked statically (AST scan of every
   file under src/uav_nav_policy, including dynamic imports by name) and dynamically (importing
   every policy module, the node included, loads no uav_sim_world module).
+- The simulator package imports neither the navigator nor torch (AST scan, and importing the
+  world and the sim node loads neither).
+- The policy node loads neither the simulator nor the trainer.
 - Core modules never import rclpy; only the ROS adapters do.
 """
 
@@ -16,6 +23,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 POLICY_SRC = ROOT / "src" / "uav_nav_policy"
+SIM_SRC = ROOT / "src" / "uav_sim_world"
 FORBIDDEN = "uav_sim_world"
 ROS_ADAPTERS = {
     "uav_msgs_py": {"qos", "conversions", "params", "node_main"},
@@ -25,8 +33,8 @@ ROS_ADAPTERS = {
 }
 
 
-def _forbidden(name: str | None) -> bool:
-    return bool(name) and (name == FORBIDDEN or name.startswith(FORBIDDEN + "."))
+def _forbidden(name: str | None, package: str = FORBIDDEN) -> bool:
+    return bool(name) and (name == package or name.startswith(package + "."))
 
 
 def imports_of(path: Path) -> list[tuple[int, str]]:
@@ -62,6 +70,24 @@ def test_policy_package_does_not_import_the_simulator():
     offenders = [f"{f.relative_to(ROOT)}:{line}: {mod}" for f in files
                  for line, mod in imports_of(f) if _forbidden(mod)]
     assert not offenders, "uav_nav_policy imports the simulator:\n" + "\n".join(offenders)
+
+
+def test_simulator_package_imports_neither_the_navigator_nor_torch():
+    files = sorted(SIM_SRC.rglob("*.py"))
+    offenders = [f"{f.relative_to(ROOT)}:{line}: {mod}" for f in files for line, mod in imports_of(f)
+                 if _forbidden(mod, "uav_nav_policy") or _forbidden(mod, "torch")
+                 or _forbidden(mod, "uav_harness")]
+    assert not offenders, "uav_sim_world imports a layer above it:\n" + "\n".join(offenders)
+
+
+def test_importing_the_world_and_the_sim_node_loads_neither_navigator_nor_torch():
+    pytest.importorskip("rclpy")
+    code = ("import sys, uav_sim_world.world, uav_sim_world.sim_world_node\n"
+            "print(','.join(sorted(m for m in sys.modules if m.split('.')[0] in "
+            "('uav_nav_policy', 'torch', 'uav_harness'))))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "", f"loaded: {out.stdout.strip()}"
 
 
 def _modules(package: str) -> list[str]:

@@ -14,7 +14,7 @@ from uav_nav_policy.trainer import TrainConfig, Trainer
 from uav_nav_policy.value import straight_line_value, value_floor
 from uav_cellular_model.levels import SinrLevels
 from uav_sim_world.cases import CaseGenerator
-from uav_sim_world.train_cli import SimEpisodeSource
+from uav_harness.train_cli import SimEpisodeSource
 from uav_sim_world.world import BatchedWorld
 
 SCENARIO = load_scenario("paper")
@@ -144,7 +144,7 @@ def test_shipped_models_load_with_their_layout():
 
 def test_shipped_cadrl_model_flies_two_uavs_through_swap_cases():
     from uav_nav_policy.registry import make_policy
-    from uav_sim_world.evaluate import run_policy
+    from uav_harness.evaluate import run_policy
 
     cases = CaseGenerator(SCENARIO).make_many("swap", 2, 2_000_000, 20)
     result = run_policy(SCENARIO, make_policy("cadrl", agents=2), cases, disconnection_ends_flight=False)
@@ -154,7 +154,7 @@ def test_shipped_cadrl_model_flies_two_uavs_through_swap_cases():
 
 def test_shipped_rltcw_sp_model_flies_two_uavs_through_swap_cases():
     from uav_nav_policy.registry import make_policy
-    from uav_sim_world.evaluate import run_policy
+    from uav_harness.evaluate import run_policy
 
     cases = CaseGenerator(SCENARIO).make_many("swap", 2, 2_000_000, 10)
     result = run_policy(SCENARIO, make_policy("rltcw-sp", agents=2), cases)

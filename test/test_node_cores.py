@@ -19,7 +19,7 @@ from uav_nav_policy.decider import Decider
 from uav_nav_policy.fleet_view import FleetView, State
 from uav_nav_policy.orca_local import ObservedOrcaPolicy
 from uav_sim_world.cases import CaseGenerator
-from uav_sim_world.evaluate import run_policy
+from uav_harness.evaluate import run_policy
 from uav_sim_world.run_record import outcome_table
 from uav_sim_world.sim_session import SimSession
 from uav_sim_world.world import BatchedWorld

@@ -4,9 +4,9 @@ from uav_msgs_py.scenario import load_scenario
 from uav_nav_policy.baselines import StraightPolicy
 from uav_nav_policy.registry import make_policy
 from uav_sim_world.cases import SPLITS, CaseGenerator
-from uav_sim_world.eval_cli import main as eval_main
-from uav_sim_world.evaluate import run_policy
-from uav_sim_world.oracle import OraclePolicy
+from uav_harness.eval_cli import main as eval_main
+from uav_harness.evaluate import run_policy
+from uav_harness.oracle import OraclePolicy
 
 SCENARIO = load_scenario("paper")
 

@@ -26,11 +26,15 @@ EXPECTED_EXECUTABLES = {
         'policy_container': 'uav_nav_policy.policy_container:main',
     },
     'uav_sim_world': {
-        'uav-eval': 'uav_sim_world.eval_cli:main',
-        'uav-train': 'uav_sim_world.train_cli:main',
         'sim_world_node': 'uav_sim_world.sim_world_node:main',
     },
+    'uav_harness': {
+        'uav-eval': 'uav_harness.eval_cli:main',
+        'uav-train': 'uav_harness.train_cli:main',
+    },
 }
+NODE_PACKAGES = {'uav_msgs_py', 'uav_cellular_model', 'uav_nav_policy', 'uav_sim_world'}
+"""Packages whose code runs inside ROS processes (the harness runs the batched core only)."""
 PACKAGES = sorted(EXPECTED_EXECUTABLES)
 EXES = [(p, e) for p in PACKAGES for e in sorted(EXPECTED_EXECUTABLES[p])]
 
@@ -47,7 +51,7 @@ def test_package_xml_is_format3_ament_python(pkg):
     assert maint.get('email') == 'team@example.com'
     assert root.findtext('export/build_type') == 'ament_python'
     deps = {e.text for e in root.findall('exec_depend')}
-    assert 'rclpy' in deps
+    assert ('rclpy' in deps) == (pkg in NODE_PACKAGES)
     if pkg != 'uav_msgs_py':
         assert 'uav_msgs_py' in deps
 

@@ -22,14 +22,12 @@ setup(
     zip_safe=True,
     maintainer='UAV Nav Team',
     maintainer_email='team@example.com',
-    description='Multi-UAV simulation world, evaluation and training entry points.',
+    description='Multi-UAV simulation world: the batched core, case generators, metrics and the world-simulator node.',
     license='Apache-2.0',
     python_requires='>=3.11',
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
-            'uav-eval = uav_sim_world.eval_cli:main',
-            'uav-train = uav_sim_world.train_cli:main',
             'sim_world_node = uav_sim_world.sim_world_node:main',
         ],
     },

@@ -12,7 +12,7 @@ from uav_nav_policy.trainer import TrainConfig
 from uav_nav_policy.networks import RltcwModel
 from uav_nav_policy.rltcw import RltcwPolicy
 from uav_sim_world.cases import SPLITS, CaseGenerator
-from uav_sim_world.evaluate import run_policy
+from uav_harness.evaluate import run_policy
 
 
 def evaluate_model(model_path: Path, variant: str, scenario_name: str, agents: int, episodes: int,

@@ -12,7 +12,7 @@ from uav_msgs_py.observation import Observation
 from uav_msgs_py.scenario import Scenario
 from uav_nav_policy.baselines import OrcaPolicy
 from uav_sim_world.cases import CaseGenerator
-from uav_sim_world.planner import RoutePlanner
+from uav_harness.planner import RoutePlanner
 
 
 class OraclePolicy:

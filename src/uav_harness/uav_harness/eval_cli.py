@@ -12,8 +12,8 @@ from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_nav_policy.networks import ModelFileError
 from uav_nav_policy.registry import make_policy, policy_names, register
 from uav_sim_world.cases import KINDS, SPLITS, CaseError, CaseGenerator
-from uav_sim_world.evaluate import EvalResult, run_policy
-from uav_sim_world.oracle import OraclePolicy
+from uav_harness.evaluate import EvalResult, run_policy
+from uav_harness.oracle import OraclePolicy
 from uav_sim_world.plotting import save_trajectory_png
 
 register("oracle", lambda **_: OraclePolicy())  # privileged: reads the coverage map (oracle.py)

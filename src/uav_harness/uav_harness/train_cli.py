@@ -139,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"uav-train: {trainer.episode} episodes in {trainer.elapsed:.0f} s "
           f"(this call {time.perf_counter() - started:.0f} s); model written to {model_path}")
     if args.evaluate:
-        from uav_sim_world.model_card import evaluate_and_write_card
+        from uav_harness.model_card import evaluate_and_write_card
 
         card = evaluate_and_write_card(model_path, cfg, args.evaluate, log=out / "train_log.csv")
         print(f"uav-train: model card written to {card}")
