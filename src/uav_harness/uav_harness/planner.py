@@ -1,11 +1,11 @@
-"""Coverage-aware routes for training demonstrations: shortest paths on the passable raster.
+"""Coverage-aware routes for the privileged ``oracle``: shortest paths on the passable raster.
 
 The passable raster (coverage grown by a little less than half the distance flown between two
 connectivity checks, see ``cases.py``) is turned into an 8-connected grid graph; a Dijkstra
 distance field to each destination gives, at any position, the direction that shortens the
-remaining route most. ORCA flying these preferred velocities produces demonstrations that keep
-the link, which the value network is initialised from. The planner knows the coverage map, so it
-is a training-time expert only: no policy uses it at run time.
+remaining route most. ORCA flying these preferred velocities (``oracle.py``) keeps the link
+wherever the world allows it, which makes it the measure of the world's ceiling. The planner
+knows the coverage map, so no UAV policy may use it.
 """
 
 from __future__ import annotations
