@@ -44,11 +44,14 @@ def test_learner_collects_measurements_and_swaps_in_a_refit_network(one_torch_th
         rng = np.random.default_rng(0)
         positions = rng.uniform([0, 0], [400, 300], (150, 2))
         sinr, _ = radio.measure(positions, rng)
-        for xy, db in zip(positions, to_db(sinr)):
-            learner.add(xy, sc.active_gbs_xy, float(db))
-        deadline = time.monotonic() + 30
-        while learner.rounds < 2 and time.monotonic() < deadline:
-            time.sleep(0.05)
+        # two batches, each waited for: wake-ups that arrive while a refit (or the start-up
+        # warm-up) runs are served by one refit, so a single burst may give a single round
+        for batch, rounds in ((slice(0, 90), 1), (slice(90, 150), 2)):
+            for xy, db in zip(positions[batch], to_db(sinr)[batch]):
+                learner.add(xy, sc.active_gbs_xy, float(db))
+            deadline = time.monotonic() + 30
+            while learner.rounds < rounds and time.monotonic() < deadline:
+                time.sleep(0.05)
         assert learner.added == 150 and learner.memory.size == 150
         assert learner.rounds >= 2 and np.isfinite(learner.last_loss)
         after = policy.model.sinr

@@ -181,7 +181,7 @@ def test_switched_off_gbs_do_not_contribute():
     off = np.flatnonzero(~de1.gbs_active)
     assert list(off) == [5, 6]
     pos = np.vstack([de1.gbs_xy[off], [[200.0, 150.0], [20.0, 20.0]]])
-    full_power = RadioModel(PAPER).power(pos)
+    full_power = RadioModel(SHIPPED).power(pos)
     kept = np.delete(full_power, off, axis=1)
     assert np.allclose(RadioModel(de1).power(pos), kept, rtol=1e-12)
     # by hand: SINR over the 10 remaining GBSs only
@@ -189,7 +189,7 @@ def test_switched_off_gbs_do_not_contribute():
     hand = (kept / (NOISE + kept.sum(axis=1, keepdims=True) - kept)).max(axis=1)
     assert np.allclose(sinr, hand, rtol=1e-12)
     # and switching them off changes what a UAV above them sees
-    assert not np.allclose(sinr[:2], RadioModel(PAPER).sinr(pos[:2])[0])
+    assert not np.allclose(sinr[:2], RadioModel(SHIPPED).sinr(pos[:2])[0])
 
 
 def test_measured_sinr_is_reproducible_for_a_seed():
