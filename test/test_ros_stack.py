@@ -145,7 +145,8 @@ def test_executables_resolve_like_ros2_run():
     for setup in sorted(ROOT.glob("src/*/setup.py")):
         pkg = setup.parent.name
         expected[pkg] = re.findall(r"'([\w.-]+)\s*=\s*[\w.]+:[\w.]+'", setup.read_text())
-    assert {"sim_world_node", "uav-eval"} <= set(expected["uav_sim_world"])
+    assert "sim_world_node" in expected["uav_sim_world"]
+    assert {"uav-eval", "uav-train"} <= set(expected["uav_harness"])
     assert "cellular_node" in expected["uav_cellular_model"]
     assert "policy_node" in expected["uav_nav_policy"]
     for pkg, exes in expected.items():
