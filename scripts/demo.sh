@@ -21,7 +21,7 @@ mkdir -p out
 
 POLICY="${POLICY:-rltcw-sp}"
 UAVS="${UAVS:-5}"
-SEED="${SEED:-2000002}"
+SEED="${SEED:-2000000}"   # the first case of the test range: not picked for its outcome
 CASE="${CASE:-circle}"
 RUN="$ROOT/out/demo_ros"
 rm -rf "$RUN"
