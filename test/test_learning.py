@@ -160,3 +160,23 @@ def test_shipped_rltcw_sp_model_flies_two_uavs_through_swap_cases():
     result = run_policy(SCENARIO, make_policy("rltcw-sp", agents=2), cases)
     assert result.metrics.success_rate >= 0.9
     assert result.metrics.collision_rate == 0.0
+
+
+def test_numpy_forward_matches_torch_and_follows_training_and_copies():
+    import copy
+
+    import torch
+
+    from uav_nav_policy.networks import forward_numpy
+
+    model = fresh_model()
+    net = model.sinr.net
+    x = np.random.default_rng(1).normal(size=(7, model.layout.sinr_size)).astype(np.float32)
+    with torch.no_grad():
+        np.testing.assert_allclose(forward_numpy(net, x), net(torch.from_numpy(x)).numpy(), rtol=1e-5, atol=1e-6)
+    clone = copy.deepcopy(net)
+    with torch.no_grad():
+        for p in clone.parameters():
+            p.add_(0.5)  # an in-place update, as an optimiser step makes
+        np.testing.assert_allclose(forward_numpy(clone, x), clone(torch.from_numpy(x)).numpy(), rtol=1e-5, atol=1e-6)
+        np.testing.assert_allclose(forward_numpy(net, x), net(torch.from_numpy(x)).numpy(), rtol=1e-5, atol=1e-6)

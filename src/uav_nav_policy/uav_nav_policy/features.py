@@ -73,16 +73,19 @@ def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray,
     Bearings are relative to ``reference`` (..., ) radians; GBSs are re-sorted by distance here.
     """
     diff = gbs_xy - position[..., None, :]
-    horizontal = np.hypot(diff[..., 0], diff[..., 1])
+    dx, dy = diff[..., 0], diff[..., 1]
+    horizontal = np.hypot(dx, dy)
     order = np.argsort(horizontal, axis=-1, kind="stable")
-    horizontal = np.take_along_axis(horizontal, order, axis=-1)
-    diff = np.take_along_axis(diff, order[..., None], axis=-2)
+    count = gbs_xy.shape[-2]
+    flat = order + count * np.arange(order.size // max(count, 1)).reshape(order.shape[:-1] + (1,))
+    horizontal, dx, dy = (a.reshape(-1)[flat] for a in (horizontal, np.ascontiguousarray(dx),
+                                                         np.ascontiguousarray(dy)))
     dh = layout.altitude_m - layout.gbs_height_m
     distance = np.sqrt(horizontal ** 2 + dh ** 2)
-    bearing = wrap_angle(np.arctan2(diff[..., 1], diff[..., 0]) - reference[..., None])
+    bearing = wrap_angle(np.arctan2(dy, dx) - reference[..., None])
     elevation = np.arctan2(dh, horizontal)
     return np.stack([distance, bearing, elevation], axis=-1).reshape(
-        *position.shape[:-1], GBS_FEATURES * gbs_xy.shape[-2])
+        *distance.shape[:-1], GBS_FEATURES * count)
 
 
 def sinr_features(position: np.ndarray, gbs_xy: np.ndarray, layout: FeatureLayout) -> np.ndarray:
@@ -101,28 +104,36 @@ def value_features(position: np.ndarray, heading: np.ndarray,
     """Value-network input rows (..., F) for agents with leading shape (...).
 
     ``heading`` (...) is the agent's own (after the candidate action).
-    Neighbour arrays carry a slot axis (..., J_n[, 2]); GBS positions (..., K_n, 2).
+    Neighbour arrays carry a slot axis (..., J_n[, 2]); GBS positions (..., K_n, 2). Every
+    argument broadcasts against the agents' leading shape (a candidate axis, for instance).
     """
     to_goal = goal - position
     d_goal = np.hypot(to_goal[..., 0], to_goal[..., 1])
     goal_angle = np.arctan2(to_goal[..., 1], to_goal[..., 0])
     cos, sin = np.cos(goal_angle), np.sin(goal_angle)
-    own = np.stack([d_goal, np.broadcast_to(max_speed, d_goal.shape),
-                    np.broadcast_to(radius, d_goal.shape), wrap_angle(heading - goal_angle)], axis=-1)
+    lead = d_goal.shape
+    out = np.empty(lead + (layout.value_size,))
+    out[..., 0] = d_goal
+    out[..., 1] = max_speed
+    out[..., 2] = radius
+    out[..., 3] = wrap_angle(heading - goal_angle)
     c, s = cos[..., None], sin[..., None]
     rel = _rotate(nb_position - position[..., None, :], c, s)
     nb_v = _rotate(nb_velocity, c, s)
     dist = np.hypot(rel[..., 0], rel[..., 1])
     pad = PAD_DISTANCE_FACTOR * layout.sensing_range_m
     mask = nb_mask.astype(bool)
-    rel = np.where(mask[..., None], rel, np.array([-pad, 0.0]))
-    nb_v = np.where(mask[..., None], nb_v, 0.0)
-    dist = np.where(mask, dist, pad)
-    rad = np.where(mask, nb_radius, 0.0)
-    altitude = np.full(dist.shape, layout.altitude_m)
-    neighbours = np.stack([rel[..., 0], rel[..., 1], altitude, nb_v[..., 0], nb_v[..., 1], rad,
-                           dist, mask.astype(float)], axis=-1)
-    parts = [own, neighbours.reshape(*own.shape[:-1], -1)]
+    nb = np.empty(lead + (layout.neighbours, NEIGHBOUR_FEATURES))
+    nb[..., 0] = np.where(mask, rel[..., 0], -pad)
+    nb[..., 1] = np.where(mask, rel[..., 1], 0.0)
+    nb[..., 2] = layout.altitude_m
+    nb[..., 3] = np.where(mask, nb_v[..., 0], 0.0)
+    nb[..., 4] = np.where(mask, nb_v[..., 1], 0.0)
+    nb[..., 5] = np.where(mask, nb_radius, 0.0)
+    nb[..., 6] = np.where(mask, dist, pad)
+    nb[..., 7] = mask
+    end = OWN_FEATURES + NEIGHBOUR_FEATURES * layout.neighbours
+    out[..., OWN_FEATURES:end] = nb.reshape(lead + (-1,))
     if layout.include_gbs:
-        parts.append(gbs_block(position, gbs_xy, goal_angle, layout))
-    return np.concatenate(parts, axis=-1)
+        out[..., end:] = gbs_block(position, gbs_xy, goal_angle, layout)
+    return out

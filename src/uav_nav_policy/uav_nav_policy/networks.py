@@ -43,6 +43,41 @@ class Standardise(nn.Module):
         return (x - self.mean) / self.std
 
 
+def forward_numpy(net: nn.Sequential, x: np.ndarray) -> np.ndarray:
+    """The network's forward pass in float32 numpy: the decision path, where torch's per-call
+    overhead (tens of microseconds a layer) would dominate batches of a few dozen rows.
+
+    Weights are read once and cached until a parameter changes (training) or the network object
+    is swapped (online SINR learning)."""
+    params = net.__dict__.get("_numpy_tensors")
+    if params is None:
+        params = net.__dict__["_numpy_tensors"] = list(net.parameters()) + list(net.buffers())
+    version = tuple((id(p), p._version) for p in params)  # a deep copy has other tensors
+    cache = net.__dict__.get("_numpy_cache")
+    if cache is None or cache[0] != version:
+        layers = []
+        for module in net:
+            if isinstance(module, Standardise):
+                layers.append(("std", module.mean.numpy().copy(), module.std.numpy().copy()))
+            elif isinstance(module, nn.Linear):
+                layers.append(("linear", module.weight.detach().numpy().T.copy(),
+                               module.bias.detach().numpy().copy()))
+            elif isinstance(module, nn.ReLU):
+                layers.append(("relu",))
+            else:
+                raise TypeError(f"forward_numpy: unsupported layer {type(module).__name__}")
+        cache = net.__dict__["_numpy_cache"] = (version, layers)
+    y = np.asarray(x, dtype=np.float32)
+    for layer in cache[1]:
+        if layer[0] == "std":
+            y = (y - layer[1]) / layer[2]
+        elif layer[0] == "linear":
+            y = y @ layer[1] + layer[2]
+        else:
+            y = np.maximum(y, 0.0)
+    return y
+
+
 def mlp(inputs: int, hidden: tuple[int, ...], outputs: int) -> nn.Sequential:
     layers: list[nn.Module] = [Standardise(inputs)]
     width = inputs

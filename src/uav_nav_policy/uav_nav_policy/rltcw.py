@@ -31,10 +31,9 @@ something only because the world moves on (a neighbour passes, a check goes by).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
-import torch
 
 from uav_msgs_py.geometry import first_contact_time, min_distance_in_step
 from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation
@@ -43,7 +42,7 @@ from uav_cellular_model.levels import DISCONNECTED, MARGINAL, SinrLevels
 from uav_cellular_model.radio import received_power, serving_sinr
 from uav_nav_policy.actions import ActionSpace
 from uav_nav_policy.features import FeatureLayout, sinr_features, value_features
-from uav_nav_policy.networks import RltcwModel
+from uav_nav_policy.networks import RltcwModel, forward_numpy
 from uav_nav_policy.reward import RewardConfig, collision_reward
 from uav_nav_policy.value import compose, straight_line_value
 from uav_nav_policy.velocity_filter import BatchedVelocityFilter, FilterConfig, NeighbourTracker
@@ -159,9 +158,10 @@ class RltcwPolicy:
             sinr, _ = serving_sinr(power, self.scenario.radio.noise_power_w)
             return np.eye(self.levels.count)[self.levels.quantise(sinr)]
         x = sinr_features(position, gbs_xy, self.model.layout)
-        with torch.no_grad():
-            logits = self.model.sinr(torch.as_tensor(x.reshape(-1, x.shape[-1]), dtype=torch.float32))
-        probs = torch.softmax(logits, dim=-1).numpy().astype(float)
+        logits = forward_numpy(self.model.sinr.net, x.reshape(-1, x.shape[-1])).astype(float)
+        logits -= logits.max(axis=-1, keepdims=True)
+        probs = np.exp(logits)
+        probs /= probs.sum(axis=-1, keepdims=True)
         return probs.reshape(position.shape[:-1] + (probs.shape[-1],))
 
     def predict_levels(self, position: np.ndarray, gbs_xy: np.ndarray) -> np.ndarray:
@@ -173,26 +173,31 @@ class RltcwPolicy:
         prior = straight_line_value(features, self.reward, self.dt)
         if not self.learned_value:
             return prior
-        with torch.no_grad():
-            correction = self.model.value(torch.as_tensor(features.reshape(-1, features.shape[-1]),
-                                                          dtype=torch.float32))
-        return compose(prior, correction.numpy().reshape(features.shape[:-1]).astype(float))
+        correction = forward_numpy(self.model.value.net, features.reshape(-1, features.shape[-1]))
+        return compose(prior, correction[:, 0].reshape(features.shape[:-1]).astype(float))
 
     def lookahead(self, obs: Observation, v_hat: np.ndarray) -> Lookahead:
-        """Score every candidate action of every UAV (Algorithm 2, lines 5-10); stop one step deeper."""
-        look = self.one_step(obs, v_hat)
-        waited = replace(obs, step=obs.step + 1, time_s=obs.time_s + self.dt,
-                         velocity=np.zeros_like(obs.velocity),
+        """Score every candidate action of every UAV (Algorithm 2, lines 5-10); stop one step deeper.
+
+        The present and the waited-a-step situations are scored in one batched pass."""
+        batch = obs.shape[0]
+        waited = replace(obs, velocity=np.zeros_like(obs.velocity),
                          neighbour_position=obs.neighbour_position + v_hat * self.dt,
                          neighbour_velocity=v_hat)
-        after = self.one_step(waited, v_hat).score[..., :-1].max(axis=-1)
-        stop = look.reward[..., -1] + np.where(look.terminal[..., -1], 0.0, self.discount * after)
-        look.score[..., -1] = stop
-        look.next_value[..., -1] = after
-        return look
+        both = _stack_observations(obs, waited)
+        step = np.repeat([obs.step, obs.step + 1], batch)
+        to_check = self.check_every - step % self.check_every
+        look = self.one_step(both, np.concatenate([v_hat, v_hat]), to_check)
+        now = Lookahead(*(getattr(look, f.name)[:batch] for f in fields(Lookahead)))
+        after = look.score[batch:, ..., :-1].max(axis=-1)
+        now.score[..., -1] = now.reward[..., -1] + np.where(now.terminal[..., -1], 0.0,
+                                                            self.discount * after)
+        now.next_value[..., -1] = after
+        return now
 
-    def one_step(self, obs: Observation, v_hat: np.ndarray) -> Lookahead:
-        """R + γ^Δt V(ŝ') of every candidate, each held for one step."""
+    def one_step(self, obs: Observation, v_hat: np.ndarray, to_check: np.ndarray) -> Lookahead:
+        """R + γ^Δt V(ŝ') of every candidate, each held for one step; ``to_check`` (B,) is the
+        number of steps to the next connectivity check of each episode row."""
         cfg = self.reward
         vel, head = self.actions.candidates(obs.heading, obs.max_speed)
         pos = obs.position[..., None, :]
@@ -209,30 +214,25 @@ class RltcwPolicy:
         reward = collision_reward(gap, cfg)
         reward = np.where(arrived & (gap > 0), cfg.arrival, reward)
         terminal = arrived | (gap <= 0)
-        to_check = self.check_every - obs.step % self.check_every
-        if self.variant in ("rltcw-sp", "rltcw-aw") and (to_check == 1 or self.project_to_check):
+        at_check_now = (to_check == 1)[:, None, None]
+        scored = at_check_now | self.project_to_check
+        if self.variant in ("rltcw-sp", "rltcw-aw") and scored.any():
             # At a check instant the predicted level is the paper's R_s; before one (optional) the
             # candidate is held until the check and R_s is scored where it would be then.
-            at_check = pos + vel * self.dt * to_check
+            at_check = pos + vel * self.dt * to_check[:, None, None, None]
             gbs = np.broadcast_to(obs.gbs_position[..., None, :, :],
                                   nxt.shape[:-1] + obs.gbs_position.shape[-2:])
             probs = self.level_probabilities(at_check, gbs)
             expected = probs[..., DISCONNECTED] * cfg.disconnected + probs[..., MARGINAL] * cfg.marginal_sinr
-            reward = reward + np.where(arrived, 0.0, expected)
-            if to_check == 1:
-                terminal |= probs.argmax(axis=-1) == DISCONNECTED
+            reward = reward + np.where(arrived | ~scored, 0.0, expected)
+            terminal |= at_check_now & (probs.argmax(axis=-1) == DISCONNECTED)
         reward = reward + cfg.per_step
         expand = (slice(None), slice(None), None)
         nb_next = obs.neighbour_position + v_hat * self.dt
         feats = value_features(
-            nxt, head, np.broadcast_to(obs.goal[..., None, :], nxt.shape),
-            np.broadcast_to(radius, head.shape), np.broadcast_to(obs.max_speed[..., None], head.shape),
-            np.broadcast_to(nb_next[expand], nxt.shape[:-1] + nb_next.shape[-2:]),
-            np.broadcast_to(v_hat[expand], nxt.shape[:-1] + v_hat.shape[-2:]),
-            np.broadcast_to(obs.neighbour_radius[expand], head.shape + obs.neighbour_radius.shape[-1:]),
-            np.broadcast_to(obs.neighbour_mask[expand], head.shape + obs.neighbour_mask.shape[-1:]),
-            np.broadcast_to(obs.gbs_position[expand], head.shape + obs.gbs_position.shape[-2:]),
-            self.model.layout)
+            nxt, head, obs.goal[..., None, :], radius, obs.max_speed[..., None],
+            nb_next[expand], v_hat[expand], obs.neighbour_radius[expand],
+            obs.neighbour_mask[expand], obs.gbs_position[expand], self.model.layout)
         next_value = self.values(feats)
         score = reward + np.where(terminal, 0.0, self.discount * next_value)
         return Lookahead(vel, reward, terminal, next_value, score)
@@ -253,3 +253,10 @@ class RltcwPolicy:
                               obs.max_speed, obs.neighbour_position, obs.neighbour_velocity,
                               obs.neighbour_radius, obs.neighbour_mask, obs.gbs_position,
                               self.model.layout)
+
+
+def _stack_observations(first: Observation, second: Observation) -> Observation:
+    """One observation whose episode rows are ``first``'s, then ``second``'s."""
+    return replace(first, **{f.name: np.concatenate([getattr(first, f.name), getattr(second, f.name)])
+                             for f in fields(Observation)
+                             if isinstance(getattr(first, f.name), np.ndarray)})
