@@ -256,7 +256,11 @@ class RltcwPolicy:
 
 
 def _stack_observations(first: Observation, second: Observation) -> Observation:
-    """One observation whose episode rows are ``first``'s, then ``second``'s."""
-    return replace(first, **{f.name: np.concatenate([getattr(first, f.name), getattr(second, f.name)])
-                             for f in fields(Observation)
-                             if isinstance(getattr(first, f.name), np.ndarray)})
+    """One observation whose episode rows are ``first``'s, then ``second``'s (the fields
+    ``one_step`` reads; the others keep ``first``'s rows)."""
+    return replace(first, **{name: np.concatenate([getattr(first, name), getattr(second, name)])
+                             for name in _LOOKAHEAD_FIELDS})
+
+
+_LOOKAHEAD_FIELDS = ("position", "heading", "goal", "radius", "max_speed", "neighbour_position",
+                     "neighbour_radius", "neighbour_mask", "gbs_position")
