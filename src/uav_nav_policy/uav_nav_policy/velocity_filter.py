@@ -9,6 +9,7 @@ updated for ``timeout_s`` is dropped and restarted from the next observation.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from filterpy.kalman import KalmanFilter
@@ -48,6 +49,15 @@ def measurement_noise(cfg: FilterConfig) -> np.ndarray:
     return np.diag([cfg.position_std ** 2] * 2 + [cfg.velocity_std ** 2] * 2)
 
 
+@lru_cache(maxsize=64)
+def _motion_model(dt: float, accel_std: float) -> tuple[np.ndarray, np.ndarray]:
+    """(F, Q) for one step of ``dt``, shared read-only by every track (steps repeat: Δt)."""
+    f, q = transition(dt), process_noise(dt, accel_std)
+    f.setflags(write=False)
+    q.setflags(write=False)
+    return f, q
+
+
 class NeighbourTracker:
     """One filterpy Kalman filter per neighbour id, for one UAV (used by the policy node)."""
 
@@ -73,8 +83,7 @@ class NeighbourTracker:
             kf, last = track
             dt = stamp_s - last
             if dt > 0:
-                kf.F = transition(dt)
-                kf.Q = process_noise(dt, self.cfg.accel_std)
+                kf.F, kf.Q = _motion_model(dt, self.cfg.accel_std)
                 kf.predict()
             kf.update(z)
         self.tracks[key] = (kf, stamp_s)
