@@ -66,11 +66,12 @@ def _rotate(vec: np.ndarray, cos: np.ndarray, sin: np.ndarray) -> np.ndarray:
     return np.stack([cos * x + sin * y, -sin * x + cos * y], axis=-1)
 
 
-def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray,
+def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray | None,
               layout: FeatureLayout) -> np.ndarray:
     """[d_B, phi_B, theta_B] of the K_n GBSs (..., K, 2) nearest ``position`` (..., 2), nearest first.
 
-    Bearings are relative to ``reference`` (..., ) radians; GBSs are re-sorted by distance here.
+    Bearings are relative to ``reference`` (..., ) radians, or to the nearest GBS's bearing when
+    None; GBSs are re-sorted by distance here.
     """
     diff = gbs_xy - position[..., None, :]
     dx, dy = diff[..., 0], diff[..., 1]
@@ -82,7 +83,9 @@ def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray,
                                                          np.ascontiguousarray(dy)))
     dh = layout.altitude_m - layout.gbs_height_m
     distance = np.sqrt(horizontal ** 2 + dh ** 2)
-    bearing = wrap_angle(np.arctan2(dy, dx) - reference[..., None])
+    absolute = np.arctan2(dy, dx)
+    reference = absolute[..., :1] if reference is None else reference[..., None]
+    bearing = wrap_angle(absolute - reference)
     elevation = np.arctan2(dh, horizontal)
     return np.stack([distance, bearing, elevation], axis=-1).reshape(
         *distance.shape[:-1], GBS_FEATURES * count)
@@ -90,11 +93,7 @@ def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray,
 
 def sinr_features(position: np.ndarray, gbs_xy: np.ndarray, layout: FeatureLayout) -> np.ndarray:
     """SINR-network input at positions (..., 2) given the observed GBSs (..., K, 2)."""
-    diff = gbs_xy - position[..., None, :]
-    nearest = np.argmin(np.hypot(diff[..., 0], diff[..., 1]), axis=-1)
-    near = np.take_along_axis(diff, nearest[..., None, None], axis=-2)[..., 0, :]
-    reference = np.arctan2(near[..., 1], near[..., 0])
-    return gbs_block(position, gbs_xy, reference, layout)
+    return gbs_block(position, gbs_xy, None, layout)
 
 
 def value_features(position: np.ndarray, heading: np.ndarray,
