@@ -244,19 +244,17 @@ class Trainer:
 
     def fit_value(self, updates: int) -> float:
         """Minibatch updates of the value network's correction on D (mean squared error)."""
-        if self.replay.size == 0:
-            return float("nan")
-        return _fit(self.model.value, self.value_opt,
-                    lambda: self.replay.sample(self.rng, self.cfg.batch_size),
-                    nn.functional.mse_loss, updates)
+        return self._fit_on(self.model.value, self.value_opt, self.replay, nn.functional.mse_loss, updates)
 
     def fit_sinr(self, updates: int) -> float:
         """Minibatch updates of the SINR-prediction network on D_w (cross-entropy over levels)."""
-        if self.sinr_memory.size == 0:
+        return self._fit_on(self.model.sinr, self.sinr_opt, self.sinr_memory, nn.functional.cross_entropy,
+                            updates)
+
+    def _fit_on(self, net: nn.Module, optimiser, memory: Memory, loss_fn: Callable, updates: int) -> float:
+        if memory.size == 0:
             return float("nan")
-        return _fit(self.model.sinr, self.sinr_opt,
-                    lambda: self.sinr_memory.sample(self.rng, self.cfg.batch_size),
-                    nn.functional.cross_entropy, updates)
+        return _fit(net, optimiser, lambda: memory.sample(self.rng, self.cfg.batch_size), loss_fn, updates)
 
     def sinr_accuracy(self, x: np.ndarray, y: np.ndarray) -> float:
         """Accuracy on data not yet trained on (the newest episode's measurements)."""
