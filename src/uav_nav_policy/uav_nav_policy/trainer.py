@@ -63,8 +63,8 @@ class TrainConfig:
     cases_per_episode: int = 50
     warmup_cases: int = 200
     sinr_warmup_epochs: int = 20
-    epsilon_start: float = 0.2
-    epsilon_end: float = 0.02
+    epsilon_start: float = 0.05
+    epsilon_end: float = 0.01
     epsilon_decay_episodes: int = 30
     replay_capacity: int = 100_000
     sinr_capacity: int = 100_000
@@ -72,9 +72,9 @@ class TrainConfig:
     learning_rate: float = 1e-3
     sinr_learning_rate: float = 0.01
     weight_decay: float = 1e-4
-    value_updates: int = 400
+    value_updates: int = 200
     sinr_updates: int = 100
-    target_update_every: int = 2
+    target_update_every: int = 1
     validate_every: int = 5
     validation_cases: int = 200
     checkpoint_every: int = 5
