@@ -10,6 +10,7 @@ from pathlib import Path
 from uav_msgs_py.scenario import load_scenario
 from uav_nav_policy.trainer import TrainConfig
 from uav_nav_policy.networks import RltcwModel
+from uav_nav_policy.registry import straight_value_name
 from uav_nav_policy.rltcw import RltcwPolicy
 from uav_sim_world.cases import SPLITS, CaseGenerator
 from uav_harness.evaluate import run_policy
@@ -24,7 +25,7 @@ def evaluate_model(model_path: Path, variant: str, scenario_name: str, agents: i
     cases = CaseGenerator(scenario).make_many("random", agents, seed, episodes)
     policy = RltcwPolicy(RltcwModel.load(model_path), variant, learned_value=learned_value)
     result = run_policy(scenario, policy, cases, disconnection_ends_flight=connectivity)
-    name = variant if learned_value else "slv-" + variant.removeprefix("rltcw-")
+    name = variant if learned_value else straight_value_name(variant)
     return {"scenario": scenario_name, "agents": agents, "episodes": episodes, "seed": seed,
             "variant": name, **result.metrics.as_dict()}
 

@@ -21,18 +21,16 @@ class OraclePolicy:
     name = "oracle"
 
     def __init__(self) -> None:
-        self._planners: dict[int, RoutePlanner] = {}
         self._orca = OrcaPolicy(preferred=self._preferred)
         self._planner: RoutePlanner | None = None
+        self._scenario: Scenario | None = None
 
     def _preferred(self, obs: Observation, dt: float) -> np.ndarray:
         return self._planner.preferred_velocity(obs, dt)
 
     def reset(self, scenario: Scenario, batch: int, agents: int) -> None:
-        key = id(scenario)
-        if key not in self._planners:
-            self._planners = {key: RoutePlanner(CaseGenerator(scenario))}
-        self._planner = self._planners[key]
+        if scenario is not self._scenario:  # the route fields are kept across batches
+            self._planner, self._scenario = RoutePlanner(CaseGenerator(scenario)), scenario
         self._orca.reset(scenario, batch, agents)
 
     def act(self, obs: Observation) -> np.ndarray:

@@ -25,6 +25,11 @@ value): what learning adds is the gap to the learned variant. ``slv-sp`` predict
 shipped SINR network, ``slv-aw`` with the antenna model; ``slv-cadrl`` ignores connectivity."""
 
 
+def straight_value_name(variant: str) -> str:
+    """The ``slv-*`` baseline that flies ``variant``'s lookahead with the straight-line value."""
+    return next(name for name, v in STRAIGHT_VALUE_BASELINES.items() if v == variant)
+
+
 def shipped_model(variant: str, agents: int) -> Path:
     """The shipped weights a variant uses for ``agents`` UAVs (2-UAV networks for 1-2)."""
     two, multi = SHIPPED_MODELS[variant]

@@ -38,13 +38,13 @@ import numpy as np
 from uav_msgs_py.geometry import first_contact_time, min_distance_in_step
 from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation
 from uav_msgs_py.scenario import Scenario
-from uav_cellular_model.levels import DISCONNECTED, MARGINAL, SinrLevels
+from uav_cellular_model.levels import DISCONNECTED, SinrLevels
 from uav_cellular_model.radio import received_power, serving_sinr
 from uav_nav_policy.actions import ActionSpace
 from uav_nav_policy.features import FeatureLayout, sinr_features, value_features
 from uav_nav_policy.networks import RltcwModel, forward_numpy
-from uav_nav_policy.reward import RewardConfig, collision_reward
-from uav_nav_policy.value import compose, straight_line_value
+from uav_nav_policy.reward import RewardConfig, collision_reward, sinr_reward
+from uav_nav_policy.value import state_value
 from uav_nav_policy.velocity_filter import BatchedVelocityFilter, FilterConfig, NeighbourTracker
 
 VARIANTS = ("rltcw-sp", "rltcw-aw", "rltcw", "cadrl")
@@ -170,11 +170,8 @@ class RltcwPolicy:
 
     def values(self, features: np.ndarray) -> np.ndarray:
         """V for feature rows (..., F): V_sl plus the network's correction, in one forward pass."""
-        prior = straight_line_value(features, self.reward, self.dt)
-        if not self.learned_value:
-            return prior
-        correction = forward_numpy(self.model.value.net, features.reshape(-1, features.shape[-1]))
-        return compose(prior, correction[:, 0].reshape(features.shape[:-1]).astype(float))
+        return state_value(features, self.model.value if self.learned_value else None, self.reward,
+                           self.dt)
 
     def lookahead(self, obs: Observation, v_hat: np.ndarray) -> Lookahead:
         """Score every candidate action of every UAV (Algorithm 2, lines 5-10); stop one step deeper.
@@ -223,7 +220,7 @@ class RltcwPolicy:
             gbs = np.broadcast_to(obs.gbs_position[..., None, :, :],
                                   nxt.shape[:-1] + obs.gbs_position.shape[-2:])
             probs = self.level_probabilities(at_check, gbs)
-            expected = probs[..., DISCONNECTED] * cfg.disconnected + probs[..., MARGINAL] * cfg.marginal_sinr
+            expected = probs @ sinr_reward(np.arange(self.levels.count), cfg)
             reward = reward + np.where(arrived | ~scored, 0.0, expected)
             terminal |= at_check_now & (probs.argmax(axis=-1) == DISCONNECTED)
         reward = reward + cfg.per_step

@@ -19,7 +19,6 @@ from uav_msgs_py.outcomes import Outcome
 from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.levels import SinrLevels
 from uav_nav_policy.features import sinr_features
-from uav_nav_policy.policy import Policy
 from uav_nav_policy.reward import RewardConfig, collision_reward, sinr_reward
 from uav_nav_policy.rltcw import RltcwPolicy
 from uav_nav_policy.value import bounded_correction, straight_line_value, value_floor
@@ -90,12 +89,11 @@ def lambda_returns(reward: np.ndarray, terminal: np.ndarray, flying_next: np.nda
 
 
 def fly(world: World, policy: RltcwPolicy, target_values: Callable[[np.ndarray], np.ndarray],
-        td_lambda: float = 0.0, actor: Policy | None = None) -> Rollout:
-    """Fly one batched episode with ``actor`` (default ``policy``); bootstrap with ``target_values``.
+        td_lambda: float = 0.0) -> Rollout:
+    """Fly one batched episode with ``policy``; bootstrap with ``target_values``.
 
     ``target_values`` maps feature rows to V (the trainer passes its target network).
     """
-    actor = actor or policy
     levels, layout, cfg = policy.levels, policy.model.layout, policy.reward
     xs, rewards, terminals, actives, sinr_x, sinr_y = [], [], [], [], [], []
 
@@ -112,7 +110,7 @@ def fly(world: World, policy: RltcwPolicy, target_values: Callable[[np.ndarray],
         measure(obs, active)
         if world.done:
             break
-        report = world.step(actor.act(obs))
+        report = world.step(policy.act(obs))
         reward, terminal = actual_reward(report, world, active, levels, cfg)
         rewards.append(reward)
         terminals.append(terminal)

@@ -36,7 +36,7 @@ from uav_nav_policy.replay import Memory
 from uav_nav_policy.reward import RewardConfig
 from uav_nav_policy.rltcw import COLLISION_HORIZON_S, RltcwPolicy, layout_for
 from uav_nav_policy.rollout import World, fly, summary
-from uav_nav_policy.value import compose, straight_line_value
+from uav_nav_policy.value import state_value
 
 
 class EpisodeSource(Protocol):
@@ -237,10 +237,7 @@ class Trainer:
 
     def target_values(self, rows: np.ndarray) -> np.ndarray:
         """V of feature rows (..., F) by the target network: the bootstrap of the TD targets."""
-        with torch.no_grad():
-            correction = self.target(torch.as_tensor(rows.reshape(-1, rows.shape[-1]), dtype=torch.float32))
-        return compose(straight_line_value(rows, self.cfg.reward, self.source.scenario.timing.step_s),
-                       correction.numpy().reshape(rows.shape[:-1]).astype(float))
+        return state_value(rows, self.target, self.cfg.reward, self.source.scenario.timing.step_s)
 
     def fit_value(self, updates: int) -> float:
         """Minibatch updates of the value network's correction on D (mean squared error)."""

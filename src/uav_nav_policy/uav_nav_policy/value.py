@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from uav_nav_policy.features import D_GOAL, MAX_SPEED, RADIUS
+from uav_nav_policy.networks import ValueNetwork, forward_numpy
 from uav_nav_policy.reward import RewardConfig
 
 
@@ -39,6 +40,12 @@ def bounded_correction(target: np.ndarray, prior: np.ndarray, floor: float) -> n
     return np.clip(target - prior, floor - prior, 0.0)
 
 
-def compose(prior: np.ndarray, correction: np.ndarray) -> np.ndarray:
-    """V = V_sl + min(correction, 0): a network output can only lower the straight-line value."""
-    return prior + np.minimum(correction, 0.0)
+def state_value(rows: np.ndarray, network: ValueNetwork | None, reward: RewardConfig,
+                step_s: float) -> np.ndarray:
+    """V of value-network rows (..., F): V_sl + min(correction, 0), so a network output can only
+    lower the straight-line value; ``network`` None gives V_sl alone."""
+    prior = straight_line_value(rows, reward, step_s)
+    if network is None:
+        return prior
+    correction = forward_numpy(network.net, rows.reshape(-1, rows.shape[-1]))[:, 0]
+    return prior + np.minimum(correction.reshape(rows.shape[:-1]).astype(float), 0.0)

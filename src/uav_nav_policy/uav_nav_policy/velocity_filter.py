@@ -119,7 +119,8 @@ class BatchedVelocityFilter:
         step = np.where(fresh, 0.0, dt)
         f = np.broadcast_to(np.eye(4), (len(k), 4, 4)).copy()
         f[:, 0, 2] = f[:, 1, 3] = step
-        q = np.stack([process_noise(s, self.cfg.accel_std) for s in step]) if np.any(step > 0) else 0.0
+        q = (np.stack([_motion_model(float(s), self.cfg.accel_std)[1] for s in step])
+             if np.any(step > 0) else 0.0)
         x_pred = np.einsum("nij,nj->ni", f, x)
         p_pred = f @ p @ f.transpose(0, 2, 1) + q
         s = p_pred + self._r
