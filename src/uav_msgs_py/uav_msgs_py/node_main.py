@@ -12,6 +12,7 @@ import faulthandler
 import os
 import signal
 import sys
+import threading
 import time
 import traceback
 from typing import Callable
@@ -55,6 +56,7 @@ def run_nodes(build: Callable[[], list[Node]], argv: list[str] | None = None,
     faulthandler.register(signal.SIGUSR1, all_threads=True)
     rclpy.init(args=sys.argv if argv is None else argv)
     nodes: list[Node] = []
+    executor = None
     code = 0
     try:
         nodes = build()
@@ -79,12 +81,9 @@ def run_nodes(build: Callable[[], list[Node]], argv: list[str] | None = None,
         traceback.print_exc()
         code = 1
     finally:
-        for node in nodes:
-            try:
-                node.destroy_node()
-            except Exception:  # noqa: BLE001 - shutting down anyway
-                pass
-        rclpy.try_shutdown()
+        if executor is not None:
+            executor.shutdown(timeout_sec=1.0)
+        _tear_down(nodes, DESTROY_TIMEOUT_S)
     if hard_exit is None:
         hard_exit = argv is None
     if hard_exit:
@@ -96,6 +95,29 @@ def run_nodes(build: Callable[[], list[Node]], argv: list[str] | None = None,
             pass
         os._exit(code)
     return code
+
+
+DESTROY_TIMEOUT_S = 2.0
+"""How long a process waits for its nodes to be destroyed before it exits anyway."""
+
+
+def _tear_down(nodes: list[Node], timeout_s: float) -> None:
+    """Destroy the nodes and shut rclpy down, giving up after ``timeout_s``: at shutdown rclpy's
+    destroy_node can wait for ever in ``destroy_when_not_in_use`` (seen now and then under load),
+    and the launcher then had to SIGKILL the process, which it reports as a failed node."""
+    def tear_down() -> None:
+        for node in nodes:
+            try:
+                node.destroy_node()
+            except Exception:  # noqa: BLE001 - shutting down anyway
+                pass
+        rclpy.try_shutdown()
+
+    worker = threading.Thread(target=tear_down, name="tear-down", daemon=True)
+    worker.start()
+    worker.join(timeout_s)
+    if worker.is_alive():
+        print(f"shutdown: nodes not destroyed within {timeout_s:g} s; exiting anyway", file=sys.stderr)
 
 
 def declare_executor(node: Node) -> str:
