@@ -88,6 +88,36 @@ def test_odometry_with_world_twist_and_bad_odometry():
         print(name, "refused")
 
 
+def test_odometry_in_a_local_odom_frame_with_its_announced_origin():
+    origin = (120.0, -40.0, 5.0)
+    msg = conversions.odometry_msg("uav2", 3.0, (130.0, -35.0), 50.0, 0.4, (2.0, 1.0), origin=origin,
+                                   child_frame="base_link")
+    assert msg.header.frame_id == "uav2/odom" and msg.child_frame_id == "base_link"
+    assert (msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z) == (10.0, 5.0, 45.0)
+    frame, announced = conversions.odom_origin_from_msg(conversions.odom_origin_msg("uav2", 0.0, origin))
+    assert frame == frames.odom_frame(2) == "uav2/odom" and announced == origin
+    state = conversions.odometry_to_state(msg, "uav2", {frame: announced})
+    np.testing.assert_allclose(state.position, [130.0, -35.0])
+    assert state.altitude == 50.0
+    np.testing.assert_allclose(state.velocity, [2.0, 1.0], atol=1e-12)
+    with pytest.raises(BadMessage, match="no origin known"):
+        conversions.odometry_to_state(msg, "uav2")
+    with pytest.raises(BadMessage, match="pose frame"):   # uav2's local frame on uav3's topic
+        conversions.odometry_to_state(msg, "uav3", {frame: announced})
+    bad_origin = conversions.odom_origin_msg("uav2", 0.0, origin)
+    bad_origin.transform.rotation.z, bad_origin.transform.rotation.w = 1.0, 0.0
+    with pytest.raises(BadMessage, match="identity"):
+        conversions.odom_origin_from_msg(bad_origin)
+
+
+def test_odometry_covariance_is_small_but_not_zero():
+    msg = conversions.odometry_msg("uav0", 0.0, (0.0, 0.0), 50.0, 0.0, (0.0, 0.0))
+    pose, twist = np.reshape(msg.pose.covariance, (6, 6)), np.reshape(msg.twist.covariance, (6, 6))
+    for cov in (pose, twist):
+        assert np.all(np.diag(cov) > 0) and np.all(np.diag(cov) <= 1e-3)
+        assert np.count_nonzero(cov - np.diag(np.diag(cov))) == 0
+
+
 def test_commands_in_both_frames():
     yaw = 0.5
     world = conversions.command_msg(3.0, (1.0, 2.0), "map")

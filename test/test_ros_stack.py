@@ -2,7 +2,8 @@
 
 - 3 UAVs launched by ``launch_sim.sh --lockstep`` reach their goals;
 - parity: a lockstep ROS run and the core run ``uav-eval`` makes (``run_policy`` with the
-  registry's policy) give the same positions at every step to within 1e-6 m;
+  registry's policy) give the same positions at every step to within 1e-6 m, also with the
+  odometry posed in each UAV's local ``<ns>/odom`` frame and a bare ``base_link`` child frame;
 - executables resolve the way ``ros2 run`` resolves them, and launch_sim uses ``ros2 run`` when
   a ``ros2`` command exists (a stand-in ``ros2`` here, in realtime mode);
 - a failing node makes launch_sim exit non-zero;
@@ -45,6 +46,9 @@ CANDIDATES = 60
 LEARNED_CANDIDATES = 16
 CONTAINER = ("--container", "2", "--executor", "events")  # policy nodes in two processes
 SINGLE = ("--executor", "single")                          # one process per node, rclpy's default
+# odometry posed in each UAV's own <ns>/odom (origin at its start, announced on /<ns>/odom_origin)
+# with MAVROS's bare base_link child frame, as an autopilot bridge would send it
+LOCAL_FRAMES = ("--sim-param", "odom_frame:=odom", "--sim-param", "child_frame:=base_link")
 LEARNED_AGENTS = learned_fleet(AGENTS)
 LEARNED_SEED = 2_000_005   # a random case where the shipped 2-UAV rltcw-sp UAVs pass within 14 m
 GOAL_POLICIES = ["orca"] + ([LEARNED] if learned_variant(AGENTS) else [])
@@ -54,7 +58,7 @@ def parity_runs() -> list[tuple[str, int, str, tuple]]:
     """(policy, UAVs, seed kind, extra launch arguments) of every parity check."""
     runs = [("orca", AGENTS, "easy", SINGLE), ("orca", AGENTS, "easy", CONTAINER)]
     if LEARNED_AGENTS:
-        runs += [(LEARNED, LEARNED_AGENTS, "fixed", ("--executor", "events")),
+        runs += [(LEARNED, LEARNED_AGENTS, "fixed", ("--executor", "events", *LOCAL_FRAMES)),
                  (LEARNED, LEARNED_AGENTS, "fixed", CONTAINER)]
     return runs
 
@@ -122,6 +126,7 @@ def test_three_uavs_launched_in_lockstep_reach_their_goals(policy, lockstep_run)
 
 @pytest.mark.parametrize("policy,agents,seed_kind,extra", parity_runs(),
                          ids=[f"{p}-{n}uav-{'container' if '--container' in e else 'processes'}"
+                              + ("-local-frames" if LOCAL_FRAMES[1] in e else "")
                               for p, n, _, e in parity_runs()])
 def test_lockstep_ros_run_equals_the_core_run(policy, agents, seed_kind, extra, lockstep_run):
     seed = easy_seed(policy) if seed_kind == "easy" else LEARNED_SEED

@@ -24,6 +24,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from uav_msgs_py import conversions, frames, params, qos, topics
 from uav_msgs_py.node_main import declare_executor, run_nodes, uav_odometry_topics
+from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.scenario import Scenario, ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
 from uav_cellular_model.coverage import coverage_map
@@ -102,6 +103,7 @@ class CellularNode(Node):
             gbs_markers(self.scenario, 0.0))
         self.create_publisher(OccupancyGrid, topics.COVERAGE, qos.LATCHED).publish(
             coverage_grid(self.scenario, 0.0, resolution))
+        self.origins = OdomOrigins(self, self.throttle)
         self.create_timer(discovery_period, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.discover()
         log.info(f"{self.scenario.name}: {len(self.gbs_xy)} active GBSs, seed {self.seed}, "
@@ -113,13 +115,14 @@ class CellularNode(Node):
                 continue
             self.sinr_pub[j] = self.create_publisher(DiagnosticArray, topics.uav_topic(j, topics.SINR),
                                                      qos.SENSOR_PUB)
+            self.origins.watch(j)
             self.create_subscription(Odometry, topic, lambda msg, j=j: self.on_odom(j, msg),
                                      qos.SENSOR_SUB)
 
     def on_odom(self, j: int, msg: Odometry) -> None:
         ns = topics.uav_ns(j)
         try:
-            state = conversions.odometry_to_state(msg, ns)
+            state = conversions.odometry_to_state(msg, ns, self.origins.table)
             check_stamp(state.stamp_s, self.get_clock().now().nanoseconds / 1e9, self.max_future,
                         self.max_age, f"{ns}/odom")
         except BadMessage as exc:

@@ -2,10 +2,15 @@
 
 Encodings (also in docs/interfaces.md, so a bag is readable without this project):
 
-- ``/<ns>/odom`` ``nav_msgs/Odometry``: ``header.frame_id`` ``map``; ``child_frame_id``
-  ``<ns>/base_link``; pose = (x, y, altitude) and the yaw quaternion in ``map``; twist in the
-  child frame as the message defines (body FLU: ``linear.x`` forward speed, ``angular.z`` yaw
-  rate). A reader also accepts twist given in ``map`` (``child_frame_id`` ``map``).
+- ``/<ns>/odom`` ``nav_msgs/Odometry``: ``header.frame_id`` ``map`` (pose = (x, y, altitude) in
+  ``map``) or ``<ns>/odom`` (pose relative to that frame's origin, announced on the latched
+  ``/<ns>/odom_origin``); the yaw quaternion; ``child_frame_id`` ``<ns>/base_link`` (or a bare
+  ``base_link``, as MAVROS sends); twist in the child frame as the message defines (body FLU:
+  ``linear.x`` forward speed, ``angular.z`` yaw rate). A reader also accepts twist given in the
+  pose frame (``child_frame_id`` equal to it, or ``map``). Small diagonal covariances
+  (``POSE_VARIANCE``, ``TWIST_VARIANCE``) say how far the simulator's values are from exact.
+- ``/<ns>/odom_origin`` ``geometry_msgs/TransformStamped`` (latched): ``map`` -> ``<ns>/odom``,
+  translation = the origin, identity rotation (the local frame is ENU like ``map``).
 - ``/<ns>/cmd_vel`` ``geometry_msgs/TwistStamped``: ``linear.x/y`` in the frame named by
   ``header.frame_id``: ``map`` = world ENU, ``<ns>/base_link`` = body FLU. ``linear.z`` and
   ``angular`` are ignored (fixed altitude; the heading follows the velocity).
@@ -24,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import Pose, PoseArray, PoseStamped, TwistStamped
+from geometry_msgs.msg import Pose, PoseArray, PoseStamped, TransformStamped, TwistStamped
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rosgraph_msgs.msg import Clock
 
@@ -72,15 +77,40 @@ class OdomState:
     child_frame: str
 
 
+POSE_VARIANCE = (1e-4, 1e-4, 1e-4, 1e-6, 1e-6, 1e-6)
+"""Diagonal of the pose covariance the simulator reports (m², rad²): float rounding, not zero
+(robot_localization reads an all-zero covariance as a perfect sensor)."""
+TWIST_VARIANCE = (1e-4, 1e-4, 1e-4, 1e-6, 1e-6, 1e-6)
+"""Diagonal of the twist covariance ((m/s)², (rad/s)²)."""
+
+
+def _diagonal(variances) -> list[float]:
+    """A 6 x 6 row-major covariance with ``variances`` on the diagonal."""
+    out = [0.0] * 36
+    for k, v in enumerate(variances):
+        out[7 * k] = float(v)
+    return out
+
+
+_POSE_COVARIANCE = _diagonal(POSE_VARIANCE)
+_TWIST_COVARIANCE = _diagonal(TWIST_VARIANCE)
+
+
 def odometry_msg(namespace: str, t_s: float, position, altitude: float, yaw: float,
-                 world_velocity, yaw_rate: float = 0.0) -> Odometry:
-    """Odometry of one UAV: pose in ``map``, twist in ``<ns>/base_link`` (body FLU)."""
+                 world_velocity, yaw_rate: float = 0.0, origin=None,
+                 child_frame: str | None = None) -> Odometry:
+    """Odometry of one UAV: pose in ``map`` (or in ``<ns>/odom`` relative to ``origin``, the
+    (x, y, z) of that frame's origin in ``map``), twist in the child frame (body FLU; default
+    ``<ns>/base_link``)."""
     msg = Odometry()
     msg.header.stamp = to_stamp(t_s)
-    msg.header.frame_id = frames.MAP_FRAME
-    msg.child_frame_id = frames.base_link(namespace)
+    msg.header.frame_id = frames.MAP_FRAME if origin is None else frames.odom_frame(namespace)
+    msg.child_frame_id = child_frame or frames.base_link(namespace)
+    ox, oy, oz = (0.0, 0.0, 0.0) if origin is None else map(float, origin)
     p = msg.pose.pose.position
-    p.x, p.y, p.z = float(position[0]), float(position[1]), float(altitude)
+    p.x, p.y, p.z = float(position[0]) - ox, float(position[1]) - oy, float(altitude) - oz
+    msg.pose.covariance = _POSE_COVARIANCE
+    msg.twist.covariance = _TWIST_COVARIANCE
     q = msg.pose.pose.orientation
     q.x, q.y, q.z, q.w = frames.yaw_to_quaternion(yaw)
     msg.twist.twist.linear.x, msg.twist.twist.linear.y = frames.rotate(
@@ -89,19 +119,33 @@ def odometry_msg(namespace: str, t_s: float, position, altitude: float, yaw: flo
     return msg
 
 
-def odometry_to_state(msg: Odometry, namespace: str | None = None) -> OdomState:
-    """Validated state of an Odometry message; raises BadMessage for anything untrustworthy.
+def odometry_to_state(msg: Odometry, namespace: str | None = None, origins=None) -> OdomState:
+    """Validated state of an Odometry message in ``map`` coordinates; raises BadMessage for
+    anything untrustworthy.
 
-    ``namespace`` (if given) is the UAV the topic belongs to: its child frame must then be that
-    UAV's ``base_link`` (or ``map`` for a world-frame twist).
+    ``namespace`` (if given) is the UAV the topic belongs to: its pose frame must then be ``map``
+    or that UAV's ``odom``, its child frame that UAV's ``base_link`` (a bare ``base_link``, or the
+    pose frame for a twist in it). ``origins`` maps ``<ns>/odom`` frame ids to their (x, y, z)
+    origin in ``map`` (from ``/<ns>/odom_origin``); a pose in a frame without one is refused.
     """
-    if frames.normalise(msg.header.frame_id) != frames.MAP_FRAME:
-        raise BadMessage(f"odometry: unknown pose frame {msg.header.frame_id!r} (expected 'map')")
+    own = None if namespace is None else parse_uav_ns(namespace)
+    pose_frame = frames.normalise(msg.header.frame_id)
+    if pose_frame == frames.MAP_FRAME:
+        offset = (0.0, 0.0, 0.0)
+    else:
+        index = frames.frame_uav_index(pose_frame, frames.ODOM)
+        if index is None or (own is not None and index != own):
+            raise BadMessage(f"odometry: unknown pose frame {msg.header.frame_id!r} (expected 'map'"
+                             + (f" or {frames.odom_frame(namespace)!r})" if namespace else ")"))
+        offset = (origins or {}).get(pose_frame)
+        if offset is None:
+            raise BadMessage(f"odometry: no origin known for frame {pose_frame!r} yet "
+                             f"(latched on /{pose_frame}_origin)")
     child = frames.normalise(msg.child_frame_id)
     index = frames.frame_uav_index(child)
-    if child == frames.MAP_FRAME:
+    if child in (frames.MAP_FRAME, pose_frame):
         body = False
-    elif index is not None and (namespace is None or index == parse_uav_ns(namespace)):
+    elif child == frames.BASE_LINK or (index is not None and (own is None or index == own)):
         body = True
     else:
         raise BadMessage(f"odometry: unknown child frame {msg.child_frame_id!r}"
@@ -115,8 +159,34 @@ def odometry_to_state(msg: Odometry, namespace: str | None = None) -> OdomState:
         raise BadMessage("odometry: zero quaternion")
     yaw = frames.quaternion_to_yaw(q.x, q.y, q.z, q.w)
     vx, vy = frames.rotate(lin.x, lin.y, yaw) if body else (lin.x, lin.y)
-    return OdomState(from_stamp(msg.header.stamp), np.array([p.x, p.y]), p.z, yaw,
-                     np.array([vx, vy]), child)
+    return OdomState(from_stamp(msg.header.stamp), np.array([p.x + offset[0], p.y + offset[1]]),
+                     p.z + offset[2], yaw, np.array([vx, vy]), child)
+
+
+def odom_origin_msg(namespace: str, t_s: float, origin) -> TransformStamped:
+    """The static ``map`` -> ``<ns>/odom`` transform: where the UAV's local frame starts."""
+    msg = TransformStamped()
+    msg.header.stamp = to_stamp(t_s)
+    msg.header.frame_id = frames.MAP_FRAME
+    msg.child_frame_id = frames.odom_frame(namespace)
+    t = msg.transform.translation
+    t.x, t.y, t.z = (float(v) for v in origin)
+    msg.transform.rotation.w = 1.0
+    return msg
+
+
+def odom_origin_from_msg(msg: TransformStamped) -> tuple[str, tuple[float, float, float]]:
+    """(``<ns>/odom`` frame id, origin in ``map``) of an odom-origin message."""
+    if frames.normalise(msg.header.frame_id) != frames.MAP_FRAME:
+        raise BadMessage(f"odom_origin: unknown parent frame {msg.header.frame_id!r} (expected 'map')")
+    child = frames.normalise(msg.child_frame_id)
+    if frames.frame_uav_index(child, frames.ODOM) is None:
+        raise BadMessage(f"odom_origin: child frame {msg.child_frame_id!r} is not a uav<i>/odom frame")
+    t, q = msg.transform.translation, msg.transform.rotation
+    require_finite("odom_origin", t.x, t.y, t.z)
+    if abs(q.x) + abs(q.y) + abs(q.z) > 1e-9:
+        raise BadMessage("odom_origin: only an identity rotation is supported (ENU local frames)")
+    return child, (float(t.x), float(t.y), float(t.z))
 
 
 # --- commands ----------------------------------------------------------------------------------

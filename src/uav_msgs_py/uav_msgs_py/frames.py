@@ -1,7 +1,11 @@
 """Coordinate frames of the contract (REP-103 / REP-105), pure math only (no rclpy).
 
 - ``map``: the world frame, ENU (x east, y north, z up), metres; positions, goals, GBSs.
+- ``uav<i>/odom``: UAV ``i``'s local frame, ENU axes, origin wherever its odometry source starts
+  (an autopilot's local frame starts where the vehicle boots); the origin in ``map`` is announced
+  on the latched ``/uav<i>/odom_origin`` (the static ``map`` -> ``uav<i>/odom`` transform).
 - ``uav<i>/base_link``: UAV ``i``'s body frame, FLU (x forward along the heading, y left, z up).
+  Odometry readers also accept a bare ``base_link`` child frame (MAVROS's default).
 
 A UAV's heading (yaw) is the angle of its body x axis from the map x axis, counter-clockwise.
 Velocities in the body frame are the world velocity rotated by minus the yaw.
@@ -15,6 +19,7 @@ from uav_msgs_py.topics import parse_uav_ns, uav_ns
 
 MAP_FRAME = "map"
 BASE_LINK = "base_link"
+ODOM = "odom"
 
 WORLD = "world"
 BODY = "body"
@@ -24,6 +29,12 @@ def base_link(namespace_or_index: str | int) -> str:
     """Body frame id of a UAV: ``base_link(3) == base_link('uav3') == 'uav3/base_link'``."""
     ns = uav_ns(namespace_or_index) if isinstance(namespace_or_index, int) else namespace_or_index
     return f"{ns.strip('/')}/{BASE_LINK}"
+
+
+def odom_frame(namespace_or_index: str | int) -> str:
+    """Local odometry frame id of a UAV: ``odom_frame(3) == odom_frame('uav3') == 'uav3/odom'``."""
+    ns = uav_ns(namespace_or_index) if isinstance(namespace_or_index, int) else namespace_or_index
+    return f"{ns.strip('/')}/{ODOM}"
 
 
 def normalise(frame_id: str) -> str:
@@ -41,10 +52,10 @@ def classify(frame_id: str, namespace: str) -> str | None:
     return None
 
 
-def frame_uav_index(frame_id: str) -> int | None:
-    """UAV index of a ``uav<i>/base_link`` frame id, else None."""
+def frame_uav_index(frame_id: str, leaf: str = BASE_LINK) -> int | None:
+    """UAV index of a ``uav<i>/<leaf>`` frame id (``leaf`` ``base_link`` or ``odom``), else None."""
     head, sep, tail = normalise(frame_id).partition("/")
-    return parse_uav_ns(head) if sep and tail == BASE_LINK else None
+    return parse_uav_ns(head) if sep and tail == leaf else None
 
 
 def rotate(x: float, y: float, yaw: float) -> tuple[float, float]:

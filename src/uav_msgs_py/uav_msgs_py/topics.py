@@ -16,6 +16,7 @@ ODOM = "odom"
 CMD_VEL = "cmd_vel"
 GOAL = "goal"
 SINR = "sinr"
+ODOM_ORIGIN = "odom_origin"  # latched: where <ns>/odom's origin is in map (odometry in <ns>/odom)
 
 # World-wide topics.
 CLOCK = "/clock"

@@ -23,6 +23,8 @@ from rclpy.node import Node
 
 from uav_msgs_py import params, qos, topics
 from uav_msgs_py.node_main import declare_executor, run_nodes, uav_odometry_topics
+from uav_msgs_py.origins import OdomOrigins
+from uav_msgs_py.validation import Throttle
 from uav_nav_policy.policy_node import PolicyNode
 
 
@@ -40,6 +42,7 @@ class OdometryHub:
         self.host = host
         self.nodes: dict[int, PolicyNode] = {}
         self.subs: dict[int, object] = {}
+        self.origins = OdomOrigins(host, Throttle(host.get_logger().warning))
         host.create_timer(discovery_period, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def register(self, node: PolicyNode) -> None:
@@ -54,6 +57,7 @@ class OdometryHub:
                 continue
             self.subs[j] = self.host.create_subscription(
                 Odometry, topic, lambda msg, j=j: self.on_odom(j, msg), qos.SENSOR_SUB)
+            self.origins.watch(j)
             for node in self.nodes.values():
                 node.view.add_known(j)
         for node in self.nodes.values():

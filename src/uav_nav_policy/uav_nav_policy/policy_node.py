@@ -32,6 +32,7 @@ from rclpy.node import Node
 
 from uav_msgs_py import conversions, frames, params, qos, topics
 from uav_msgs_py.node_main import declare_executor, run_nodes, uav_odometry_topics
+from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
 from uav_nav_policy.decider import Decider, node_variants
@@ -126,7 +127,9 @@ class PolicyNode(Node):
         self.peer_subs: dict[int, object] = {}
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.deadline = self.create_timer(sync_timeout, self.on_deadline, clock=wall, autostart=False)
+        self.origins = OdomOrigins(self, self.throttle) if odometry_hub is None else odometry_hub.origins
         if odometry_hub is None:
+            self.origins.watch(own)
             self.create_subscription(Odometry, topics.uav_topic(own, topics.ODOM), self.on_own_odom,
                                      qos.SENSOR_SUB)
             self.create_timer(discovery_period, self.discover, clock=wall)
@@ -160,7 +163,7 @@ class PolicyNode(Node):
     def state_of(self, msg: Odometry, namespace: str, what: str) -> State | None:
         """Validated state of an odometry message, or None (reported) if it must be ignored."""
         try:
-            odom = conversions.odometry_to_state(msg, namespace)
+            odom = conversions.odometry_to_state(msg, namespace, self.origins.table)
             check_stamp(odom.stamp_s, self.now_s(), self.max_future, self.max_age, what)
         except BadMessage as exc:
             self.throttle.report(what, f"{what}: ignored: {exc}")
@@ -185,6 +188,7 @@ class PolicyNode(Node):
             ns = topics.uav_ns(j)
             self.peer_subs[j] = self.create_subscription(
                 Odometry, topic, lambda msg, j=j, ns=ns: self.on_peer_odom(j, ns, msg), qos.SENSOR_SUB)
+            self.origins.watch(j)
             self.view.add_known(j)
         self.refresh_sinr_source()
 

@@ -30,7 +30,7 @@ import time
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped, TwistStamped
+from geometry_msgs.msg import PoseStamped, TransformStamped, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -81,6 +81,12 @@ class SimWorldNode(Node):
                                      "a disconnection ends the UAV's flight (as in the paper); "
                                      "false: it is only counted")
         self.record_path = params.declare(self, "record", "", "write the run record (JSON) here")
+        odom_frame = params.declare(self, "odom_frame", "map",
+                                    "pose frame of the odometry: map, or odom (each UAV's <ns>/odom, "
+                                    "starting where the UAV starts, as an autopilot's local frame)",
+                                    params.one_of("map", "odom"))
+        child_frame = params.declare(self, "child_frame", "",
+                                     "odometry child frame ('' = <ns>/base_link; base_link as MAVROS)")
         self.exit_when_done = params.declare(self, "exit_when_done", True,
                                              "exit when every UAV has finished")
         if self.expect_subscribers < 0:
@@ -97,6 +103,12 @@ class SimWorldNode(Node):
         self.odom_topics = [topics.uav_topic(j, topics.ODOM) for j in range(uavs)]
         self.cmd_topics = [topics.uav_topic(j, topics.CMD_VEL) for j in range(uavs)]
         self.odom_pub = [self.create_publisher(Odometry, t, qos.SENSOR_PUB) for t in self.odom_topics]
+        # Local odometry frames start at the start positions (origin z 0: the altitude stays absolute).
+        self.origins = ([None] * uavs if odom_frame == "map"
+                        else [(float(x), float(y), 0.0) for x, y in case.starts])
+        self.child_frames = [child_frame or None] * uavs
+        self.origin_pub = [self.create_publisher(TransformStamped, topics.uav_topic(j, topics.ODOM_ORIGIN),
+                                                 qos.LATCHED) for j in range(uavs)]
         self.goal_pub = [self.create_publisher(PoseStamped, topics.uav_topic(j, topics.GOAL), qos.LATCHED)
                          for j in range(uavs)]
         self.clock_pub = self.create_publisher(ClockMsg, topics.CLOCK, qos.CLOCK_PUB)
@@ -119,6 +131,7 @@ class SimWorldNode(Node):
         self.last_send = 0.0
         for j in range(uavs):
             self.goal_pub[j].publish(conversions.goal_msg(0.0, case.goals[j], self.altitude))
+            self.origin_pub[j].publish(conversions.odom_origin_msg(self.ns[j], 0.0, self.origins[j] or (0, 0, 0)))
         self.publish_outcomes()
         self.clock_pub.publish(conversions.clock_msg(0.0))
         period = 1.0 / self.rate_hz if self.step_mode == "realtime" else min(self.resend_period, 0.05)
@@ -218,7 +231,7 @@ class SimWorldNode(Node):
         for j in uavs:
             self.odom_pub[j].publish(conversions.odometry_msg(
                 self.ns[j], t, s.position(j), self.altitude, s.heading(j), s.velocity(j),
-                float(s.yaw_rate[j])))
+                float(s.yaw_rate[j]), self.origins[j], self.child_frames[j]))
         self.last_send = time.monotonic()
 
     def publish_outcomes(self) -> None:
