@@ -310,6 +310,18 @@ def sinr_from_msg(msg: DiagnosticArray) -> SinrReading:
     return SinrReading(from_stamp(msg.header.stamp), sinr_db, serving)
 
 
+# --- diagnostics -------------------------------------------------------------------------------
+
+def diagnostics_msg(t_s: float, name: str, hardware_id: str, level: int, message: str,
+                    values: dict[str, str]) -> DiagnosticArray:
+    """A ``/diagnostics`` array with one status (what diagnostic_updater would publish)."""
+    status = DiagnosticStatus(level=bytes([level]), name=name, message=message, hardware_id=hardware_id,
+                              values=[KeyValue(key=k, value=v) for k, v in values.items()])
+    msg = DiagnosticArray(status=[status])
+    msg.header.stamp = to_stamp(max(t_s, 0.0))
+    return msg
+
+
 # --- outcomes ----------------------------------------------------------------------------------
 
 @dataclass(frozen=True)

@@ -24,6 +24,7 @@ GBS = "/gbs"
 GBS_MARKERS = "/gbs/markers"
 COVERAGE = "/coverage"
 OUTCOMES = "/world/outcomes"
+DIAGNOSTICS = "/diagnostics"  # the standard aggregator input: one navigation status per UAV, 1 Hz
 
 _NS_RE = re.compile(r"^/?uav(0|[1-9][0-9]*)/?$")
 _TOPIC_RE = re.compile(r"^/uav(0|[1-9][0-9]*)/([A-Za-z_][A-Za-z0-9_/]*)$")

@@ -4,8 +4,10 @@ A thin adapter over ``FleetView`` (what the UAV knows, from topics) and ``Decide
 Inputs: its own ``odom``, ``goal`` (latched) and ``sinr``; every other UAV's ``/uav<j>/odom``, found
 in the ROS graph (no list of peers is given); ``/gbs`` (latched; the scenario's active GBSs until
 it arrives) and ``/world/outcomes`` (latched; finished UAVs are not waited for or observed).
-Output: ``cmd_vel`` (TwistStamped in ``map``, stamped with the odometry stamp it answers). The
-node publishes nothing another policy reads and imports nothing from the simulator.
+Output: ``cmd_vel`` (TwistStamped in ``map``, stamped with the odometry stamp it answers) and, once
+a second, the UAV's navigation status on ``/diagnostics`` (link level, outcome, peers tracked,
+decision latency; ``health.py``). The node publishes nothing another policy reads and imports
+nothing from the simulator.
 
 Each own odometry message starts a decision. It runs once every peer that could be within
 sensing range and the SINR stream (if a publisher exists) have reported for that stamp, or after
@@ -21,6 +23,7 @@ from __future__ import annotations
 
 import math
 import sys
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -37,6 +40,7 @@ from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
 from uav_nav_policy.decider import Decider, node_variants
 from uav_nav_policy.fleet_view import FleetView, State
+from uav_nav_policy.health import NavigationHealth
 
 DEFAULT_VARIANT = "rltcw-sp"
 STAMP_EPS = 1e-9
@@ -85,9 +89,11 @@ class PolicyNode(Node):
                                       "s: an older SINR counts as missing", params.positive)
         sync_timeout = params.declare(self, "sync_timeout", 0.05,
                                       "wall s a decision waits for peers and SINR", params.positive)
-        self.wait_for_sinr = params.declare(self, "wait_for_sinr", True,
+        # No policy decides on the measured SINR (they predict it); only online learning labels
+        # its data with it, so by default only a learning node waits for the measurement.
+        self.wait_for_sinr = params.declare(self, "wait_for_sinr", self.online_learning,
                                             "a decision waits for the SINR measured at its stamp "
-                                            "(false: it uses the latest, at most a step old)")
+                                            "(default: online_sinr_learning; false: the latest)")
         self.max_future = params.declare(self, "max_future", 1.0,
                                          "s: stamps further ahead of the node clock are refused",
                                          params.positive)
@@ -96,6 +102,8 @@ class PolicyNode(Node):
                                       params.positive)
         discovery_period = params.declare(self, "discovery_period", 0.5,
                                           "wall s between ROS graph scans for peers", params.positive)
+        diagnostics_period = params.declare(self, "diagnostics_period", 1.0,
+                                            f"wall s between {topics.DIAGNOSTICS} reports", params.positive)
         if sensing != scenario.uav.sensing_range_m:
             scenario = replace(scenario, uav=replace(scenario.uav, sensing_range_m=sensing))
         self.scenario = scenario
@@ -107,6 +115,9 @@ class PolicyNode(Node):
         if "torch" in sys.modules:
             sys.modules["torch"].set_num_threads(torch_threads)
         self.warm_up()
+        self.health = NavigationHealth(self.view)
+        self.own_outcome = "flying"
+        self.pending_wall = 0.0                # when the pending stamp's own odometry arrived
         self.pending: float | None = None      # own stamp a decision is being prepared for
         self.waiting: set[int | str] = set()   # what the pending decision still waits for
         self.last: tuple[float, TwistStamped] | None = None  # last decision (stamp, command)
@@ -124,6 +135,7 @@ class PolicyNode(Node):
         self.create_subscription(DiagnosticArray, self.sinr_topic, self.on_sinr, qos.SENSOR_SUB)
         self.create_subscription(PoseArray, topics.GBS, self.on_gbs, qos.LATCHED)
         self.create_subscription(DiagnosticArray, topics.OUTCOMES, self.on_outcomes, qos.LATCHED)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.COMMAND)
         self.peer_subs: dict[int, object] = {}
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.deadline = self.create_timer(sync_timeout, self.on_deadline, clock=wall, autostart=False)
@@ -136,6 +148,7 @@ class PolicyNode(Node):
             self.discover()
         else:
             odometry_hub.register(self)
+        self.create_timer(diagnostics_period, self.publish_health, clock=wall)
         if self.learner is not None:
             self.create_timer(10.0, lambda: self.get_logger().info(self.learning_status()), clock=wall)
         log.info(f"{self.ns}: variant {self.decider.variant}"
@@ -226,7 +239,7 @@ class PolicyNode(Node):
         self.view.set_own(state)
         if self.learner is not None:
             self.label_measurement()
-        self.pending = t
+        self.pending, self.pending_wall = t, time.monotonic()
         self.waiting = self.view.waiting_for(t)
         self.try_decide()
 
@@ -278,6 +291,7 @@ class PolicyNode(Node):
             return
         self.view.set_departed(j for j, row in rows.items() if row.outcome != "flying")
         mine = rows.get(self.own_id)
+        self.own_outcome = mine.outcome if mine is not None else self.own_outcome
         if mine is not None and mine.outcome != "flying" and self.pending is not None:
             self.pending = None
             self.deadline.cancel()
@@ -334,6 +348,13 @@ class PolicyNode(Node):
             self.throttle.report("policy", f"policy {self.decider.variant} failed ({exc}): holding")
             command = np.zeros(2)
         self.last = (t, self.publish(t, command))
+        self.health.decided(time.monotonic() - self.pending_wall)
+
+    def publish_health(self) -> None:
+        """This UAV's navigation status on /diagnostics (link, outcome, peers, decision latency)."""
+        report = self.health.report(self.now_s(), self.own_outcome, self.decider.variant, self.sinr_fallback)
+        self.diagnostics_pub.publish(conversions.diagnostics_msg(
+            self.now_s(), f"{self.ns}/navigation", self.ns, report.level, report.message, report.values))
 
     def restart(self) -> None:
         self.view.reset()
