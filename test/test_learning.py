@@ -60,7 +60,7 @@ def test_model_file_round_trip_and_layout_check(tmp_path):
     x = np.random.default_rng(0).normal(size=(5, model.layout.value_size)).astype(np.float32)
     import torch
 
-    assert torch.allclose(model.value(torch.from_numpy(x)), loaded.value(torch.from_numpy(x)))
+    assert torch.allclose(model.value_net(torch.from_numpy(x)), loaded.value_net(torch.from_numpy(x)))
     with pytest.raises(ModelFileError, match="GBS features"):
         RltcwModel.load(path, expect=layout_for(SCENARIO, "cadrl"))
     (tmp_path / "junk.pt").write_bytes(b"not a model")
@@ -99,7 +99,7 @@ def test_value_targets_are_bounded_by_the_straight_line_value_and_the_floor():
     assert (prior + roll.correction >= floor - 1e-5).all()
     assert (roll.correction < 0).any()
     # the network's output can only lower V below the straight-line value
-    policy.model.value.net[-1].bias.data.fill_(3.0)
+    policy.model.value_net.net[-1].bias.data.fill_(3.0)
     np.testing.assert_allclose(policy.values(roll.state_x[:50].astype(float)), prior[:50], rtol=1e-6)
 
 
@@ -170,7 +170,7 @@ def test_numpy_forward_matches_torch_and_follows_training_and_copies():
     from uav_nav_policy.networks import forward_numpy
 
     model = fresh_model()
-    net = model.sinr.net
+    net = model.sinr_net.net
     x = np.random.default_rng(1).normal(size=(7, model.layout.sinr_size)).astype(np.float32)
     with torch.no_grad():
         np.testing.assert_allclose(forward_numpy(net, x), net(torch.from_numpy(x)).numpy(), rtol=1e-5, atol=1e-6)

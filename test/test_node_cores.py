@@ -2,7 +2,7 @@
 
 - ``FleetView`` (policy node) builds, from what the topics carry, the same observation the
   batched world builds for that UAV;
-- ``ObservedOrcaPolicy`` (ORCA from one UAV's observation) flies exactly like ``OrcaPolicy``;
+- ``PerUavOrcaPolicy`` (ORCA from one UAV's observation) flies exactly like ``JointOrcaPolicy``;
 - ``RadioModel.measure_uav`` (cellular node) reproduces ``measure_episodes`` per UAV;
 - ``SimSession`` (sim node) applies the command-timeout and stamp rules;
 - ``Decider`` falls back with a clear error.
@@ -14,10 +14,10 @@ import pytest
 from uav_msgs_py.observation import OBSTACLE_ID_BASE
 from uav_msgs_py.scenario import load_scenario
 from uav_cellular_model.radio import RadioModel
-from uav_nav_policy.baselines import OrcaPolicy
+from uav_nav_policy.baselines import JointOrcaPolicy
 from uav_nav_policy.decider import Decider
 from uav_nav_policy.fleet_view import FleetView, State
-from uav_nav_policy.orca_local import ObservedOrcaPolicy
+from uav_nav_policy.orca_local import PerUavOrcaPolicy
 from uav_sim_world.cases import CaseGenerator
 from uav_harness.evaluate import run_policy
 from uav_sim_world.run_record import outcome_table
@@ -57,7 +57,7 @@ def test_fleet_view_observation_equals_the_world_observation(scenario):
     checked = 0
     for case in cases:
         world = BatchedWorld(scenario, [case])
-        policy = OrcaPolicy()
+        policy = JointOrcaPolicy()
         policy.reset(scenario, 1, case.agents)
         while not world.done and world.step_index < 60:
             obs = world.observe()
@@ -109,8 +109,8 @@ def test_fleet_view_waits_only_for_peers_that_matter():
 def test_observed_orca_flies_like_joint_orca(kind, agents):
     sc = load_scenario("paper")
     cases = CaseGenerator(sc).make_many(kind, agents, 2_000_000, 6)
-    joint = run_policy(sc, OrcaPolicy(), cases, record=len(cases))
-    local = run_policy(sc, ObservedOrcaPolicy(), cases, record=len(cases))
+    joint = run_policy(sc, JointOrcaPolicy(), cases, record=len(cases))
+    local = run_policy(sc, PerUavOrcaPolicy(), cases, record=len(cases))
     for a, b in zip(joint.trajectories, local.trajectories):
         np.testing.assert_array_equal(a, b)
     np.testing.assert_array_equal(joint.outcome, local.outcome)

@@ -38,7 +38,7 @@ def test_learner_collects_measurements_and_swaps_in_a_refit_network(one_torch_th
     learner = OnlineSinrLearner.for_policy(policy, sc, min_samples=60, update_every=30, updates=40,
                                            report=pytest.fail)
     try:
-        before = policy.model.sinr
+        before = policy.model.sinr_net
         weights = [p.detach().clone() for p in before.parameters()]
         radio = RadioModel(sc)
         rng = np.random.default_rng(0)
@@ -54,7 +54,7 @@ def test_learner_collects_measurements_and_swaps_in_a_refit_network(one_torch_th
                 time.sleep(0.05)
         assert learner.added == 150 and learner.memory.size == 150
         assert learner.rounds >= 2 and np.isfinite(learner.last_loss)
-        after = policy.model.sinr
+        after = policy.model.sinr_net
         assert after is not before  # swapped in, never trained in place
         assert all(np.array_equal(w, p.detach()) for w, p in zip(weights, before.parameters()))
         assert any(not np.array_equal(w, p.detach()) for w, p in zip(weights, after.parameters()))

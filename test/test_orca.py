@@ -3,7 +3,7 @@
 import numpy as np
 
 from uav_msgs_py.scenario import load_scenario
-from uav_nav_policy.baselines import OrcaPolicy
+from uav_nav_policy.baselines import JointOrcaPolicy
 from uav_sim_world.cases import SPLITS, CaseGenerator
 from uav_harness.evaluate import run_policy
 from uav_sim_world.metrics import summarise
@@ -14,7 +14,7 @@ def test_orca_swaps_succeed_when_connectivity_is_not_enforced():
     scenario = load_scenario("paper")
     cases = CaseGenerator(scenario).make_many("swap", 2, SPLITS["test"][0], 60)
     world = BatchedWorld(scenario, cases, disconnection_ends_flight=False)
-    policy = OrcaPolicy()
+    policy = JointOrcaPolicy()
     policy.reset(scenario, *world.shape)
     while not world.done:
         world.step(policy.act(world.observe()))
@@ -24,7 +24,7 @@ def test_orca_swaps_succeed_when_connectivity_is_not_enforced():
           f" {np.mean(world.disconnected_checks > 0):.1%} of flights")
     assert m.success_rate >= 0.9
     assert m.collision_rate <= 0.05
-    enforced = run_policy(scenario, OrcaPolicy(), cases).metrics
+    enforced = run_policy(scenario, JointOrcaPolicy(), cases).metrics
     print(f"ORCA swaps, connectivity enforced: SR {enforced.success_rate:.3f}"
           f" DR {enforced.disconnection_rate:.3f}")
     assert enforced.disconnection_rate > 0.0  # ORCA ignores the network, and pays for it
@@ -36,6 +36,6 @@ def test_orca_steers_around_no_fly_discs():
     # turn the disc inside out and the UAVs flew through it in 65 % of flights.
     scenario = load_scenario("obstacles")
     cases = CaseGenerator(scenario).make_many("random", 1, SPLITS["test"][0], 20)
-    m = run_policy(scenario, OrcaPolicy(), cases, disconnection_ends_flight=False).metrics
+    m = run_policy(scenario, JointOrcaPolicy(), cases, disconnection_ends_flight=False).metrics
     assert m.collision_rate == 0.0
     assert m.success_rate == 1.0

@@ -57,7 +57,7 @@ def evaluate_and_write_card(model_path: Path, cfg: TrainConfig, episodes: int, l
         f"- episodes: {training.get('episodes')} x {cfg.cases_per_episode} cases; "
         f"wall time on this machine: {training.get('wall_time_s')} s "
         f"({platform.processor() or platform.machine()}, torch threads {cfg.torch_threads})",
-        f"- value network {list(model.value.hidden)}, SINR network {list(model.sinr.hidden)}, "
+        f"- value network {list(model.value_net.hidden)}, SINR network {list(model.sinr_net.hidden)}, "
         f"Adam lr {cfg.learning_rate}, batch {cfg.batch_size}, L2 {cfg.weight_decay}, "
         f"epsilon {cfg.epsilon_start} -> {cfg.epsilon_end} over {cfg.epsilon_decay_episodes} episodes, "
         f"replay {cfg.replay_capacity}, gamma {cfg.reward.gamma_per_s}/s, TD(lambda {cfg.td_lambda}), "

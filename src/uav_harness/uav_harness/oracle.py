@@ -10,7 +10,7 @@ import numpy as np
 
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.scenario import Scenario
-from uav_nav_policy.baselines import OrcaPolicy
+from uav_nav_policy.baselines import JointOrcaPolicy
 from uav_sim_world.cases import CaseGenerator
 from uav_harness.planner import RoutePlanner
 
@@ -21,7 +21,7 @@ class OraclePolicy:
     name = "oracle"
 
     def __init__(self) -> None:
-        self._orca = OrcaPolicy(preferred=self._preferred)
+        self._orca = JointOrcaPolicy(preferred=self._preferred)
         self._planner: RoutePlanner | None = None
         self._scenario: Scenario | None = None
 

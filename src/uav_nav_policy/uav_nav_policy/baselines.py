@@ -41,8 +41,9 @@ class StraightPolicy:
         return goal_velocity(obs, self.dt)
 
 
-class OrcaPolicy:
-    """Optimal Reciprocal Collision Avoidance (van den Berg et al.) through the RVO2 library."""
+class JointOrcaPolicy:
+    """ORCA (van den Berg et al.) through the RVO2 library, every UAV of an episode in one simulator:
+    the batched form (a policy node runs ``PerUavOrcaPolicy``, which flies the same, tested)."""
 
     name = "orca"
 

@@ -1,7 +1,7 @@
 """The decision a policy node runs: one policy for one UAV, with a clear fallback (no rclpy).
 
 ``build_node_policy`` makes a registry policy in the form a single UAV can run from its own
-(1, 1) observation: ``orca`` becomes ``ObservedOrcaPolicy`` (the registry's ``OrcaPolicy`` needs
+(1, 1) observation: ``orca`` becomes ``PerUavOrcaPolicy`` (the registry's ``JointOrcaPolicy`` needs
 every UAV of the episode in one simulator) and learned policies use the per-neighbour filterpy
 velocity filter (``filter_backend = 'filterpy'``, the same equations as the batched filter).
 
@@ -18,11 +18,11 @@ import numpy as np
 
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.scenario import Scenario
-from uav_nav_policy.orca_local import ObservedOrcaPolicy
+from uav_nav_policy.orca_local import PerUavOrcaPolicy
 from uav_nav_policy.policy import Policy
 from uav_nav_policy.registry import make_policy, policy_names
 
-PER_UAV_FORMS: dict[str, Callable[[], Policy]] = {"orca": ObservedOrcaPolicy}
+PER_UAV_FORMS: dict[str, Callable[[], Policy]] = {"orca": PerUavOrcaPolicy}
 HOLD = "hold"
 
 

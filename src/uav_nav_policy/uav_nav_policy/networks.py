@@ -131,8 +131,8 @@ class RltcwModel:
 
     layout: FeatureLayout
     level_edges_linear: tuple[float, ...]
-    value: ValueNetwork
-    sinr: SinrNetwork
+    value_net: ValueNetwork
+    sinr_net: SinrNetwork
     assumptions: dict = field(default_factory=dict)
     training: dict = field(default_factory=dict)
     decision: dict = field(default_factory=dict)
@@ -154,10 +154,10 @@ class RltcwModel:
             "format": MODEL_FORMAT,
             "layout": self.layout.as_dict(),
             "level_edges_linear": list(self.level_edges_linear),
-            "value_hidden": list(self.value.hidden),
-            "sinr_hidden": list(self.sinr.hidden),
-            "value": self.value.state_dict(),
-            "sinr": self.sinr.state_dict(),
+            "value_hidden": list(self.value_net.hidden),
+            "sinr_hidden": list(self.sinr_net.hidden),
+            "value": self.value_net.state_dict(),
+            "sinr": self.sinr_net.state_dict(),
             "assumptions": self.assumptions,
             "training": self.training,
             "decision": self.decision,
@@ -193,8 +193,8 @@ class RltcwModel:
                     SinrNetwork(layout.sinr_size, len(edges) + 1,
                                 tuple(blob.get("sinr_hidden", SINR_HIDDEN))),
                     blob.get("assumptions", {}), blob.get("training", {}), blob.get("decision", {}))
-        model.value.load_state_dict(blob["value"])
-        model.sinr.load_state_dict(blob["sinr"])
-        model.value.eval()
-        model.sinr.eval()
+        model.value_net.load_state_dict(blob["value"])
+        model.sinr_net.load_state_dict(blob["sinr"])
+        model.value_net.eval()
+        model.sinr_net.eval()
         return model

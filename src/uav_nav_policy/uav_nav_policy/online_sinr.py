@@ -62,7 +62,7 @@ class OnlineSinrLearner:
     def for_policy(cls, policy, scenario: Scenario, **options) -> "OnlineSinrLearner | None":
         """A learner for ``policy``'s SINR network, or None if it has none (ORCA, aw, cadrl...)."""
         model = getattr(policy, "model", None)
-        if model is None or not isinstance(getattr(model, "sinr", None), nn.Module) \
+        if model is None or not isinstance(getattr(model, "sinr_net", None), nn.Module) \
                 or getattr(policy, "variant", "") != "rltcw-sp":
             return None
         return cls(model, scenario.radio.observed_gbs, **options)
@@ -105,13 +105,13 @@ class OnlineSinrLearner:
     def _warm_up(self) -> None:
         """One throw-away backward pass: torch's per-thread set-up (about a second) happens
         here, at start-up, not in the first refit."""
-        net = copy.deepcopy(self.model.sinr)
+        net = copy.deepcopy(self.model.sinr_net)
         x = torch.zeros((2, self.model.layout.sinr_size))
         nn.functional.cross_entropy(net(x), torch.zeros(2, dtype=torch.long)).backward()
 
     def refit(self) -> float:
         """``updates`` minibatch steps on a copy of the SINR network, then swap it in."""
-        net = copy.deepcopy(self.model.sinr)
+        net = copy.deepcopy(self.model.sinr_net)
         optimiser = torch.optim.Adam(net.parameters(), lr=self.learning_rate)
         if self._optimiser_state is not None:
             optimiser.load_state_dict(self._optimiser_state)
@@ -127,6 +127,6 @@ class OnlineSinrLearner:
             losses.append(loss.item())
         net.eval()
         self._optimiser_state = optimiser.state_dict()
-        self.model.sinr = net  # one reference swap: decisions use either the old or the new net
+        self.model.sinr_net = net  # one reference swap: decisions use either the old or the new net
         self.rounds += 1
         return float(np.mean(losses))

@@ -1,10 +1,10 @@
 """ORCA decided by each UAV from its own observation (the form a per-UAV policy node runs).
 
-``OrcaPolicy`` holds all J UAVs of an episode in one RVO2 simulator, which a single UAV cannot
+``JointOrcaPolicy`` holds all J UAVs of an episode in one RVO2 simulator, which a single UAV cannot
 do: a policy node knows only itself and the J_n neighbours its observation lists.
-``ObservedOrcaPolicy`` gives every UAV its own RVO2 simulator with 1 + J_n agents, refreshed each
+``PerUavOrcaPolicy`` gives every UAV its own RVO2 simulator with 1 + J_n agents, refreshed each
 step from the observation (masked slots parked far out of range); obstacles are the scenario's
-polygons, as in ``OrcaPolicy``.
+polygons, as in ``JointOrcaPolicy``.
 
 RVO2 picks an agent's neighbours itself (the ``maxNeighbors`` nearest within ``neighborDist``,
 sorted by distance) and processes their ORCA lines in that order, and the observation's J_n
@@ -18,13 +18,13 @@ import numpy as np
 
 from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation
 from uav_msgs_py.scenario import Scenario
-from uav_nav_policy.baselines import OrcaPolicy
+from uav_nav_policy.baselines import JointOrcaPolicy
 
 PARK_XY = 1e7
 """Masked slots are parked around (PARK_XY, PARK_XY), far beyond any sensing range."""
 
 
-class ObservedOrcaPolicy(OrcaPolicy):
+class PerUavOrcaPolicy(JointOrcaPolicy):
     """ORCA per UAV from its own observation: itself plus its observed UAV neighbours."""
 
     name = "orca"

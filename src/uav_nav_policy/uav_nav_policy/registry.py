@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Callable
 
-from uav_nav_policy.baselines import OrcaPolicy, StraightPolicy
+from uav_nav_policy.baselines import JointOrcaPolicy, StraightPolicy
 from uav_nav_policy.networks import RltcwModel
 from uav_nav_policy.policy import Policy
 from uav_nav_policy.rltcw import VARIANTS, RltcwPolicy
@@ -53,7 +53,7 @@ def _straight_value(name: str, variant: str):
 
 _FACTORIES: dict[str, Callable[..., Policy]] = {
     "straight": lambda **_: StraightPolicy(),
-    "orca": lambda **_: OrcaPolicy(),
+    "orca": lambda **_: JointOrcaPolicy(),
     **{variant: _learned(variant) for variant in VARIANTS},
     **{name: _straight_value(name, variant) for name, variant in STRAIGHT_VALUE_BASELINES.items()},
 }

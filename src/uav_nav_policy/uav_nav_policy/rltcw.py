@@ -158,7 +158,7 @@ class RltcwPolicy:
             sinr, _ = serving_sinr(power, self.scenario.radio.noise_power_w)
             return np.eye(self.levels.count)[self.levels.quantise(sinr)]
         x = sinr_features(position, gbs_xy, self.model.layout)
-        logits = forward_numpy(self.model.sinr.net, x.reshape(-1, x.shape[-1])).astype(float)
+        logits = forward_numpy(self.model.sinr_net.net, x.reshape(-1, x.shape[-1])).astype(float)
         logits -= logits.max(axis=-1, keepdims=True)
         probs = np.exp(logits)
         probs /= probs.sum(axis=-1, keepdims=True)
@@ -170,7 +170,7 @@ class RltcwPolicy:
 
     def values(self, features: np.ndarray) -> np.ndarray:
         """V for feature rows (..., F): V_sl plus the network's correction, in one forward pass."""
-        return state_value(features, self.model.value if self.learned_value else None, self.reward,
+        return state_value(features, self.model.value_net if self.learned_value else None, self.reward,
                            self.dt)
 
     def lookahead(self, obs: Observation, v_hat: np.ndarray) -> Lookahead:

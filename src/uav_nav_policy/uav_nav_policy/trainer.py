@@ -136,10 +136,10 @@ class Trainer:
                                       sinr_hidden=config.sinr_hidden)
         self.model.decision = {"reward": asdict(config.reward), "project_to_check": config.project_to_check,
                                "collision_horizon_s": config.collision_horizon_s}
-        self.target = copy.deepcopy(self.model.value)
-        self.value_opt = torch.optim.Adam(self.model.value.parameters(), lr=config.learning_rate,
+        self.target = copy.deepcopy(self.model.value_net)
+        self.value_opt = torch.optim.Adam(self.model.value_net.parameters(), lr=config.learning_rate,
                                           weight_decay=config.weight_decay)
-        self.sinr_opt = torch.optim.Adam(self.model.sinr.parameters(), lr=config.sinr_learning_rate,
+        self.sinr_opt = torch.optim.Adam(self.model.sinr_net.parameters(), lr=config.sinr_learning_rate,
                                          weight_decay=config.weight_decay)
         self.replay = Memory(config.replay_capacity, layout.value_size)
         self.sinr_memory = Memory(config.sinr_capacity, layout.sinr_size, target_dtype=np.int64)
@@ -179,7 +179,7 @@ class Trainer:
             sinr_loss = self.fit_sinr(self.cfg.sinr_updates)
             self.episode += 1
             if self.episode % self.cfg.target_update_every == 0:
-                self.target.load_state_dict(self.model.value.state_dict())
+                self.target.load_state_dict(self.model.value_net.state_dict())
             val = self.validate() if self.episode % self.cfg.validate_every == 0 else {}
             if val:
                 self.keep_if_best(val)
@@ -192,7 +192,7 @@ class Trainer:
             bar.update(1)
         bar.close()
         best = torch.load(self.best_path, map_location="cpu", weights_only=False)
-        self.model.value.load_state_dict(best["value"])  # the SINR network keeps all its data
+        self.model.value_net.load_state_dict(best["value"])  # the SINR network keeps all its data
         self.model.training = {"config": self.cfg.as_dict(), "episodes": self.episode,
                                "wall_time_s": round(self.elapsed, 1), "selected_episode": best["episode"],
                                "selected_validation": best["validation"]}
@@ -209,9 +209,9 @@ class Trainer:
             sx.append(roll.sinr_x)
             sy.append(roll.sinr_level)
         x, sx, sy = np.concatenate(rows), np.concatenate(sx), np.concatenate(sy)
-        self.model.value.standardise.fit(x)
+        self.model.value_net.standardise.fit(x)
         self.target.standardise.fit(x)
-        self.model.sinr.standardise.fit(sx)
+        self.model.sinr_net.standardise.fit(sx)
         self.sinr_memory.add(sx, sy)
         before = self.sinr_accuracy(sx, sy)
         self.fit_sinr(max(1, self.cfg.sinr_warmup_epochs * len(sx) // self.cfg.batch_size))
@@ -222,9 +222,9 @@ class Trainer:
     def warm_start(self, path: Path) -> None:
         """Start from another model's networks (e.g. the 2-UAV ones for the multi-UAV model)."""
         source = RltcwModel.load(path, expect=self.model.layout)
-        self.model.value.load_state_dict(source.value.state_dict())
-        self.target.load_state_dict(source.value.state_dict())
-        self.model.sinr.load_state_dict(source.sinr.state_dict())
+        self.model.value_net.load_state_dict(source.value_net.state_dict())
+        self.target.load_state_dict(source.value_net.state_dict())
+        self.model.sinr_net.load_state_dict(source.sinr_net.state_dict())
         self.warmup = {"warm_start": str(path)}
         write_json(self.out / "warmup.json", self.warmup)
 
@@ -241,11 +241,11 @@ class Trainer:
 
     def fit_value(self, updates: int) -> float:
         """Minibatch updates of the value network's correction on D (mean squared error)."""
-        return self._fit_on(self.model.value, self.value_opt, self.replay, nn.functional.mse_loss, updates)
+        return self._fit_on(self.model.value_net, self.value_opt, self.replay, nn.functional.mse_loss, updates)
 
     def fit_sinr(self, updates: int) -> float:
         """Minibatch updates of the SINR-prediction network on D_w (cross-entropy over levels)."""
-        return self._fit_on(self.model.sinr, self.sinr_opt, self.sinr_memory, nn.functional.cross_entropy,
+        return self._fit_on(self.model.sinr_net, self.sinr_opt, self.sinr_memory, nn.functional.cross_entropy,
                             updates)
 
     def _fit_on(self, net: nn.Module, optimiser, memory: Memory, loss_fn: Callable, updates: int) -> float:
@@ -258,7 +258,7 @@ class Trainer:
         if len(x) == 0:
             return float("nan")
         with torch.no_grad():
-            pred = self.model.sinr(torch.from_numpy(x)).argmax(dim=-1).numpy()
+            pred = self.model.sinr_net(torch.from_numpy(x)).argmax(dim=-1).numpy()
         return float(np.mean(pred == y))
 
     def validate(self) -> dict:
@@ -283,7 +283,7 @@ class Trainer:
             if tuple(best["score"]) >= score:
                 return
         torch.save({"episode": self.episode, "score": score, "validation": val,
-                    "value": self.model.value.state_dict(), "sinr": self.model.sinr.state_dict()},
+                    "value": self.model.value_net.state_dict(), "sinr": self.model.sinr_net.state_dict()},
                    self.best_path)
 
     # ----- persistence and log -----------------------------------------------------------------
@@ -294,8 +294,8 @@ class Trainer:
     def save_checkpoint(self) -> None:
         tmp = self.checkpoint_path.with_suffix(".tmp")
         torch.save({"episode": self.episode, "elapsed": self.elapsed,
-                    "value": self.model.value.state_dict(), "target": self.target.state_dict(),
-                    "sinr": self.model.sinr.state_dict(),
+                    "value": self.model.value_net.state_dict(), "target": self.target.state_dict(),
+                    "sinr": self.model.sinr_net.state_dict(),
                     "value_opt": self.value_opt.state_dict(), "sinr_opt": self.sinr_opt.state_dict(),
                     "replay": self.replay.state(), "sinr_memory": self.sinr_memory.state(),
                     "rng": self.rng.bit_generator.state, "torch_rng": torch.get_rng_state(),
@@ -311,9 +311,9 @@ class Trainer:
         if saved != current:
             raise ValueError(f"{self.checkpoint_path}: checkpoint was made with another config; "
                              "use a new --out directory or the same config (only 'episodes' may change)")
-        self.model.value.load_state_dict(blob["value"])
+        self.model.value_net.load_state_dict(blob["value"])
         self.target.load_state_dict(blob["target"])
-        self.model.sinr.load_state_dict(blob["sinr"])
+        self.model.sinr_net.load_state_dict(blob["sinr"])
         self.value_opt.load_state_dict(blob["value_opt"])
         self.sinr_opt.load_state_dict(blob["sinr_opt"])
         self.replay.restore(blob["replay"])
