@@ -74,13 +74,13 @@ class CellularNode(Node):
         log = self.get_logger()
         self.throttle = Throttle(log.warning)
         declare_executor(self)
-        name = params.declare(self, "scenario", "paper", "scenario name or YAML path")
+        name = params.declare(self, "scenario", "paper", "scenario name or YAML path", fatal=True)
         try:
             self.scenario = load_scenario(name)
         except ScenarioError as exc:
             raise SystemExit(f"cellular_node: error: {exc}") from None
         self.seed = params.declare(self, "seed", 2_000_000, "episode seed (the sim's case seed)",
-                                   params.non_negative)
+                                   params.non_negative, fatal=True)
         resolution = params.declare(self, "coverage_resolution_m", 2.0, "coverage grid cell size",
                                     params.positive)
         self.max_future = params.declare(self, "max_future", 1.0, "s ahead of the node clock",

@@ -61,8 +61,9 @@ def print_table(row: dict) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if args.agents < 1 or args.episodes < 1:
-        print("uav-eval: error: --agents and --episodes must be >= 1", file=sys.stderr)
+    if args.agents < 1 or args.episodes < 1 or args.batch < 1 or args.plot_episodes < 0:
+        print("uav-eval: error: --agents, --episodes and --batch must be >= 1, --plot-episodes >= 0",
+              file=sys.stderr)
         return 2
     try:
         scenario = load_scenario(args.scenario)

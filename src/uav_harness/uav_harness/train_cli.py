@@ -121,6 +121,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if (args.episodes is not None and args.episodes < 0) or args.evaluate < 0:
+        print("uav-train: error: --episodes and --evaluate must be >= 0", file=sys.stderr)
+        return 2
     try:
         cfg = load_config(args.config)
         if args.episodes is not None:

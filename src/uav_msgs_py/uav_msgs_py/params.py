@@ -2,8 +2,9 @@
 
 Every parameter is declared (so ``--ros-args -p name:=value`` and ``--params-file`` override it,
 and ``ros2 param list`` shows it) with dynamic typing, then checked here: a value of the wrong
-type or out of range is logged as an error and replaced by the default, so a malformed
-parameter never kills a node. Integers are accepted for float parameters.
+type or out of range is logged as an error and replaced by the default, so a malformed tuning
+parameter never kills a node; a malformed ``fatal`` one (what flight to run) stops the node at
+start with one line. Integers are accepted for float parameters.
 """
 
 from __future__ import annotations
@@ -31,16 +32,21 @@ def _type_error(value: Any, default: Any) -> str | None:
 
 
 def declare(node, name: str, default: Any, description: str = "",
-            check: Callable[[Any], str | None] | None = None) -> Any:
+            check: Callable[[Any], str | None] | None = None, fatal: bool = False) -> Any:
     """Declare ``name`` on ``node`` and return its validated value (the default if malformed).
 
     ``check(value)`` returns None when the value is acceptable, else the reason it is not.
+    ``fatal``: a malformed value ends the node instead (``SystemExit`` with one line naming the
+    parameter), for parameters whose default would silently run another flight (scenario, UAV
+    count, case, rate, policy).
     """
     descriptor = ParameterDescriptor(description=description, dynamic_typing=True)
     value = node.declare_parameter(name, default, descriptor).value
     why = _type_error(value, default)
     if why is None and check is not None:
         why = check(value)
+    if why is not None and fatal:
+        raise SystemExit(f"{node.get_name()}: parameter {name}: {why}, got {value!r}")
     if why is not None:
         node.get_logger().error(f"parameter {name}: {why}, got {value!r}; using the default {default!r}")
         return default

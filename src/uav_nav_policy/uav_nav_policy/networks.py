@@ -26,6 +26,14 @@ class ModelFileError(ValueError):
     """A model file is missing, of another format, or built for another feature layout."""
 
 
+def _first_line(exc: Exception) -> str:
+    """One line of why torch.load failed (its messages run to paragraphs of advice)."""
+    lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+    if lines and lines[0].startswith("Weights only load failed"):
+        return f"{type(exc).__name__}: not a weights-only torch file"
+    return f"{type(exc).__name__}: {lines[0]}" if lines else type(exc).__name__
+
+
 class Standardise(nn.Module):
     """(x - mean) / std with statistics stored as buffers (saved with the weights)."""
 
@@ -173,7 +181,7 @@ class RltcwModel:
         try:
             blob = torch.load(path, map_location="cpu", weights_only=True)
         except Exception as exc:  # torch raises many types for a corrupt file
-            raise ModelFileError(f"{path}: not a readable model file ({exc})") from exc
+            raise ModelFileError(f"{path}: not a readable model file ({_first_line(exc)})") from exc
         if not isinstance(blob, dict) or blob.get("format") != MODEL_FORMAT:
             raise ModelFileError(f"{path}: not a {MODEL_FORMAT} file")
         layout_dict = blob["layout"]

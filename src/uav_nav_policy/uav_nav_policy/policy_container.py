@@ -78,7 +78,8 @@ class OdometryHub:
 def main(argv: list[str] | None = None) -> int:
     def build() -> list[Node]:
         host = Node("policy_container")
-        ids = params.declare(host, "uavs", [0], "UAV indices to host (one policy node each)", _uav_list)
+        ids = params.declare(host, "uavs", [0], "UAV indices to host (one policy node each)", _uav_list,
+                             fatal=True)
         period = params.declare(host, "discovery_period", 0.5, "wall s between ROS graph scans",
                                 params.positive)
         declare_executor(host)

@@ -61,21 +61,22 @@ class PolicyNode(Node):
         self.throttle = Throttle(log.warning)
         declare_executor(self)
         scenario_name = params.declare(self, "scenario", "paper", "scenario name or YAML path "
-                                       "(static data: limits, obstacles, GBSs until /gbs arrives)")
+                                       "(static data: limits, obstacles, GBSs until /gbs arrives)",
+                                       fatal=True)
         try:
             scenario = load_scenario(scenario_name)
         except ScenarioError as exc:
-            log.error(f"parameter scenario: {exc}; using 'paper'")
-            scenario = load_scenario("paper")
+            raise SystemExit(f"policy_node: parameter scenario: {exc}") from None
         variant = params.declare(self, "variant", DEFAULT_VARIANT,
-                                 f"policy: {', '.join(node_variants())}")
-        model = params.declare(self, "model", "", "model file ('' = the shipped weights)")
+                                 f"policy: {', '.join(node_variants())}", fatal=True)
+        model = params.declare(self, "model", "", "model file ('' = the shipped weights)", fatal=True)
         fleet_size = params.declare(self, "fleet_size", 2, "fleet size the shipped weights are "
                                     "chosen for (as uav-eval --agents); ignored with model set",
                                     params.at_least(1))
-        fallback = params.declare(self, "fallback_variant", "orca",
-                                  "used (with an error in the log) if variant is unavailable; "
-                                  "'hold' = zero velocity")
+        fallback = params.declare(self, "fallback_variant", "",
+                                  "used (with an error in the log) if variant or model is "
+                                  "unavailable; 'hold' = zero velocity; '' = refuse to start",
+                                  fatal=True)
         sensing = params.declare(self, "sensing_range_m", float(scenario.uav.sensing_range_m),
                                  "neighbours farther than this are not observed", params.positive)
         self.online_learning = params.declare(self, "online_sinr_learning", False,
@@ -104,20 +105,29 @@ class PolicyNode(Node):
                                           "wall s between ROS graph scans for peers", params.positive)
         diagnostics_period = params.declare(self, "diagnostics_period", 1.0,
                                             f"wall s between {topics.DIAGNOSTICS} reports", params.positive)
+        self.odom_timeout = params.declare(self, "odom_timeout", 2.0,
+                                           "wall s without own odometry while flying after which "
+                                           "the node reports its source gone", params.positive)
         if sensing != scenario.uav.sensing_range_m:
             scenario = replace(scenario, uav=replace(scenario.uav, sensing_range_m=sensing))
         self.scenario = scenario
         self.view = FleetView(own, scenario, sensing, neighbour_timeout, peer_timeout, sinr_timeout)
         torch_threads = params.declare(self, "torch_threads", 1, "torch intra-op threads (small "
                                        "networks, many nodes: 1)", params.at_least(1))
-        self.decider = Decider(variant, model or None, scenario, fallback, report=log.error,
+        self.decider = Decider(variant, model or None, scenario, fallback,
+                               report=log.error if fallback else (lambda _text: None),
                                fleet_size=fleet_size)
+        if self.decider.error is not None and not fallback:
+            raise SystemExit(f"policy_node: parameter {'model' if model else 'variant'}: "
+                             f"{self.decider.error}")
         if "torch" in sys.modules:
             sys.modules["torch"].set_num_threads(torch_threads)
         self.warm_up()
         self.health = NavigationHealth(self.view)
         self.own_outcome = "flying"
         self.pending_wall = 0.0                # when the pending stamp's own odometry arrived
+        self.own_wall: float | None = None     # when the latest valid own odometry arrived
+        self.odom_lost = False                 # the odometry watchdog has fired
         self.pending: float | None = None      # own stamp a decision is being prepared for
         self.waiting: set[int | str] = set()   # what the pending decision still waits for
         self.last: tuple[float, TwistStamped] | None = None  # last decision (stamp, command)
@@ -149,6 +159,7 @@ class PolicyNode(Node):
         else:
             odometry_hub.register(self)
         self.create_timer(diagnostics_period, self.publish_health, clock=wall)
+        self.create_timer(self.odom_timeout / 4, self.check_odometry, clock=wall)
         if self.learner is not None:
             self.create_timer(10.0, lambda: self.get_logger().info(self.learning_status()), clock=wall)
         log.info(f"{self.ns}: variant {self.decider.variant}"
@@ -222,6 +233,11 @@ class PolicyNode(Node):
         if state is None:
             self.hold()
             return
+        if self.odom_lost:
+            self.get_logger().warning(f"odometry on /{self.ns}/odom is back after "
+                                      f"{time.monotonic() - self.own_wall:.1f} s: commanding again")
+            self.odom_lost = False
+        self.own_wall = time.monotonic()
         t = state.stamp_s
         if self.last is not None:
             last_t = self.last[0]
@@ -349,6 +365,20 @@ class PolicyNode(Node):
             command = np.zeros(2)
         self.last = (t, self.publish(t, command))
         self.health.decided(time.monotonic() - self.pending_wall)
+
+    def check_odometry(self) -> None:
+        """Wall-clock watchdog (the sim clock stops with the simulator): own odometry silent for
+        ``odom_timeout`` while flying is reported once and the pending decision dropped."""
+        if self.odom_lost or self.own_wall is None or self.own_outcome != "flying":
+            return
+        silent = time.monotonic() - self.own_wall
+        if silent > self.odom_timeout:
+            self.odom_lost = True
+            self.pending, self.waiting = None, set()
+            self.deadline.cancel()
+            self.get_logger().error(f"no odometry on /{self.ns}/odom for {silent:.1f} s: the "
+                                    "simulator or flight controller is gone; not commanding until "
+                                    "it returns")
 
     def publish_health(self) -> None:
         """This UAV's navigation status on /diagnostics (link, outcome, peers, decision latency)."""

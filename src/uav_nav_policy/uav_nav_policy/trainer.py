@@ -19,6 +19,7 @@ from __future__ import annotations
 import copy
 import csv
 import json
+import math
 import time
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
@@ -34,7 +35,7 @@ from uav_cellular_model.levels import SinrLevels
 from uav_nav_policy.networks import SINR_HIDDEN, VALUE_HIDDEN, RltcwModel
 from uav_nav_policy.replay import Memory
 from uav_nav_policy.reward import RewardConfig
-from uav_nav_policy.rltcw import COLLISION_HORIZON_S, RltcwPolicy, layout_for
+from uav_nav_policy.rltcw import COLLISION_HORIZON_S, VARIANTS, RltcwPolicy, layout_for
 from uav_nav_policy.rollout import World, fly, summary
 from uav_nav_policy.value import state_value
 
@@ -104,7 +105,13 @@ class TrainConfig:
         for key in ("value_hidden", "sinr_hidden"):
             if key in data:
                 data[key] = tuple(int(v) for v in data[key])
-        return cls(**data, reward=RewardConfig(**reward))
+        config = cls(**data, reward=RewardConfig(**reward))
+        _check_fields(config, source)
+        _check_fields(config.reward, source, "reward.")
+        if config.variant not in VARIANTS:
+            raise ValueError(f"{source}: field 'variant': unknown variant {config.variant!r}; "
+                             f"choose from {', '.join(VARIANTS)}")
+        return config
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -112,6 +119,46 @@ class TrainConfig:
     def epsilon(self, episode: int) -> float:
         frac = min(1.0, episode / max(1, self.epsilon_decay_episodes))
         return self.epsilon_start + frac * (self.epsilon_end - self.epsilon_start)
+
+
+POSITIVE_FIELDS = frozenset({
+    "agents", "cases_per_episode", "warmup_cases", "replay_capacity", "sinr_capacity", "batch_size",
+    "learning_rate", "sinr_learning_rate", "target_update_every", "validate_every",
+    "validation_cases", "checkpoint_every", "collision_horizon_s", "torch_threads",
+    "epsilon_decay_episodes", "gamma_per_s"})
+"""Numeric config fields that must be > 0 (the other counts and rates must be >= 0)."""
+UNIT_FIELDS = frozenset({"epsilon_start", "epsilon_end", "td_lambda", "gamma_per_s"})
+"""Fields that must lie in [0, 1]."""
+SIGNED_FIELDS = frozenset({"collision", "marginal_sinr", "disconnected", "per_step", "stuck", "arrival"})
+"""Reward magnitudes, which may take either sign."""
+
+
+def _check_fields(config, source: str, prefix: str = "") -> None:
+    """Raise ValueError naming the first field of a config dataclass whose value has the wrong
+    type or is out of range, so a bad YAML value fails at load, not deep inside training."""
+    defaults = type(config)()
+    for f in fields(config):
+        value, default, name = getattr(config, f.name), getattr(defaults, f.name), prefix + f.name
+        if isinstance(default, bool):
+            why = None if isinstance(value, bool) else "expected true or false"
+        elif isinstance(default, int):
+            why = None if isinstance(value, int) and not isinstance(value, bool) else "expected an integer"
+        elif isinstance(default, float):
+            why = (None if isinstance(value, (int, float)) and not isinstance(value, bool)
+                   and math.isfinite(value) else "expected a finite number")
+        elif isinstance(default, str):
+            why = None if isinstance(value, str) else "expected a string"
+        else:
+            continue
+        if why is None and isinstance(default, (int, float)) and not isinstance(default, bool):
+            if f.name in POSITIVE_FIELDS and value <= 0:
+                why = "must be > 0"
+            elif f.name not in SIGNED_FIELDS and value < 0:
+                why = "must be >= 0"
+            elif f.name in UNIT_FIELDS and value > 1:
+                why = "must be <= 1"
+        if why is not None:
+            raise ValueError(f"{source}: field '{name}': {why}, got {value!r}")
 
 
 class Trainer:

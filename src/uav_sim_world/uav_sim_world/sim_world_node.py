@@ -51,17 +51,18 @@ class SimWorldNode(Node):
         super().__init__("sim_world_node", **kwargs)
         self.throttle = Throttle(self.get_logger().warning)
         declare_executor(self)
-        scenario_name = params.declare(self, "scenario", "paper", "shipped scenario name or YAML path")
+        scenario_name = params.declare(self, "scenario", "paper", "shipped scenario name or YAML path",
+                                       fatal=True)
         uavs = params.declare(self, "uavs", 2, "number of UAVs (namespaces uav0..uav<N-1>)",
-                              lambda v: None if 1 <= v <= 1000 else "must be in 1..1000")
+                              lambda v: None if 1 <= v <= 1000 else "must be in 1..1000", fatal=True)
         seed = params.declare(self, "seed", SPLITS["test"][0], "case seed (as uav-eval --seed)",
-                              params.non_negative)
+                              params.non_negative, fatal=True)
         case_kind = params.declare(self, "case", "random", f"case generator: {', '.join(KINDS)}",
-                                   params.one_of(*KINDS))
+                                   params.one_of(*KINDS), fatal=True)
         self.rate_hz = params.declare(self, "rate_hz", 10.0, "realtime: steps per wall second",
-                                      params.positive)
+                                      params.positive, fatal=True)
         self.step_mode = params.declare(self, "step_mode", "realtime", "realtime | lockstep",
-                                        params.one_of("realtime", "lockstep"))
+                                        params.one_of("realtime", "lockstep"), fatal=True)
         cmd_timeout = params.declare(self, "cmd_timeout", 0.5,
                                      "s (sim clock): older commands are dropped, the UAV holds",
                                      params.non_negative)
