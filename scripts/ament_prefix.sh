@@ -5,6 +5,7 @@
 #   .venv/ament_prefix/
 #     share/ament_index/resource_index/packages/<pkg>   (empty marker)
 #     share/<pkg>/package.xml                           (copy)
+#     share/<pkg>/{launch,config,rviz}                  (links to src/<pkg>/..., if present)
 #     lib/<pkg>/<exe>                                   (console-script wrapper)
 #
 # The wrappers are the same launcher pip writes into .venv/bin for each
@@ -80,6 +81,9 @@ for pkg_xml in sorted(root.glob('src/*/package.xml')):
     share = tmp / 'share' / name
     share.mkdir(parents=True)
     shutil.copy2(pkg_xml, share / 'package.xml')
+    for data in ('launch', 'config', 'rviz'):  # data_files, linked as --symlink-install does
+        if (pkg_dir / data).is_dir():
+            (share / data).symlink_to((pkg_dir / data).resolve(), target_is_directory=True)
     libdir = tmp / 'lib' / name
     libdir.mkdir(parents=True)
     try:

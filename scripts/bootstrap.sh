@@ -21,8 +21,8 @@ VENV="$ROOT/.venv"
 VPY="$VENV/bin/python"
 STAMP="$VENV/.bootstrap-stamp"
 # Dependency order matters for readability only (installed with --no-deps).
-PACKAGES=(uav_msgs_py uav_cellular_model uav_nav_policy uav_sim_world uav_harness)
-IMPORT_CHECK='import rclpy, torch, pyrvo, numpy, uav_msgs_py, uav_cellular_model, uav_sim_world, uav_nav_policy, uav_harness'
+PACKAGES=(uav_msgs_py uav_cellular_model uav_nav_policy uav_sim_world uav_harness uav_bringup uav_flight_data uav_mavlink_bridge)
+IMPORT_CHECK='import rclpy, torch, pyrvo, numpy, pymavlink, uav_msgs_py, uav_cellular_model, uav_sim_world, uav_nav_policy, uav_harness, uav_bringup, uav_flight_data, uav_mavlink_bridge'
 
 die() { echo "bootstrap: error: $*" >&2; exit 1; }
 

@@ -12,10 +12,14 @@ otherwise as the same executable resolved the way ``ros2 run`` resolves it: thro
 with a lock file so concurrent runs never share one) and localhost-only discovery. Every node
 logs to ``<run-dir>/logs/<node>.log``; the simulator writes ``<run-dir>/record.json``.
 
-The run ends when every UAV has finished (the simulator exits), on Ctrl-C, or after
-``--timeout``; every child is then stopped (SIGINT, then SIGTERM, then SIGKILL). The per-UAV
-outcome table with SR, CR, DR and AMT is printed. Exit status: 0 on a completed run, 1 if a node
-failed (exited early or non-zero), 124 on timeout, 130 on Ctrl-C, 2 on bad arguments.
+Which processes run, with which parameters, is the launch plan of ``uav_bringup.plan`` (the same
+plan ``ros2 launch uav_bringup sim.launch.py`` uses). The run ends when every UAV has finished
+(the simulator exits), on Ctrl-C, or after ``--timeout``; every child is then stopped (SIGINT,
+then SIGTERM, then SIGKILL). A policy or cellular node that dies is restarted (``--respawn``, on
+by default, at most ``--max-restarts`` times per node); its UAV holds meanwhile through the
+simulator's command timeout. The per-UAV outcome table with SR, CR, DR and AMT is printed, with
+the restarts. Exit status: 0 on a completed run, 1 if a node failed (exited early without a
+restart left, or non-zero when stopped), 124 on timeout, 130 on Ctrl-C, 2 on bad arguments.
 """
 
 from __future__ import annotations
@@ -29,13 +33,17 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
+
+from uav_bringup.plan import BACKENDS, LaunchConfig, NodeSpec, PlanError, parse_assignment, plan
 
 ROOT = Path(__file__).resolve().parents[1]
 DOMAIN_RANGE = range(100, 230)
 LOCK_DIR = Path(os.environ.get("UAV_DOMAIN_LOCK_DIR", "/tmp/uav_ros_domains"))
 STOP_GRACE_S = 5.0
+WORLD_NODES = ("sim_world_node", "referee_node")
+"""The node whose exit ends the run (it writes the run record)."""
 
 
 # --- isolation ---------------------------------------------------------------------------------
@@ -110,6 +118,15 @@ def node_command(package: str, executable: str, ros_args: list[str], use_ros2: b
     return head + (["--ros-args", *ros_args] if ros_args else [])
 
 
+def spec_command(spec: NodeSpec, use_ros2: bool | None = None) -> list[str]:
+    """The command line of one planned process (``ros2 run`` for nodes if available)."""
+    if use_ros2 is None:
+        use_ros2 = shutil.which("ros2") is not None
+    head = (["ros2", "run", spec.package, spec.executable] if use_ros2 and spec.ros
+            else [resolve_executable(spec.package, spec.executable)])
+    return head + spec.ros_args()
+
+
 def _die_with_parent() -> None:
     """preexec_fn: SIGTERM the child if the launcher dies (Linux prctl PR_SET_PDEATHSIG)."""
     try:
@@ -125,17 +142,25 @@ class Child:
     name: str
     cmd: list[str]
     log: Path
+    respawn: bool = False
     proc: subprocess.Popen | None = None
     rc: int | None = None
+    restarts: list[tuple[float, int]] = field(default_factory=list)  # (wall s into the run, exit)
 
     def start(self, env: dict, cwd: Path) -> None:
         self.log.parent.mkdir(parents=True, exist_ok=True)
-        out = open(self.log, "w")
+        out = open(self.log, "a" if self.restarts else "w")
         out.write("$ " + " ".join(self.cmd) + "\n")
         out.flush()
         self.proc = subprocess.Popen(self.cmd, stdout=out, stderr=subprocess.STDOUT, env=env,
                                      cwd=str(cwd), start_new_session=True, preexec_fn=_die_with_parent)
         out.close()
+
+    def restart(self, env: dict, cwd: Path, at_s: float) -> None:
+        """Start again after an exit (kept in ``restarts`` for the outcome table)."""
+        self.restarts.append((at_s, self.rc))
+        self.rc = None
+        self.start(env, cwd)
 
     def poll(self) -> int | None:
         if self.rc is None and self.proc is not None:
@@ -197,54 +222,41 @@ def build_parser() -> argparse.ArgumentParser:
                    help="keep the caller's ROS_DOMAIN_ID and discovery settings")
     p.add_argument("--timeout", type=float, default=900.0, help="stop and fail after this many s")
     p.add_argument("--no-cellular", action="store_true", help="do not start the cellular node")
+    p.add_argument("--backend", choices=BACKENDS, default="sim",
+                   help="sim: the world simulator; mavlink: one MAVLink bridge per UAV (to emulated "
+                        "vehicles, or real ones with --vehicle-url) and a referee judging outcomes")
+    p.add_argument("--vehicle-url", action="append", default=[], metavar="URL",
+                   help="mavlink backend: one vehicle's MAVLink URL per UAV, in order (default: "
+                        "start an emulated vehicle per UAV on loopback UDP)")
+    p.add_argument("--record", default="", metavar="DIR",
+                   help="record every topic into a rosbag2 (MCAP) bag in DIR")
+    p.add_argument("--record-topics", default="", metavar="REGEX", help="with --record: only these topics")
+    p.add_argument("--respawn", action=argparse.BooleanOptionalAction, default=True,
+                   help="restart a policy or cellular node that dies (default on)")
+    p.add_argument("--max-restarts", type=int, default=3, help="restarts allowed per node")
     p.add_argument("--quiet", action="store_true", help="print only the outcome table")
     return p
 
 
+def launch_config(args: argparse.Namespace, run_dir: Path) -> LaunchConfig:
+    """The launch plan's configuration from the command line; PlanError for a bad argument."""
+    return LaunchConfig(
+        uavs=args.uavs, scenario=args.scenario, policy=args.policy, model=args.model, seed=args.seed,
+        case=args.case, lockstep=args.lockstep, rate_hz=float(args.rate_hz),
+        cmd_timeout=float(args.cmd_timeout), online_sinr_learning=args.online_sinr_learning,
+        container=args.container, executor=args.executor, params_file=args.params_file,
+        sim_params=dict(parse_assignment(a) for a in args.sim_param),
+        policy_params=dict(parse_assignment(a) for a in args.policy_param),
+        cellular=not args.no_cellular, record=args.record, record_topics=args.record_topics,
+        backend=args.backend, vehicle_urls=tuple(args.vehicle_url), respawn=args.respawn,
+        run_record=str(run_dir / "record.json"))
+
+
 def stack(args: argparse.Namespace, run_dir: Path, use_ros2: bool | None = None) -> list[Child]:
-    """The children of one run, in start order."""
-    logs = run_dir / "logs"
-    # Each policy process subscribes once to every odometry topic (a container shares one
-    # subscription among its hosted nodes); the simulator waits for all of them before step 0.
-    policy_processes = -(-args.uavs // args.container) if args.container > 0 else args.uavs
-    common = ["-p", f"scenario:={args.scenario}", "-p", f"executor:={args.executor}"]
-    if args.params_file:
-        common += ["--params-file", str(Path(args.params_file).resolve())]
-    sim_args = common + [
-        "-p", f"uavs:={args.uavs}", "-p", f"seed:={args.seed}", "-p", f"case:={args.case}",
-        "-p", f"rate_hz:={float(args.rate_hz)}", "-p", f"cmd_timeout:={float(args.cmd_timeout)}",
-        "-p", f"step_mode:={'lockstep' if args.lockstep else 'realtime'}",
-        "-p", f"record:={run_dir / 'record.json'}",
-        "-p", f"expect_subscribers:={policy_processes + (0 if args.no_cellular else 1)}"]
-    sim_args += [a for extra in args.sim_param for a in ("-p", extra)]
-    children = [Child("sim_world_node", node_command("uav_sim_world", "sim_world_node", sim_args, use_ros2),
-                      logs / "sim_world_node.log")]
-    if not args.no_cellular:
-        cell_args = common + ["-p", "use_sim_time:=true", "-p", f"seed:={args.seed}"]
-        children.append(Child("cellular_node", node_command("uav_cellular_model", "cellular_node",
-                                                            cell_args, use_ros2), logs / "cellular_node.log"))
-    policy_args = common + [
-        "-p", "use_sim_time:=true", "-p", f"variant:={args.policy}", "-p", f"fleet_size:={args.uavs}",
-        "-p", f"online_sinr_learning:={'true' if args.online_sinr_learning else 'false'}"]
-    if args.model:
-        policy_args += ["-p", f"model:={Path(args.model).resolve()}"]
-    if args.lockstep:
-        policy_args += ["-p", "sync_timeout:=2.0"]
-    else:  # realtime: no decision waits for the cellular node (nothing in it is deterministic)
-        policy_args += ["-p", "wait_for_sinr:=false"]
-    policy_args += [a for extra in args.policy_param for a in ("-p", extra)]
-    if args.container > 0:
-        for first in range(0, args.uavs, args.container):
-            ids = list(range(first, min(first + args.container, args.uavs)))
-            cmd = node_command("uav_nav_policy", "policy_container",
-                               policy_args + ["-p", f"uavs:=[{','.join(map(str, ids))}]"], use_ros2)
-            children.append(Child(f"policy_container_{first}", cmd, logs / f"policy_container_{first}.log"))
-    else:
-        for i in range(args.uavs):
-            cmd = node_command("uav_nav_policy", "policy_node", policy_args + ["-r", f"__ns:=/uav{i}"],
-                               use_ros2)
-            children.append(Child(f"policy_uav{i}", cmd, logs / f"policy_uav{i}.log"))
-    return children
+    """The children of one run, in start order (the launch plan as command lines)."""
+    specs = plan(launch_config(args, run_dir))
+    return [Child(spec.name, spec_command(spec, use_ros2), run_dir / "logs" / f"{spec.name}.log",
+                  spec.respawn) for spec in specs]
 
 
 def run(args: argparse.Namespace, on_started=None) -> int:
@@ -269,11 +281,12 @@ def run(args: argparse.Namespace, on_started=None) -> int:
     env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
     try:
         children = stack(args, run_dir)
-    except FileNotFoundError as exc:
+    except (FileNotFoundError, PlanError) as exc:
         print(f"launch_sim: error: {exc}", file=sys.stderr)
         return 2
-    say(f"run dir {run_dir}, ROS_DOMAIN_ID={env.get('ROS_DOMAIN_ID', '0')}, "
-        f"{'ros2 run' if shutil.which('ros2') else 'ament index executables'}")
+    say(f"run dir {run_dir}, {'ros2 run' if shutil.which('ros2') else 'ament index executables'}; "
+        "to attach ros2 bag, RViz or Foxglove from another shell:")
+    say("  " + attach_line(env))
 
     interrupted = []
 
@@ -282,13 +295,14 @@ def run(args: argparse.Namespace, on_started=None) -> int:
 
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     status = 0
-    sim = children[0]
+    world = next(c for c in children if c.name in WORLD_NODES)
     try:
         for c in children:
             c.start(env, run_dir)
         if on_started is not None:
             on_started(children)
-        deadline = time.monotonic() + args.timeout
+        started = time.monotonic()
+        deadline = started + args.timeout
         while True:
             if interrupted:
                 say("interrupted: stopping every node")
@@ -298,17 +312,23 @@ def run(args: argparse.Namespace, on_started=None) -> int:
                 print(f"launch_sim: timeout after {args.timeout:g} s: stopping every node", file=sys.stderr)
                 status = 124
                 break
-            if sim.poll() is not None:
-                if sim.rc != 0:
-                    print(f"launch_sim: sim_world_node failed (exit {sim.rc}); see {sim.log}",
+            if world.poll() is not None:
+                if world.rc != 0:
+                    print(f"launch_sim: {world.name} failed (exit {world.rc}); see {world.log}",
                           file=sys.stderr)
                     status = 1
                 break
-            dead = [c for c in children[1:] if c.poll() is not None]
-            if dead:
-                for c in dead:
+            dead = [c for c in children if c is not world and c.poll() is not None]
+            for c in dead:
+                if c.respawn and len(c.restarts) < args.max_restarts:
+                    at = time.monotonic() - started
+                    print(f"launch_sim: {c.name} exited (exit {c.rc}) at {at:.1f} s; restarting it "
+                          f"({len(c.restarts) + 1} of {args.max_restarts})", file=sys.stderr, flush=True)
+                    c.restart(env, run_dir, at)
+                else:
                     print(f"launch_sim: {c.name} exited early (exit {c.rc}); see {c.log}", file=sys.stderr)
-                status = 1
+                    status = 1
+            if status:
                 break
             time.sleep(0.1)
     finally:
@@ -325,6 +345,8 @@ def run(args: argparse.Namespace, on_started=None) -> int:
 
         record = read_record(record_path)
         record["policy"] = args.policy
+        record["restarts"] = [{"node": c.name, "at_s": at, "exit": rc}
+                              for c in children for at, rc in c.restarts]
         write_record(record_path, record)
         print(outcome_table(record), flush=True)
     elif status == 0:
@@ -335,10 +357,16 @@ def run(args: argparse.Namespace, on_started=None) -> int:
     return status
 
 
+def attach_line(env: dict) -> str:
+    """The ``export`` line that puts another shell on this run's ROS domain and discovery."""
+    names = ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_STATIC_PEERS")
+    return "export " + " ".join(f"{n}={env[n]!s}" if env[n] else f"{n}=''" for n in names if n in env)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if args.uavs < 1 or args.container < 0:
-        print("launch_sim: error: --uavs must be >= 1 and --container >= 0", file=sys.stderr)
+    if args.max_restarts < 0:
+        print("launch_sim: error: --max-restarts must be >= 0", file=sys.stderr)
         return 2
     return run(args)
 

@@ -32,6 +32,7 @@ EXPECTED_EXECUTABLES = {
         'uav-eval': 'uav_harness.eval_cli:main',
         'uav-train': 'uav_harness.train_cli:main',
     },
+    'uav_bringup': {},
 }
 NODE_PACKAGES = {'uav_msgs_py', 'uav_cellular_model', 'uav_nav_policy', 'uav_sim_world'}
 """Packages whose code runs inside ROS processes (the harness runs the batched core only)."""
@@ -115,3 +116,10 @@ def test_console_script_on_venv_path(pkg, exe):
     if not venv_bin.is_dir():
         pytest.skip('no .venv (run bash scripts/bootstrap.sh)')
     assert os.access(venv_bin / exe, os.X_OK), venv_bin / exe
+
+
+def test_bringup_data_is_installed_where_ros2_launch_finds_it(ament_env):
+    share = Path(ament_env.get_package_share_directory('uav_bringup'))
+    assert (share / 'launch' / 'sim.launch.py').is_file()
+    assert (share / 'config' / 'stack.params.yaml').is_file()
+    assert (share / 'rviz' / 'uav_stack.rviz').is_file()

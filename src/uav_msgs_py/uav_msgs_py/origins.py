@@ -39,7 +39,7 @@ class OdomOrigins:
         except BadMessage as exc:
             self.throttle.report(f"origin{index}", f"{topic}: ignored: {exc}")
             return
-        if self.table.get(frame) != origin:
+        if self.table.get(frame) != origin and any(origin):  # the identity is no news
             self.node.get_logger().info(f"{frame} starts at ({origin[0]:.2f}, {origin[1]:.2f}, "
                                         f"{origin[2]:.2f}) m in map")
         self.table[frame] = origin

@@ -49,7 +49,7 @@ def _fmt(value: float, spec: str) -> str:
 
 
 def outcome_table(record: dict) -> str:
-    """Per-UAV outcomes, then SR / CR / DR / stuck / AMT over the run."""
+    """Per-UAV outcomes, then SR / CR / DR / stuck / AMT over the run, then any node restarts."""
     lines = [f"{'uav':<6} {'outcome':<14} {'time s':>7} {'straight s':>10} {'extra s':>8} {'held':>5}"]
     held = record.get("held_steps", [0] * record["uavs"])
     for j in range(record["uavs"]):
@@ -63,6 +63,8 @@ def outcome_table(record: dict) -> str:
                  f"min separation {_fmt(m.min_separation_m, '.2f')} m  "
                  f"({record['uavs']} UAVs, {record['steps']} steps, scenario {record['scenario']}, "
                  f"case {record['case']} seed {record['seed']})")
+    for r in record.get("restarts", []):
+        lines.append(f"restarted {r['node']} at {r['at_s']:.1f} s wall (it exited with {r['exit']})")
     return "\n".join(lines)
 
 

@@ -1,0 +1,245 @@
+"""The launch plan: which processes one run of the stack starts, with which parameters (pure).
+
+``scripts/launch_sim.sh`` turns the plan into command lines (``ros2 run`` or the ament-index
+executables) and ``launch/sim.launch.py`` into ``launch_ros`` actions, so the two cannot drift.
+Each ``NodeSpec`` carries typed parameters; ``ros_args`` renders them as ``--ros-args`` and
+``launch_node_kwargs`` as the keyword arguments of ``launch_ros.actions.Node``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from uav_msgs_py import topics
+
+BACKENDS = ("sim", "mavlink")
+EXECUTORS = ("single", "events")
+
+
+class PlanError(ValueError):
+    """A launch configuration that cannot be run (the message names the argument)."""
+
+
+@dataclass(frozen=True)
+class LaunchConfig:
+    """The launch arguments (``launch_sim.sh --help`` and ``sim.launch.py`` show the same set)."""
+
+    uavs: int
+    scenario: str = "paper"
+    policy: str = "rltcw-sp"
+    model: str = ""
+    seed: int = 2_000_000
+    case: str = "random"
+    lockstep: bool = False
+    rate_hz: float = 10.0
+    cmd_timeout: float = 0.5
+    online_sinr_learning: bool = False
+    container: int = 0
+    executor: str = "events"
+    params_file: str = ""
+    sim_params: dict = field(default_factory=dict)
+    policy_params: dict = field(default_factory=dict)
+    cellular: bool = True
+    record: str = ""
+    record_topics: str = ""
+    backend: str = "sim"
+    vehicle_urls: tuple[str, ...] = ()
+    respawn: bool = True
+    run_record: str = ""
+
+    def check(self) -> None:
+        """Raise PlanError naming the first argument out of range."""
+        if self.uavs < 1:
+            raise PlanError(f"uavs must be >= 1, got {self.uavs}")
+        if self.container < 0:
+            raise PlanError(f"container must be >= 0, got {self.container}")
+        if not (self.rate_hz > 0 and math.isfinite(self.rate_hz)):
+            raise PlanError(f"rate_hz must be > 0, got {self.rate_hz}")
+        if self.executor not in EXECUTORS:
+            raise PlanError(f"executor must be one of {', '.join(EXECUTORS)}, got {self.executor!r}")
+        if self.backend not in BACKENDS:
+            raise PlanError(f"backend must be one of {', '.join(BACKENDS)}, got {self.backend!r}")
+        if self.backend == "mavlink" and self.lockstep:
+            raise PlanError("lockstep needs the simulator backend (autopilots run in real time)")
+        if self.vehicle_urls and len(self.vehicle_urls) != self.uavs:
+            raise PlanError(f"vehicle_urls lists {len(self.vehicle_urls)} URLs for {self.uavs} UAVs")
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    """One process of the run: a ROS node (``ros``) or a plain executable (an emulator)."""
+
+    name: str
+    package: str
+    executable: str
+    namespace: str = ""
+    parameters: dict = field(default_factory=dict)
+    params_files: tuple[str, ...] = ()
+    arguments: tuple[str, ...] = ()
+    ros: bool = True
+    respawn: bool = False
+
+    def ros_args(self) -> list[str]:
+        """Everything after the executable on a command line (``--ros-args ...`` for nodes)."""
+        if not self.ros:
+            return list(self.arguments)
+        out = list(self.arguments) + ["--ros-args"]
+        if self.namespace:
+            out += ["-r", f"__ns:=/{self.namespace}"]
+        for path in self.params_files:  # first: the plan's own -p values below win over a file
+            out += ["--params-file", path]
+        for name, value in self.parameters.items():
+            out += ["-p", f"{name}:={render(value)}"]
+        return out if len(out) > len(self.arguments) + 1 else list(self.arguments)
+
+
+def render(value) -> str:
+    """A parameter value as ``-p name:=<value>`` spells it (YAML, as rcl parses it)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(render(v) for v in value) + "]"
+    return str(value)
+
+
+def parse_assignment(text: str) -> tuple[str, object]:
+    """``NAME:=VALUE`` (a ``--sim-param``) as (name, typed value), the value read as YAML."""
+    name, sep, raw = text.partition(":=")
+    if not sep or not name.strip():
+        raise PlanError(f"expected NAME:=VALUE, got {text!r}")
+    try:
+        value = yaml.safe_load(raw) if raw.strip() else ""
+    except yaml.YAMLError:
+        value = raw
+    return name.strip(), raw if value is None else value
+
+
+def launch_node_kwargs(spec: NodeSpec) -> dict:
+    """Keyword arguments of ``launch_ros.actions.Node`` for a node; for a plain executable, those
+    of ``ExecuteProcess`` less ``cmd``'s head (``ExecutableInPackage(executable, package)``)."""
+    if not spec.ros:
+        return {"name": spec.name, "package": spec.package, "executable": spec.executable,
+                "arguments": list(spec.arguments), "output": "screen", "respawn": spec.respawn}
+    kwargs = {"package": spec.package, "executable": spec.executable,
+              "output": "screen", "parameters": [dict(spec.parameters), *spec.params_files],
+              "respawn": spec.respawn}
+    if spec.namespace:
+        kwargs["namespace"] = spec.namespace
+    if spec.arguments:
+        kwargs["arguments"] = list(spec.arguments)
+    return kwargs
+
+
+LAUNCH_ARGUMENTS: dict[str, tuple[str, str]] = {
+    "uavs": ("3", "number of UAVs (namespaces uav0..uav<N-1>)"),
+    "scenario": ("paper", "scenario name or YAML path"),
+    "policy": ("rltcw-sp", "policy variant of every policy node"),
+    "model": ("", "model file for learned variants ('' = shipped)"),
+    "seed": ("2000000", "case seed (as uav-eval --seed)"),
+    "case": ("random", "case kind: random, swap or circle"),
+    "lockstep": ("false", "deterministic lockstep stepping"),
+    "rate_hz": ("10.0", "realtime steps per second"),
+    "container": ("0", "policy nodes per process (0: one process each)"),
+    "executor": ("events", "rclpy executor: events or single"),
+    "params_file": ("", "ROS parameters file for every node (e.g. config/stack.params.yaml)"),
+    "cellular": ("true", "start the cellular node"),
+    "record": ("", "record every topic into a rosbag2 (MCAP) bag in this directory"),
+    "backend": ("sim", "sim (the world simulator) or mavlink (one bridge per UAV)"),
+    "vehicle_urls": ("", "mavlink backend: comma-separated MAVLink URLs, one per UAV ('' = emulated)"),
+    "respawn": ("true", "restart a policy or cellular node that dies"),
+    "run_record": ("", "the simulator writes the run record (JSON) here"),
+}
+"""``sim.launch.py``'s arguments: name -> (default, description); the same names as LaunchConfig."""
+
+
+def _flag(name: str, text: str) -> bool:
+    if text.lower() in ("true", "1", "yes", "on"):
+        return True
+    if text.lower() in ("false", "0", "no", "off"):
+        return False
+    raise PlanError(f"launch argument {name}: expected true or false, got {text!r}")
+
+
+def config_from_launch_arguments(values: dict[str, str]) -> LaunchConfig:
+    """A LaunchConfig from ``sim.launch.py``'s string arguments; PlanError names a bad one."""
+    v = {name: values.get(name, default) for name, (default, _) in LAUNCH_ARGUMENTS.items()}
+    try:
+        numbers = {"uavs": int(v["uavs"]), "seed": int(v["seed"]), "container": int(v["container"]),
+                   "rate_hz": float(v["rate_hz"])}
+    except ValueError as exc:
+        raise PlanError(f"launch argument: not a number ({exc})") from None
+    flags = {name: _flag(name, v[name]) for name in ("lockstep", "cellular", "respawn")}
+    urls = tuple(u.strip() for u in v["vehicle_urls"].split(",") if u.strip())
+    return LaunchConfig(scenario=v["scenario"], policy=v["policy"], model=v["model"], case=v["case"],
+                        executor=v["executor"], params_file=v["params_file"], record=v["record"],
+                        backend=v["backend"], vehicle_urls=urls, run_record=v["run_record"],
+                        **numbers, **flags)
+
+
+def plan(config: LaunchConfig) -> list[NodeSpec]:
+    """The processes of one run, in start order (recorder first, so it misses nothing)."""
+    config.check()
+    files = (str(Path(config.params_file).resolve()),) if config.params_file else ()
+    common = {"scenario": config.scenario, "executor": config.executor}
+    specs: list[NodeSpec] = []
+    if config.record:
+        recorder = {"output": str(Path(config.record).resolve()), **common}
+        if config.record_topics:
+            recorder["topics"] = config.record_topics
+        specs.append(NodeSpec("flight_recorder", "uav_flight_data", "flight_recorder",
+                              parameters=recorder, params_files=files))
+    # Each policy process subscribes once to every odometry topic (a container shares one
+    # subscription among its hosted nodes), as do the cellular node and the recorder; the
+    # simulator waits for all of them before step 0.
+    policy_processes = -(-config.uavs // config.container) if config.container > 0 else config.uavs
+    listeners = policy_processes + int(config.cellular) + int(bool(config.record))
+    if config.backend == "sim":
+        sim = {**common, "uavs": config.uavs, "seed": config.seed, "case": config.case,
+               "rate_hz": float(config.rate_hz), "cmd_timeout": float(config.cmd_timeout),
+               "step_mode": "lockstep" if config.lockstep else "realtime",
+               "expect_subscribers": listeners}
+        if config.run_record:
+            sim["record"] = config.run_record
+        sim.update(config.sim_params)
+        specs.append(NodeSpec("sim_world_node", "uav_sim_world", "sim_world_node",
+                              parameters=sim, params_files=files))
+    else:
+        specs += mavlink_backend(config, common, files, listeners)
+    if config.cellular:
+        specs.append(NodeSpec("cellular_node", "uav_cellular_model", "cellular_node",
+                              parameters={**common, "use_sim_time": True, "seed": config.seed},
+                              params_files=files, respawn=config.respawn))
+    policy = {**common, "use_sim_time": True, "variant": config.policy, "fleet_size": config.uavs,
+              "online_sinr_learning": config.online_sinr_learning}
+    if config.model:
+        policy["model"] = str(Path(config.model).resolve())
+    if config.lockstep:
+        policy["sync_timeout"] = 2.0
+    else:  # realtime: no decision waits for the cellular node (nothing in it is deterministic)
+        policy["wait_for_sinr"] = False
+    policy.update(config.policy_params)
+    if config.container > 0:
+        for first in range(0, config.uavs, config.container):
+            ids = list(range(first, min(first + config.container, config.uavs)))
+            specs.append(NodeSpec(f"policy_container_{first}", "uav_nav_policy", "policy_container",
+                                  parameters={**policy, "uavs": ids}, params_files=files,
+                                  respawn=config.respawn))
+    else:
+        for i in range(config.uavs):
+            specs.append(NodeSpec(f"policy_uav{i}", "uav_nav_policy", "policy_node",
+                                  namespace=topics.uav_ns(i), parameters=dict(policy),
+                                  params_files=files, respawn=config.respawn))
+    return specs
+
+
+def mavlink_backend(config: LaunchConfig, common: dict, files: tuple[str, ...],
+                    listeners: int) -> list[NodeSpec]:
+    """The simulator's place taken by autopilots: a referee, and per UAV a bridge (and an
+    emulated vehicle unless real vehicles' URLs are given)."""
+    raise PlanError("backend mavlink is not available yet")

@@ -1,0 +1,220 @@
+"""The launch plan (shared by launch_sim.sh and sim.launch.py) and the launcher's respawn.
+
+- the plan: which processes, in which order, with which parameters, for the launcher's options;
+  ``sim.launch.py`` declares the plan's arguments and builds its actions from the plan alone
+  (launch_ros cannot be installed here, so the file is checked by reading it);
+- ``kill -9`` of one policy node mid-flight (realtime): the launcher restarts it, exits 0, and
+  the table shows every UAV's outcome and the restart.
+"""
+
+from __future__ import annotations
+
+import ast
+import os
+import re
+import signal
+import subprocess
+import time
+from dataclasses import fields
+from pathlib import Path
+
+import pytest
+
+from ros_support import LAUNCH, ROOT, launch_sim
+
+from uav_bringup.plan import (LAUNCH_ARGUMENTS, LaunchConfig, PlanError, config_from_launch_arguments,
+                              launch_node_kwargs, parse_assignment, plan, render)
+
+LAUNCH_FILE = ROOT / "src" / "uav_bringup" / "launch" / "sim.launch.py"
+
+
+def _params(specs, name):
+    return next(s for s in specs if s.name == name).parameters
+
+
+def test_plan_starts_the_world_then_cellular_then_one_policy_node_per_uav():
+    specs = plan(LaunchConfig(uavs=3, lockstep=True, seed=7, run_record="/tmp/r.json"))
+    assert [s.name for s in specs] == ["sim_world_node", "cellular_node", "policy_uav0", "policy_uav1",
+                                       "policy_uav2"]
+    sim = _params(specs, "sim_world_node")
+    assert sim["step_mode"] == "lockstep" and sim["expect_subscribers"] == 4 and sim["seed"] == 7
+    assert [s.namespace for s in specs[2:]] == ["uav0", "uav1", "uav2"]
+    assert all(s.respawn for s in specs[1:]) and not specs[0].respawn
+    assert specs[2].ros_args()[:3] == ["--ros-args", "-r", "__ns:=/uav0"]
+    assert "use_sim_time:=true" in specs[2].ros_args() and "sync_timeout:=2.0" in specs[2].ros_args()
+
+
+def test_plan_with_containers_recorder_and_extra_parameters():
+    specs = plan(LaunchConfig(uavs=5, container=2, record="bag", cellular=False,
+                              sim_params=dict([parse_assignment("odom_frame:=odom")]),
+                              policy_params=dict([parse_assignment("sensing_range_m:=40")])))
+    assert [s.name for s in specs] == ["flight_recorder", "sim_world_node", "policy_container_0",
+                                       "policy_container_2", "policy_container_4"]
+    # 3 policy processes and the recorder listen to every odometry topic
+    assert _params(specs, "sim_world_node")["expect_subscribers"] == 4
+    assert _params(specs, "sim_world_node")["odom_frame"] == "odom"
+    assert _params(specs, "policy_container_2")["uavs"] == [2, 3]
+    assert _params(specs, "policy_container_4")["sensing_range_m"] == 40
+    assert _params(specs, "flight_recorder")["output"] == str(Path("bag").resolve())
+
+
+def test_parameter_values_render_as_rcl_reads_them():
+    assert [render(v) for v in (True, False, 2, 2.0, "paper", [0, 1])] == [
+        "true", "false", "2", "2.0", "paper", "[0, 1]"]
+    assert parse_assignment("rate_hz:=4") == ("rate_hz", 4)
+    assert parse_assignment("case:=swap") == ("case", "swap")
+    with pytest.raises(PlanError, match="NAME:=VALUE"):
+        parse_assignment("rate_hz=4")
+
+
+@pytest.mark.parametrize("config,message", [
+    (LaunchConfig(uavs=0), "uavs"), (LaunchConfig(uavs=2, container=-1), "container"),
+    (LaunchConfig(uavs=2, rate_hz=0.0), "rate_hz"), (LaunchConfig(uavs=2, backend="gazebo"), "backend"),
+    (LaunchConfig(uavs=2, backend="mavlink", lockstep=True), "lockstep"),
+    (LaunchConfig(uavs=2, vehicle_urls=("udp:1",)), "vehicle_urls")])
+def test_bad_configurations_name_the_argument(config, message):
+    with pytest.raises(PlanError, match=message):
+        plan(config)
+
+
+def test_launch_arguments_map_onto_the_plan_configuration():
+    assert set(LAUNCH_ARGUMENTS) <= {f.name for f in fields(LaunchConfig)}
+    defaults = config_from_launch_arguments({})
+    assert defaults.uavs == 3 and defaults.respawn and not defaults.lockstep
+    config = config_from_launch_arguments({"uavs": "4", "lockstep": "true", "container": "2",
+                                           "vehicle_urls": "udp:a, udp:b,udp:c,udp:d"})
+    assert (config.uavs, config.lockstep, config.container) == (4, True, 2)
+    assert config.vehicle_urls == ("udp:a", "udp:b", "udp:c", "udp:d")
+    with pytest.raises(PlanError, match="lockstep"):
+        config_from_launch_arguments({"lockstep": "maybe"})
+    node = launch_node_kwargs(plan(config)[-1])
+    assert node["package"] == "uav_nav_policy" and node["executable"] == "policy_container"
+    assert node["parameters"][0]["uavs"] == [2, 3] and node["respawn"] is True
+
+
+def test_the_launch_file_builds_its_actions_from_the_plan_only():
+    tree = ast.parse(LAUNCH_FILE.read_text())
+    imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+                for alias in node.names if node.module == "uav_bringup.plan"}
+    assert imported == {"LAUNCH_ARGUMENTS", "config_from_launch_arguments", "launch_node_kwargs", "plan"}
+    functions = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
+    assert "generate_launch_description" in functions
+    # installed where ros2 launch finds it (share/<pkg>/launch)
+    assert "('share/' + package_name + '/launch', glob('launch/*.launch.py'))" in (
+        ROOT / "src" / "uav_bringup" / "setup.py").read_text()
+
+
+def test_launcher_and_plan_give_the_same_command_lines(tmp_path):
+    args = launch_sim.build_parser().parse_args(["--uavs", "2", "--lockstep", "--container", "2"])
+    children = launch_sim.stack(args, tmp_path, use_ros2=True)
+    specs = plan(launch_sim.launch_config(args, tmp_path))
+    assert [c.cmd for c in children] == [["ros2", "run", s.package, s.executable, *s.ros_args()]
+                                         for s in specs]
+
+
+def _pid_of(run_dir: Path, needle: str) -> int | None:
+    """The pid of this run's process whose command line contains ``needle`` (found by the run's
+    private ROS_LOG_DIR, so concurrent runs are never touched)."""
+    marker = f"ROS_LOG_DIR={run_dir / 'ros_log'}".encode()
+    for proc in Path("/proc").iterdir():
+        try:
+            if marker in (proc / "environ").read_bytes().split(b"\0") and \
+                    needle.encode() in (proc / "cmdline").read_bytes():
+                return int(proc.name)
+        except (OSError, ValueError):
+            continue
+    return None
+
+
+def test_a_killed_policy_node_is_restarted_and_the_run_completes(tmp_path):
+    run_dir = tmp_path / "run"
+    cmd = ["bash", str(LAUNCH), "--uavs", "3", "--policy", "rltcw-sp", "--case", "circle",
+           "--rate-hz", "10", "--run-dir", str(run_dir), "--timeout", "150"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT)
+    try:
+        sim_log = run_dir / "logs" / "sim_world_node.log"
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and not (sim_log.is_file() and "starting the flight" in sim_log.read_text()):
+            time.sleep(0.2)
+        time.sleep(2.0)
+        pid = _pid_of(run_dir, "__ns:=/uav1")
+        assert pid is not None, "policy node of uav1 not found"
+        os.kill(pid, signal.SIGKILL)
+        out, _ = proc.communicate(timeout=170)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, out
+    assert re.search(r"policy_uav1 exited \(exit -9\) at [\d.]+ s; restarting it \(1 of 3\)", out), out
+    assert re.search(r"^restarted policy_uav1 at [\d.]+ s wall \(it exited with -9\)$", out, re.M), out
+    for j in range(3):
+        assert re.search(rf"^uav{j} +(success|collision|disconnection|stuck) ", out, re.M), out
+    record = launch_sim_record(run_dir)
+    assert [r["node"] for r in record["restarts"]] == ["policy_uav1"]
+    assert record["held_steps"][1] > 0   # it held while its node was down
+    log = (run_dir / "logs" / "policy_uav1.log").read_text()
+    assert log.count("variant rltcw-sp") == 2  # the restarted node started again
+
+
+def launch_sim_record(run_dir: Path) -> dict:
+    from uav_sim_world.run_record import read_record
+
+    return read_record(run_dir / "record.json")
+
+
+def test_the_shipped_parameters_file_names_declared_parameters_with_their_defaults(tmp_path):
+    """Every parameter the file sets is one its node declares, at the node's default value; and
+    rcl applies the file (it is a valid parameters file for these node names)."""
+    rclpy = pytest.importorskip("rclpy")
+    import yaml
+
+    from uav_cellular_model.cellular_node import CellularNode
+    from uav_nav_policy.policy_node import PolicyNode
+    from uav_sim_world.sim_world_node import SimWorldNode
+
+    path = ROOT / "src" / "uav_bringup" / "config" / "stack.params.yaml"
+    blob = yaml.safe_load(path.read_text())
+    shared = blob["/**"]["ros__parameters"]
+    sections = {"/sim_world_node": SimWorldNode, "/cellular_node": CellularNode,
+                "/**/policy_node": lambda **kw: PolicyNode(namespace="/uav0", **kw)}
+    assert set(blob) == {"/**", *sections}
+    # a copy with every number moved shows that rcl applies the file to these node names
+    moved = {k: {"ros__parameters": {n: (v + 1 if isinstance(v, (int, float)) and not isinstance(v, bool) else v)
+                                     for n, v in section["ros__parameters"].items()}}
+             for k, section in blob.items()}
+    moved_path = tmp_path / "moved.params.yaml"
+    moved_path.write_text(yaml.safe_dump(moved))
+    for key, make in sections.items():
+        wanted = {**shared, **blob[key]["ros__parameters"]}
+        context = rclpy.Context()
+        rclpy.init(context=context, args=["--ros-args", "--params-file", str(moved_path)], domain_id=229)
+        try:
+            defaults = make(context=context, cli_args=[], use_global_arguments=False)
+            applied = make(context=context)
+            for name, value in wanted.items():
+                assert defaults.has_parameter(name), (key, name)
+                assert defaults.get_parameter(name).value == value, (key, name, value)
+                expected = moved[key]["ros__parameters"].get(name, value)
+                assert applied.get_parameter(name).value == expected, (key, name)
+            defaults.destroy_node()
+            applied.destroy_node()
+        finally:
+            rclpy.try_shutdown(context=context)
+
+
+def test_the_rviz_configuration_shows_contract_topics_with_matching_qos():
+    import yaml
+
+    from uav_msgs_py import topics
+
+    config = yaml.safe_load((ROOT / "src" / "uav_bringup" / "rviz" / "uav_stack.rviz").read_text())
+    manager = config["Visualization Manager"]
+    assert manager["Global Options"]["Fixed Frame"] == "map"
+    shown = {d["Topic"]["Value"]: d["Topic"] for d in manager["Displays"] if "Topic" in d}
+    latched = {topics.COVERAGE, topics.GBS_MARKERS} | {topics.uav_topic(i, topics.GOAL) for i in range(8)}
+    odometry = {topics.uav_topic(i, topics.ODOM) for i in range(8)}
+    assert set(shown) == latched | odometry
+    for name, qos in shown.items():
+        assert (qos["Durability Policy"] == "Transient Local") == (name in latched), name
+        if name in odometry:   # best effort also hears best-effort sources (MAVROS, PX4 bridges)
+            assert qos["Reliability Policy"] == "Best Effort"
