@@ -3,6 +3,7 @@
     uav_msgs_py (contract) <- uav_cellular_model (radio) <- uav_sim_world (world)
                                                          <- uav_nav_policy (navigator)
     uav_harness (evaluation, training entry points, planner, oracle, model cards) on top of both
+    uav_bringup (the launch plan) on top: it names executables and parameters, imports no node
 
 - The policy package never imports the simulator package: a policy sees the world only through
   topics, so a real autopilot bridge can replace the sim. Checked statically (AST scan of every
@@ -11,7 +12,7 @@
 - The simulator package imports neither the navigator nor torch (AST scan, and importing the
   world and the sim node loads neither).
 - The policy node loads neither the simulator nor the trainer.
-- Core modules never import rclpy; only the ROS adapters do.
+- Core modules never import rclpy; only the ROS adapters do. The launch plan is core too.
 """
 
 import ast
@@ -26,10 +27,11 @@ POLICY_SRC = ROOT / "src" / "uav_nav_policy"
 SIM_SRC = ROOT / "src" / "uav_sim_world"
 FORBIDDEN = "uav_sim_world"
 ROS_ADAPTERS = {
-    "uav_msgs_py": {"qos", "conversions", "params", "node_main"},
+    "uav_msgs_py": {"qos", "conversions", "params", "node_main", "origins"},
     "uav_cellular_model": {"cellular_node"},
     "uav_nav_policy": {"policy_node", "policy_container"},
     "uav_sim_world": {"sim_world_node"},
+    "uav_bringup": set(),
 }
 
 
@@ -128,3 +130,12 @@ def test_policy_node_does_not_load_the_trainer():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "", f"the policy node loads the trainer: {out.stdout.strip()}"
+
+
+def test_the_launch_plan_imports_no_node_and_no_heavy_layer():
+    code = ("import sys, uav_bringup.plan\n"
+            "print(','.join(sorted(m for m in sys.modules if m.split('.')[0] in "
+            "('rclpy', 'torch', 'uav_nav_policy', 'uav_sim_world', 'uav_cellular_model'))))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "", f"the plan loads: {out.stdout.strip()}"
