@@ -158,7 +158,7 @@ class BridgeCore:
             vx, vy, reasons = decision.vx, decision.vy, decision.reasons
         else:
             vx, vy = 0.0, 0.0
-            reasons = (f"hold: not airborne at the take-off altitude yet (height {self.height:.1f} of "
+            reasons = (f"hold: not airborne at the take-off altitude yet (height {self.height + 0.0:.1f} of "
                        f"{self.config.takeoff_height:.1f} m)",)
         error = self.config.takeoff_height - self.height
         climb = max(-self.config.climb_rate, min(self.config.climb_rate, ALTITUDE_GAIN * error))

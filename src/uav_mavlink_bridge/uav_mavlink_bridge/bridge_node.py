@@ -129,7 +129,6 @@ class MavlinkBridgeNode(Node):
         self.stream_since: float | None = None
         self.last_odom = -math.inf
         self.link_was_up = False
-        self.setpoints_sent = 0
 
         self.odom_pub = self.create_publisher(Odometry, topics.ODOM, qos.SENSOR_PUB)
         origin_pub = self.create_publisher(TransformStamped, topics.ODOM_ORIGIN, qos.LATCHED)
@@ -223,8 +222,9 @@ class MavlinkBridgeNode(Node):
         else:
             sp, reasons = self.core.setpoint(now)
             link.send_setpoint(self.conn, self.target_system, int((now - self.t0) * 1000), sp)
-            self.setpoints_sent += 1
-            self.stream_since = now if self.stream_since is None else self.stream_since
+            # The autopilot hears the stream only while the link is up (PX4 needs it before OFFBOARD).
+            up = self.core.link_problem(now) is None
+            self.stream_since = None if not up else now if self.stream_since is None else self.stream_since
             for reason in reasons:
                 self.throttle.report(f"sp:{_kind(reason)}", f"set-point: {reason}")
         if self.odom_period > 0.0 and now - self.last_odom >= self.odom_period:

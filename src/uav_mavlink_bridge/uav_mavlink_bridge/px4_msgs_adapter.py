@@ -13,6 +13,7 @@ try:
     from px4_msgs.msg import OffboardControlMode, TrajectorySetpoint, VehicleCommand
     AVAILABLE = True
 except ImportError:
+    OffboardControlMode = TrajectorySetpoint = VehicleCommand = None
     AVAILABLE = False
 
 MISSING = ("px4_msgs is not installed: build https://github.com/PX4/px4_msgs (the branch of your "
