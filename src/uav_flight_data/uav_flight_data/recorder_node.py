@@ -79,6 +79,13 @@ class FlightRecorder(Node):
 
     def discover(self) -> None:
         """Subscribe to every selected topic with publishers that is not recorded yet."""
+        try:
+            self._scan()
+        except Exception:  # noqa: BLE001 - a signal shut the context down mid-scan: stopping anyway
+            if self.context.ok():
+                raise
+
+    def _scan(self) -> None:
         for topic, types in self.get_topic_names_and_types():
             if topic in self.subs or topic in self.refused or not self.recorder.selected(topic):
                 continue
