@@ -234,6 +234,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--respawn", action=argparse.BooleanOptionalAction, default=True,
                    help="restart a policy or cellular node that dies (default on)")
     p.add_argument("--max-restarts", type=int, default=3, help="restarts allowed per node")
+    p.add_argument("--loop", action="store_true",
+                   help="fly the next case (seed + 1) whenever every UAV has finished; stop after "
+                        "--duration (a long run)")
+    p.add_argument("--duration", type=float, default=0.0,
+                   help="stop the run (exit 0) after this many s; 0: when the flight ends")
     p.add_argument("--quiet", action="store_true", help="print only the outcome table")
     return p
 
@@ -249,7 +254,7 @@ def launch_config(args: argparse.Namespace, run_dir: Path) -> LaunchConfig:
         policy_params=dict(parse_assignment(a) for a in args.policy_param),
         cellular=not args.no_cellular, record=args.record, record_topics=args.record_topics,
         backend=args.backend, vehicle_urls=tuple(args.vehicle_url), respawn=args.respawn,
-        run_record=str(run_dir / "record.json"))
+        run_record=str(run_dir / "record.json"), loop=args.loop)
 
 
 def stack(args: argparse.Namespace, run_dir: Path, use_ros2: bool | None = None) -> list[Child]:
@@ -308,6 +313,9 @@ def run(args: argparse.Namespace, on_started=None) -> int:
                 say("interrupted: stopping every node")
                 status = 130
                 break
+            if args.duration and time.monotonic() - started > args.duration:
+                say(f"{args.duration:g} s flown: stopping every node")
+                break
             if time.monotonic() > deadline:
                 print(f"launch_sim: timeout after {args.timeout:g} s: stopping every node", file=sys.stderr)
                 status = 124
@@ -332,6 +340,8 @@ def run(args: argparse.Namespace, on_started=None) -> int:
                 break
             time.sleep(0.1)
     finally:
+        # the recorder last, so the bag has everything the others sent until they stopped
+        stop_all([c for c in children if c.name != "flight_recorder"])
         stop_all(children)
         for s, handler in old.items():
             signal.signal(s, handler)
@@ -365,8 +375,11 @@ def attach_line(env: dict) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if args.max_restarts < 0:
-        print("launch_sim: error: --max-restarts must be >= 0", file=sys.stderr)
+    if args.max_restarts < 0 or args.duration < 0:
+        print("launch_sim: error: --max-restarts and --duration must be >= 0", file=sys.stderr)
+        return 2
+    if args.loop and not args.duration:
+        print("launch_sim: error: --loop needs --duration (it never ends by itself)", file=sys.stderr)
         return 2
     return run(args)
 

@@ -218,3 +218,18 @@ def test_the_rviz_configuration_shows_contract_topics_with_matching_qos():
         assert (qos["Durability Policy"] == "Transient Local") == (name in latched), name
         if name in odometry:   # best effort also hears best-effort sources (MAVROS, PX4 bridges)
             assert qos["Reliability Policy"] == "Best Effort"
+
+
+def test_a_loop_run_flies_case_after_case_until_its_duration(tmp_path):
+    from ros_support import launch
+
+    proc = launch(tmp_path, "--uavs", "2", "--policy", "orca", "--rate-hz", "20", "--loop",
+                  "--duration", "20", "--seed", "2000000", timeout_s=120)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    record = launch_sim_record(tmp_path)
+    seeds = [e["seed"] for e in record["episodes"]]
+    assert len(seeds) >= 2 and seeds == list(range(2_000_000, 2_000_000 + len(seeds)))
+    assert record["seed"] == seeds[-1] + 1        # the case in flight when it stopped
+    assert re.search(rf"^loop: {len(seeds)} finished cases, {2 * len(seeds)} flights: SR ", proc.stdout, re.M)
+    log = (tmp_path / "logs" / "policy_uav0.log").read_text()
+    assert log.count("a new mission") == len(seeds)

@@ -50,6 +50,7 @@ class LaunchConfig:
     vehicle_urls: tuple[str, ...] = ()
     respawn: bool = True
     run_record: str = ""
+    loop: bool = False
 
     def check(self) -> None:
         """Raise PlanError naming the first argument out of range."""
@@ -154,6 +155,7 @@ LAUNCH_ARGUMENTS: dict[str, tuple[str, str]] = {
     "vehicle_urls": ("", "mavlink backend: comma-separated MAVLink URLs, one per UAV ('' = emulated)"),
     "respawn": ("true", "restart a policy or cellular node that dies"),
     "run_record": ("", "the simulator writes the run record (JSON) here"),
+    "loop": ("false", "fly the next case (seed + 1) whenever every UAV has finished, until stopped"),
 }
 """``sim.launch.py``'s arguments: name -> (default, description); the same names as LaunchConfig."""
 
@@ -174,7 +176,7 @@ def config_from_launch_arguments(values: dict[str, str]) -> LaunchConfig:
                    "rate_hz": float(v["rate_hz"])}
     except ValueError as exc:
         raise PlanError(f"launch argument: not a number ({exc})") from None
-    flags = {name: _flag(name, v[name]) for name in ("lockstep", "cellular", "respawn")}
+    flags = {name: _flag(name, v[name]) for name in ("lockstep", "cellular", "respawn", "loop")}
     urls = tuple(u.strip() for u in v["vehicle_urls"].split(",") if u.strip())
     return LaunchConfig(scenario=v["scenario"], policy=v["policy"], model=v["model"], case=v["case"],
                         executor=v["executor"], params_file=v["params_file"], record=v["record"],
@@ -206,6 +208,8 @@ def plan(config: LaunchConfig) -> list[NodeSpec]:
                "expect_subscribers": listeners}
         if config.run_record:
             sim["record"] = config.run_record
+        if config.loop:
+            sim["loop"] = True
         sim.update(config.sim_params)
         specs.append(NodeSpec("sim_world_node", "uav_sim_world", "sim_world_node",
                               parameters=sim, params_files=files))

@@ -267,10 +267,15 @@ class PolicyNode(Node):
 
     def on_goal(self, msg: PoseStamped) -> None:
         try:
-            self.view.goal = conversions.goal_from_msg(msg)
+            goal = conversions.goal_from_msg(msg)
         except BadMessage as exc:
             self.throttle.report("goal", f"{self.ns}/goal: ignored: {exc}")
             return
+        if self.view.goal is not None and not np.allclose(goal, self.view.goal):
+            self.get_logger().info(f"new goal ({goal[0]:.1f}, {goal[1]:.1f}): a new mission, "
+                                   "forgetting the last one's peers and filters")
+            self.restart()
+        self.view.goal = goal
         self.try_decide()
 
     def on_sinr(self, msg: DiagnosticArray) -> None:

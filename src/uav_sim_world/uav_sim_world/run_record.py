@@ -63,9 +63,23 @@ def outcome_table(record: dict) -> str:
                  f"min separation {_fmt(m.min_separation_m, '.2f')} m  "
                  f"({record['uavs']} UAVs, {record['steps']} steps, scenario {record['scenario']}, "
                  f"case {record['case']} seed {record['seed']})")
+    if record.get("episodes"):
+        lines.append(loop_summary(record["episodes"]))
     for r in record.get("restarts", []):
         lines.append(f"restarted {r['node']} at {r['at_s']:.1f} s wall (it exited with {r['exit']})")
     return "\n".join(lines)
+
+
+def loop_summary(episodes: list[dict]) -> str:
+    """One line over every case a loop run finished: SR / CR / DR / stuck / AMT of all flights."""
+    codes = np.concatenate([_codes(e) for e in episodes])
+    end = np.concatenate([np.array(e["end_time_s"], dtype=float) for e in episodes])
+    straight = np.concatenate([np.array(e["straight_time_s"], dtype=float) for e in episodes])
+    separation = np.concatenate([np.array(e["min_separation_m"], dtype=float) for e in episodes])
+    m = summarise(codes, end, straight, separation)
+    return (f"loop: {len(episodes)} finished cases, {codes.size} flights: SR {m.success_rate:.3f}  "
+            f"CR {m.collision_rate:.3f}  DR {m.disconnection_rate:.3f}  stuck {m.stuck_rate:.3f}  "
+            f"AMT {_fmt(m.amt_s, '.2f')} s")
 
 
 def record_case(record: dict) -> Case:

@@ -90,6 +90,9 @@ class SimWorldNode(Node):
                                      "odometry child frame ('' = <ns>/base_link; base_link as MAVROS)")
         self.exit_when_done = params.declare(self, "exit_when_done", True,
                                              "exit when every UAV has finished")
+        self.loop = params.declare(self, "loop", False,
+                                   "when every UAV has finished, fly the next case (seed + 1) on the "
+                                   "same clock, until stopped (a long run)")
         if self.expect_subscribers < 0:
             self.expect_subscribers = uavs
 
@@ -99,6 +102,10 @@ class SimWorldNode(Node):
         except (ScenarioError, CaseError, ValueError) as exc:
             raise SystemExit(f"sim_world_node: error: {exc}") from None
         self.session = SimSession(self.scenario, case, cmd_timeout, ends_flight)
+        self.case_kind, self.seed = case_kind, seed
+        self.session_options = (cmd_timeout, ends_flight)
+        self.t0 = 0.0                      # sim time the current case started at (loop mode)
+        self.episodes: list[dict] = []     # finished cases' outcomes (loop mode)
         self.altitude = self.scenario.uav.altitude_m
         self.ns = [topics.uav_ns(j) for j in range(uavs)]
         self.odom_topics = [topics.uav_topic(j, topics.ODOM) for j in range(uavs)]
@@ -161,6 +168,7 @@ class SimWorldNode(Node):
         except BadMessage as exc:
             self.throttle.report(f"cmd{j}", f"{self.cmd_topics[j]}: ignored: {exc}")
             return
+        stamp -= self.t0  # the session counts from its own case's start
         why = self.session.submit(j, stamp, velocity)
         if why is not None:
             if stamp > self.session.time_s:
@@ -224,11 +232,11 @@ class SimWorldNode(Node):
         self.step_wall = time.monotonic()
         self.sent_wall[self.session.step_index] = self.step_wall
         self.sent_wall.pop(self.session.step_index - 4, None)
-        self.clock_pub.publish(conversions.clock_msg(self.session.time_s))
+        self.clock_pub.publish(conversions.clock_msg(self.now_s()))
         self.publish_odometry(self.session.active())
 
     def publish_odometry(self, uavs: list[int]) -> None:
-        s, t = self.session, self.session.time_s
+        s, t = self.session, self.now_s()
         for j in uavs:
             self.odom_pub[j].publish(conversions.odometry_msg(
                 self.ns[j], t, s.position(j), self.altitude, s.heading(j), s.velocity(j),
@@ -240,24 +248,60 @@ class SimWorldNode(Node):
         rows = [conversions.OutcomeRow(j, Outcome(int(w.outcome[0, j])).name.lower(),
                                        float(w.end_time[0, j]), float(w.straight_time[0, j]))
                 for j in range(self.session.agents)]
-        self.outcome_pub.publish(conversions.outcomes_msg(self.session.time_s, rows))
+        self.outcome_pub.publish(conversions.outcomes_msg(self.now_s(), rows))
+
+    def now_s(self) -> float:
+        """The sim clock: the current case's time after the cases flown before it (loop mode)."""
+        return self.t0 + self.session.time_s
 
     def finish(self) -> None:
-        self.finished = True
-        self.clock_pub.publish(conversions.clock_msg(self.session.time_s))
-        wall = time.monotonic() - (self.started_wall or time.monotonic())
         summary = ", ".join(f"{self.ns[j]} {self.session.outcome(j).name.lower()}"
                             for j in range(self.session.agents))
-        self.get_logger().info(f"all UAVs finished after {self.session.step_index} steps "
-                               f"({wall:.1f} s wall): {summary}")
-        if self.record_path:
-            record = self.session.record()
-            record.update(step_mode=self.step_mode, rate_hz=self.rate_hz, wall_time_s=wall,
-                          latency_s=self.latency_s, on_time_cycles=self.on_time.tolist(),
-                          cycles=self.cycles.tolist(),
-                          parameters={name: p.value for name, p in sorted(self._parameters.items())})
-            write_record(self.record_path, record)
-            self.get_logger().info(f"run record written to {self.record_path}")
+        self.get_logger().info(f"case seed {self.seed}: all UAVs finished after "
+                               f"{self.session.step_index} steps: {summary}")
+        if self.loop:
+            self.next_case()
+            return
+        self.finished = True
+        self.clock_pub.publish(conversions.clock_msg(self.now_s()))
+        self.write_record()
+
+    def next_case(self) -> None:
+        """Loop mode: keep the finished case's outcomes, then fly the next seed's case from here."""
+        record = self.session.record()
+        self.episodes.append({k: record[k] for k in ("seed", "outcomes", "end_time_s", "straight_time_s",
+                                                     "min_separation_m", "held_steps", "steps")})
+        self.write_record()
+        self.t0 = self.now_s() + self.session.world.dt
+        self.seed += 1
+        case = CaseGenerator(self.scenario).make(self.case_kind, self.session.agents, self.seed)
+        self.session = SimSession(self.scenario, case, *self.session_options)
+        self.sent_wall.clear()
+        self.answered[:] = -1
+        for j in range(self.session.agents):
+            self.goal_pub[j].publish(conversions.goal_msg(self.now_s(), case.goals[j], self.altitude))
+        self.publish_outcomes()
+        self.publish_step()
+
+    def write_record(self) -> None:
+        """The run record of the current case (with the cases flown before it, in loop mode)."""
+        if not self.record_path:
+            return
+        wall = time.monotonic() - (self.started_wall or time.monotonic())
+        record = self.session.record()
+        record.update(step_mode=self.step_mode, rate_hz=self.rate_hz, wall_time_s=wall,
+                      latency_s=self.latency_s, on_time_cycles=self.on_time.tolist(),
+                      cycles=self.cycles.tolist(),
+                      parameters={name: p.value for name, p in sorted(self._parameters.items())})
+        if self.loop:
+            record["episodes"] = self.episodes
+        write_record(self.record_path, record)
+        self.get_logger().info(f"run record written to {self.record_path}")
+
+    def destroy_node(self):
+        if self.loop and not self.finished:  # stopped mid-case: keep what was flown
+            self.write_record()
+        return super().destroy_node()
 
 
 def main(argv: list[str] | None = None) -> int:
