@@ -84,6 +84,8 @@ class Emulator:
         self.vehicle = Vehicle(EmulatorConfig(args.autopilot, args.tau, args.setpoint_timeout))
         self.t0 = time.monotonic()
         self.ignored: dict[str, float] = {}
+        self.setpoints_heard = 0   # since the last status line
+        self.status_since = self.t0
 
     def boot_ms(self, now: float) -> int:
         return int((now - self.t0) * 1000.0) & 0xFFFFFFFF
@@ -101,6 +103,7 @@ class Emulator:
         elif kind == "SET_MODE" and msg.target_system == self.args.system_id:
             self.vehicle.set_mode(now, msg.base_mode, msg.custom_mode)
         elif kind == "SET_POSITION_TARGET_LOCAL_NED" and msg.target_system == self.args.system_id:
+            self.setpoints_heard += 1
             why = self.vehicle.setpoint(now, msg.coordinate_frame, msg.type_mask, (msg.vx, msg.vy, msg.vz), msg.yaw)
             if why is not None and now - self.ignored.get(why, -math.inf) > STATUS_PERIOD_S:
                 self.ignored[why] = now
@@ -117,11 +120,15 @@ class Emulator:
                                      hb["base_mode"], hb["custom_mode"], hb["system_status"])
 
     def status(self) -> str:
-        v = self.vehicle
+        """One line: mode, arming, map and local position, speed, set-point rate since the last."""
+        now = time.monotonic()
+        v, rate = self.vehicle, self.setpoints_heard / max(now - self.status_since, 1e-3)
+        self.setpoints_heard, self.status_since = 0, now
         x, y, z = _map_position(v, self.args.origin)
         return (f"{modes.mode_name(self.args.autopilot, v.custom_mode)} {'armed' if v.armed else 'disarmed'}, "
                 f"map ({x:.2f}, {y:.2f}, {z:.2f}) m, local NED ({v.position[0]:.2f}, {v.position[1]:.2f}, "
-                f"{v.position[2]:.2f}), speed {math.hypot(v.velocity[0], v.velocity[1]):.2f} m/s")
+                f"{v.position[2]:.2f}), speed {math.hypot(v.velocity[0], v.velocity[1]):.2f} m/s, "
+                f"set-points {rate:.1f} Hz")
 
     def run(self, stop) -> None:
         period = 1.0 / self.args.rate_hz
