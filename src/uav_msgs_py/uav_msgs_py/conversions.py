@@ -36,7 +36,8 @@ from rosgraph_msgs.msg import Clock
 from uav_msgs_py import frames
 from uav_msgs_py.outcomes import OUTCOME_NAMES
 from uav_msgs_py.topics import parse_uav_ns, uav_ns
-from uav_msgs_py.validation import BadMessage, require_finite
+from uav_msgs_py.validation import (MAX_COORDINATE_M, MAX_SINR_DB, MAX_SPEED_MPS, BadMessage,
+                                    require_bounded, require_finite)
 
 _OUTCOME_LEVEL = {"flying": DiagnosticStatus.OK, "success": DiagnosticStatus.OK,
                   "stuck": DiagnosticStatus.WARN, "collision": DiagnosticStatus.ERROR,
@@ -94,6 +95,11 @@ def _diagonal(variances) -> list[float]:
 
 _POSE_COVARIANCE = _diagonal(POSE_VARIANCE)
 _TWIST_COVARIANCE = _diagonal(TWIST_VARIANCE)
+
+
+MAX_QUATERNION = 1e3
+"""Quaternion components beyond this are refused (a unit quaternion's are <= 1; the reader
+normalises, but squares of huge ones overflow)."""
 
 
 def odometry_msg(namespace: str, t_s: float, position, altitude: float, yaw: float,
@@ -155,6 +161,10 @@ def odometry_to_state(msg: Odometry, namespace: str | None = None, origins=None)
     values = (p.x, p.y, p.z, q.x, q.y, q.z, q.w, lin.x, lin.y)
     if not all(map(math.isfinite, values)):  # the hot path: scalars, no numpy
         raise BadMessage(f"odometry: non-finite value in {values!r}")
+    if not (max(abs(p.x), abs(p.y), abs(p.z)) <= MAX_COORDINATE_M
+            and max(abs(q.x), abs(q.y), abs(q.z), abs(q.w)) <= MAX_QUATERNION
+            and max(abs(lin.x), abs(lin.y)) <= MAX_SPEED_MPS):
+        raise BadMessage(f"odometry: value out of range in {values!r}")
     if q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w < 1e-12:
         raise BadMessage("odometry: zero quaternion")
     yaw = frames.quaternion_to_yaw(q.x, q.y, q.z, q.w)
@@ -183,7 +193,7 @@ def odom_origin_from_msg(msg: TransformStamped) -> tuple[str, tuple[float, float
     if frames.frame_uav_index(child, frames.ODOM) is None:
         raise BadMessage(f"odom_origin: child frame {msg.child_frame_id!r} is not a uav<i>/odom frame")
     t, q = msg.transform.translation, msg.transform.rotation
-    require_finite("odom_origin", t.x, t.y, t.z)
+    require_bounded("odom_origin", MAX_COORDINATE_M, t.x, t.y, t.z)
     if abs(q.x) + abs(q.y) + abs(q.z) > 1e-9:
         raise BadMessage("odom_origin: only an identity rotation is supported (ENU local frames)")
     return child, (float(t.x), float(t.y), float(t.z))
@@ -211,7 +221,7 @@ def command_to_world(msg: TwistStamped, namespace: str, yaw: float) -> tuple[flo
         raise BadMessage(f"cmd_vel: unknown frame {msg.header.frame_id!r} "
                          f"(expected 'map' or {frames.base_link(namespace)!r})")
     lin = msg.twist.linear
-    require_finite("cmd_vel", lin.x, lin.y)
+    require_bounded("cmd_vel", MAX_SPEED_MPS, lin.x, lin.y)
     vx, vy = frames.rotate(lin.x, lin.y, yaw) if kind == frames.BODY else (lin.x, lin.y)
     return from_stamp(msg.header.stamp), np.array([vx, vy])
 
@@ -232,7 +242,7 @@ def goal_from_msg(msg: PoseStamped) -> np.ndarray:
     if frames.normalise(msg.header.frame_id) != frames.MAP_FRAME:
         raise BadMessage(f"goal: unknown frame {msg.header.frame_id!r} (expected 'map')")
     p = msg.pose.position
-    require_finite("goal", p.x, p.y)
+    require_bounded("goal", MAX_COORDINATE_M, p.x, p.y)
     return np.array([p.x, p.y], dtype=float)
 
 
@@ -253,6 +263,7 @@ def gbs_from_msg(msg: PoseArray) -> np.ndarray:
         raise BadMessage(f"gbs: unknown frame {msg.header.frame_id!r} (expected 'map')")
     xy = np.array([[p.position.x, p.position.y] for p in msg.poses], dtype=float).reshape(-1, 2)
     require_finite("gbs", xy)
+    require_bounded("gbs", MAX_COORDINATE_M, *xy.ravel().tolist())
     if len(xy) == 0:
         raise BadMessage("gbs: empty GBS list")
     return xy
@@ -306,7 +317,7 @@ def sinr_from_msg(msg: DiagnosticArray) -> SinrReading:
         serving = int(values["serving_gbs"])
     except (KeyError, ValueError) as exc:
         raise BadMessage(f"sinr: missing or malformed value ({exc})") from None
-    require_finite("sinr", sinr_db)
+    require_bounded("sinr", MAX_SINR_DB, sinr_db)
     return SinrReading(from_stamp(msg.header.stamp), sinr_db, serving)
 
 

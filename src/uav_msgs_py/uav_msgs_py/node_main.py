@@ -54,6 +54,7 @@ def run_nodes(build: Callable[[], list[Node]], argv: list[str] | None = None,
     # `kill -USR1 <pid>` prints every thread's stack to the log (launch_sim does it to a node
     # that does not stop in time, before killing it).
     faulthandler.register(signal.SIGUSR1, all_threads=True)
+    guard_clock()
     rclpy.init(args=sys.argv if argv is None else argv)
     nodes: list[Node] = []
     executor = None
@@ -83,6 +84,10 @@ def run_nodes(build: Callable[[], list[Node]], argv: list[str] | None = None,
     finally:
         if executor is not None:
             executor.shutdown(timeout_sec=1.0)
+        for node in nodes:
+            throttle = getattr(node, "throttle", None)
+            if throttle is not None and throttle.counts:
+                node.get_logger().info(f"throttled reports at exit: {throttle.summary()}")
         _tear_down(nodes, DESTROY_TIMEOUT_S)
     if hard_exit is None:
         hard_exit = argv is None
@@ -95,6 +100,30 @@ def run_nodes(build: Callable[[], list[Node]], argv: list[str] | None = None,
             pass
         os._exit(code)
     return code
+
+
+def guard_clock() -> None:
+    """Make rclpy's sim-time source drop a ``/clock`` message it cannot represent (negative
+    seconds, nanoseconds >= 1e9) with a throttled warning: rclpy's own callback raises
+    ValueError from inside the executor, so one such message would kill any use_sim_time node."""
+    from rclpy.time_source import TimeSource
+
+    original = TimeSource.clock_callback
+    if getattr(original, "guarded", False):
+        return
+    from uav_msgs_py.validation import Throttle
+
+    throttle = Throttle(rclpy.logging.get_logger("clock_guard").warning)
+
+    def clock_callback(self, msg) -> None:
+        if msg.clock.sec < 0 or msg.clock.nanosec >= 1_000_000_000:
+            throttle.report("clock", f"/clock: ignored: invalid time {msg.clock.sec} s "
+                                     f"{msg.clock.nanosec} ns")
+            return
+        original(self, msg)
+
+    clock_callback.guarded = True
+    TimeSource.clock_callback = clock_callback
 
 
 DESTROY_TIMEOUT_S = 2.0

@@ -25,14 +25,32 @@ def require_finite(what: str, *values) -> None:
             raise BadMessage(f"{what}: non-finite value {v!r}")
 
 
+MAX_COORDINATE_M = 1e6
+"""Positions (m, map) farther than this from the origin are refused: 1,000 km is no flight here,
+and a huge finite value is as untrustworthy as an infinite one."""
+MAX_SPEED_MPS = 1e3
+"""Velocities (m/s) beyond this are refused."""
+MAX_SINR_DB = 1e3
+"""SINR readings beyond +-1,000 dB are refused."""
+
+
+def require_bounded(what: str, limit: float, *values: float) -> None:
+    """Raise BadMessage unless every scalar is finite and within +-``limit``."""
+    if not all(abs(v) <= limit for v in values):  # NaN compares false: refused too
+        raise BadMessage(f"{what}: value out of range (|v| <= {limit:g}) or not finite in {values!r}")
+
+
 def check_stamp(stamp_s: float, now_s: float, max_future_s: float, max_age_s: float,
                 what: str = "stamp") -> None:
-    """Raise BadMessage for a stamp more than ``max_future_s`` ahead of, or ``max_age_s`` behind, now.
+    """Raise BadMessage for a negative stamp, or one more than ``max_future_s`` ahead of, or
+    ``max_age_s`` behind, now.
 
     ``now_s`` is the receiving node's clock (sim time when ``use_sim_time`` is set).
     """
     if not math.isfinite(stamp_s):
         raise BadMessage(f"{what}: non-finite stamp")
+    if stamp_s < 0:  # ROS time starts at 0; sim steps are round(stamp / dt) >= 0
+        raise BadMessage(f"{what}: negative stamp {stamp_s:.3f} s")
     if stamp_s > now_s + max_future_s:
         raise BadMessage(f"{what}: stamp {stamp_s:.3f} s is {stamp_s - now_s:.3f} s in the future")
     if stamp_s < now_s - max_age_s:
@@ -64,3 +82,7 @@ class Throttle:
         self._last[key] = now
         self.sink(text + (f" ({hidden} more suppressed)" if hidden else ""))
         return True
+
+    def summary(self) -> str:
+        """Every key's count of reports, logged or suppressed (``key n, key n``, sorted by key)."""
+        return ", ".join(f"{key} {n}" for key, n in sorted(self.counts.items()))

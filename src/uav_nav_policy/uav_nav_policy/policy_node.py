@@ -128,6 +128,7 @@ class PolicyNode(Node):
         self.pending_wall = 0.0                # when the pending stamp's own odometry arrived
         self.own_wall: float | None = None     # when the latest valid own odometry arrived
         self.odom_lost = False                 # the odometry watchdog has fired
+        self.outcomes_stamp = -math.inf        # stamp of the outcome table held
         self.pending: float | None = None      # own stamp a decision is being prepared for
         self.waiting: set[int | str] = set()   # what the pending decision still waits for
         self.last: tuple[float, TwistStamped] | None = None  # last decision (stamp, command)
@@ -307,9 +308,17 @@ class PolicyNode(Node):
     def on_outcomes(self, msg: DiagnosticArray) -> None:
         try:
             rows = conversions.outcomes_from_msg(msg)
+            stamp = conversions.from_stamp(msg.header.stamp)
+            if not rows:
+                raise BadMessage("outcomes: empty table")
+            if stamp < self.outcomes_stamp <= self.now_s() + STAMP_EPS:
+                # an older table re-sent or reordered (after a clock restart, a new run's is kept)
+                raise BadMessage(f"outcomes: table of {stamp:.3f} s is older than the one held "
+                                 f"({self.outcomes_stamp:.3f} s)")
         except BadMessage as exc:
             self.throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: {exc}")
             return
+        self.outcomes_stamp = stamp
         self.view.set_departed(j for j, row in rows.items() if row.outcome != "flying")
         mine = rows.get(self.own_id)
         self.own_outcome = mine.outcome if mine is not None else self.own_outcome
