@@ -166,6 +166,39 @@ def test_recorder_core_writes_a_version_9_mcap_bag(tmp_path):
         Recorder(tmp_path / "other", "([")
 
 
+def test_reindex_keeps_every_flushed_chunk_and_drops_a_partial_tail(tmp_path):
+    from uav_flight_data.reindex import RecoveryError, recover
+
+    rec = Recorder(tmp_path / "live")
+    rec.add_topic("/uav0/odom", "nav_msgs/msg/Odometry", [bag_qos(qos.SENSOR_PUB)])
+    flushed, pending = (12, 9), 5
+    k = 0
+    for n in (*flushed, pending):
+        for _ in range(n):
+            rec.write("/uav0/odom", _cdr(conversions.odometry_msg("uav0", 0.5 * k, (k, 0.0), 50.0, 0.0, (2, 0))), k)
+            k += 1
+        if n != pending:
+            rec.flush()
+    crashed = tmp_path / "crashed"
+    crashed.mkdir()
+    on_disk = (tmp_path / "live" / "live.mcap").read_bytes()   # what a SIGKILL would leave
+    tail = b"\x06" + (10_000).to_bytes(8, "little") + b"half a chunk"
+    (crashed / "crashed.mcap").write_bytes(on_disk + tail)
+    rec.close()
+    done = recover(crashed)
+    assert done.dropped_bytes == len(tail) and done.skipped_topics == []
+    with Reader(crashed) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        offered = {c.topic: c.ext.offered_qos_profiles for c in reader.connections}
+    assert counts == {"/uav0/odom": sum(flushed), TF: sum(flushed), TF_STATIC: 1}
+    assert offered["/uav0/odom"] == [bag_qos(qos.SENSOR_PUB)]
+    assert done.messages == sum(counts.values())
+    with pytest.raises(RecoveryError, match="metadata.yaml"):
+        recover(crashed)
+    with pytest.raises(RecoveryError, match="no such bag"):
+        recover(tmp_path / "nothing")
+
+
 # --- the node, over DDS ------------------------------------------------------------------------
 
 def _recorder(domain: Domain, log: Path, *args: str) -> subprocess.Popen:

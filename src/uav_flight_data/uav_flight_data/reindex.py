@@ -41,7 +41,10 @@ def complete_prefix(path: Path) -> int:
     """Byte length of the MCAP file's header and complete top-level records (stops at a footer)."""
     size = path.stat().st_size
     with path.open("rb") as f:
-        if f.read(8) != MAGIC:
+        head = f.read(8)
+        if len(head) < 8:
+            raise RecoveryError(f"{path}: empty (the recorder died before its first flush)")
+        if head != MAGIC:
             raise RecoveryError(f"{path}: not an MCAP file")
         end = 8
         while end + 9 <= size:
@@ -56,21 +59,13 @@ def complete_prefix(path: Path) -> int:
 def _closed_copy(src: Path, length: int, dst: Path) -> None:
     """``src``'s first ``length`` bytes, then a data-end record and a footer without summary."""
     with src.open("rb") as f, dst.open("wb") as out:
-        shutil.copyfileobj(_limited(f, length), out)
+        left = length
+        while left > 0:
+            block = f.read(min(left, 1 << 20))
+            out.write(block)
+            left -= len(block)
         out.write(struct.pack("<BQI", DATA_END, 4, 0))
         out.write(struct.pack("<BQQQI", FOOTER, 20, 0, 0, 0) + MAGIC)
-
-
-def _limited(f, length: int):
-    """A file-like view of the first ``length`` bytes of ``f``."""
-    class View:
-        left = length
-
-        def read(self, n: int = -1) -> bytes:
-            n = self.left if n < 0 else min(n, self.left)
-            self.left -= n
-            return f.read(n)
-    return View()
 
 
 def recover(bag: str | Path) -> Recovered:
