@@ -193,6 +193,17 @@ def test_a_path_that_is_not_a_bag_gives_one_line(tmp_path, kind):
 
 # --- a recorded run of the stack ---------------------------------------------------------------
 
+def _header_stamps(bag: Path) -> dict[str, set[int]]:
+    """Per topic with a header, the set of header stamps (ns) in the bag."""
+    out: dict[str, set[int]] = {}
+    with Reader(bag) as reader:
+        for conn, _, raw in reader.messages():
+            header = getattr(STORE.deserialize_cdr(raw, conn.msgtype), "header", None)
+            if header is not None:
+                out.setdefault(conn.topic, set()).add(header.stamp.sec * 10**9 + header.stamp.nanosec)
+    return out
+
+
 def test_a_recorded_lockstep_run_gives_the_launchers_outcomes_and_rates(tmp_path):
     pytest.importorskip("rclpy")
     from ros_support import launch, learned_variant
@@ -208,8 +219,14 @@ def test_a_recorded_lockstep_run_gives_the_launchers_outcomes_and_rates(tmp_path
     with Reader(bag) as reader:
         topics = {c.topic: c.msgcount for c in reader.connections}
     for name in ("/clock", "/world/outcomes", "/gbs", "/coverage", "/tf", "/tf_static",
-                 *(f"/uav{j}/{t}" for j in range(3) for t in ("odom", "sinr", "goal"))):
+                 *(f"/uav{j}/{t}" for j in range(3) for t in ("odom", "sinr", "goal", "cmd_vel"))):
         assert topics.get(name, 0) > 0, f"{name} missing from the bag: {topics}"
+    # from step 0 on: every odometry stamp has its SINR and the command answering it in the bag
+    stamps = _header_stamps(bag)
+    for j in range(3):
+        odom = stamps[f"/uav{j}/odom"]
+        assert stamps[f"/uav{j}/sinr"] == odom and stamps[f"/uav{j}/cmd_vel"] == odom, j
+        assert min(odom) == 0
     out = subprocess.run([str(BIN / "uav-analyze"), str(bag), "--json", str(tmp_path / "a.json")],
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr

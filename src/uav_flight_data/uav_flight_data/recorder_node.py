@@ -27,7 +27,7 @@ from uav_flight_data.qos_map import bag_qos, subscription_qos
 from uav_flight_data.recorder import TF_QOS, Recorder, RecorderError, known_type
 from uav_flight_data.reindex import RecoveryError, recover
 from uav_flight_data.transforms import TF, TF_STATIC
-from uav_msgs_py import params
+from uav_msgs_py import params, topics
 from uav_msgs_py.node_main import declare_executor, run_nodes
 
 
@@ -57,6 +57,12 @@ class FlightRecorder(Node):
         flush = params.declare(self, "flush_period", 1.0, "wall s between chunk flushes (a crash "
                                "loses at most this much)", params.positive)
         tags = params.declare(self, "custom_data", [""], "KEY=VALUE strings for the bag's custom_data")
+        self.commands_first = params.declare(
+            self, "odometry_after_commands", False, "subscribe to /uav<i>/odom only once /uav<i>/cmd_vel "
+            "is recorded: a simulator waiting for this odometry subscription then waits for that too")
+        hold = params.declare(self, "odometry_hold_s", 60.0, "wall s odometry_after_commands waits at most",
+                              params.positive)
+        self.hold_until = time.monotonic() + hold
         custom = dict(tag.split("=", 1) for tag in tags if "=" in tag)
         output = output or time.strftime("rosbag2_%Y_%m_%d-%H_%M_%S")
         try:
@@ -87,7 +93,8 @@ class FlightRecorder(Node):
 
     def _scan(self) -> None:
         for topic, types in self.get_topic_names_and_types():
-            if topic in self.subs or topic in self.refused or not self.recorder.selected(topic):
+            if topic in self.subs or topic in self.refused or not self.recorder.selected(topic) \
+                    or self._holding(topic):
                 continue
             infos = self.get_publishers_info_by_topic(topic)
             if not infos:
@@ -108,6 +115,15 @@ class FlightRecorder(Node):
             self.get_logger().info(f"recording {topic} ({msgtype}, "
                                    f"{'reliable' if want.reliable else 'best effort'}"
                                    f"{', transient local' if want.transient_local else ''})")
+
+    def _holding(self, topic: str) -> bool:
+        """Whether ``topic`` is a UAV's odometry held back until its commands are recorded (DDS may
+        discover a command publisher seconds late; the simulator's wait then covers it)."""
+        uav = topics.parse_uav_topic(topic, topics.ODOM)
+        if not self.commands_first or uav is None or time.monotonic() > self.hold_until:
+            return False
+        commands = topics.uav_topic(uav, topics.CMD_VEL)
+        return self.recorder.selected(commands) and commands not in self.subs
 
     def on_message(self, topic: str, data: bytes) -> None:
         for tf_topic, raw in self.recorder.write(topic, data, self.get_clock().now().nanoseconds):
