@@ -278,6 +278,7 @@ def test_emulator_copter_guided_takeoff():
     assert "take-off first" in v.setpoint(0.0, setpoints.FRAME, sp.type_mask, (sp.vn, sp.ve, sp.vd), sp.yaw)
     assert v.command_long(0.0, mavlink.MAV_CMD_NAV_TAKEOFF, (0,) * 6 + (8.0,)) == ACCEPTED
     _fly(v, 0.0, 10.0)
-    assert v.position[2] == pytest.approx(-8.0, abs=0.25) and modes.mode_name(modes.ARDUPILOT, v.custom_mode) == "GUIDED"
+    assert v.position[2] == pytest.approx(-8.0, abs=0.25)
+    assert modes.mode_name(modes.ARDUPILOT, v.custom_mode) == "GUIDED"
     _fly(v, 10.0, 12.0, setpoint=sp)
     assert v.velocity[1] == pytest.approx(1.0 * (1 - math.exp(-2.0 / 0.3)), rel=1e-6)

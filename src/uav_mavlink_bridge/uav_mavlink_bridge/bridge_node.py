@@ -19,6 +19,7 @@ import time
 
 from geometry_msgs.msg import TransformStamped, TwistStamped
 from nav_msgs.msg import Odometry
+from pymavlink.dialects.v20 import common as mavlink
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
@@ -203,8 +204,8 @@ class MavlinkBridgeNode(Node):
             if why is not None:
                 self.throttle.report("attitude", why)
         elif kind == "COMMAND_ACK":
-            accepted = msg.result == link.mavlink.MAV_RESULT_ACCEPTED
-            self.sequence.on_ack(msg.command == link.mavlink.MAV_CMD_NAV_TAKEOFF, accepted,
+            accepted = msg.result == mavlink.MAV_RESULT_ACCEPTED
+            self.sequence.on_ack(msg.command == mavlink.MAV_CMD_NAV_TAKEOFF, accepted,
                                  link.result_name(msg.result))
             self.get_logger().info(f"COMMAND_ACK {msg.command}: {link.result_name(msg.result)}")
         elif kind == "STATUSTEXT":
