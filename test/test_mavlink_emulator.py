@@ -134,6 +134,7 @@ def test_ardupilot_guided_arm_takeoff(vehicle):
     (["--autopilot", "betaflight"], "invalid choice: 'betaflight'"),
     (["--tau", "-1"], "expected a number > 0"),
     (["--origin", "1,2"], "expected X,Y,Z"),
+    (["--airborne", "-5"], "--airborne: expected a height >= 0"),
 ])
 def test_bad_options_are_one_clear_line(tmp_path, args, needle):
     log = tmp_path / "emulator.log"

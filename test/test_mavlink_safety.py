@@ -282,3 +282,27 @@ def test_emulator_copter_guided_takeoff():
     assert modes.mode_name(modes.ARDUPILOT, v.custom_mode) == "GUIDED"
     _fly(v, 10.0, 12.0, setpoint=sp)
     assert v.velocity[1] == pytest.approx(1.0 * (1 - math.exp(-2.0 / 0.3)), rel=1e-6)
+
+
+def test_emulator_boots_airborne_and_the_sequence_only_switches_mode():
+    v = Vehicle(EmulatorConfig(modes.PX4))
+    v.start_airborne(50.0)
+    assert v.armed and v.position[2] == -50.0 and modes.mode_name(modes.PX4, v.custom_mode) == "AUTO.LOITER"
+    _fly(v, 0.0, 1.0)
+    assert v.position[2] == pytest.approx(-50.0)                      # hovering, not falling
+    seq = sequence.ArmTakeoff(modes.PX4, 50.0)
+    seq.start(0.0)
+    seq.step(0.1, _view(armed=True, airborne=True))                    # PX4: still needs OFFBOARD
+    seq.step(1.2, _view(armed=True, airborne=True, streaming=1.1))
+    assert seq.step(1.3, _view(armed=True, airborne=True, streaming=1.2))[0].kind == "mode"
+    seq.step(1.4, _view(armed=True, offboard=True, airborne=True))
+    assert seq.state == sequence.CLIMB
+    seq.step(1.5, _view(armed=True, offboard=True, airborne=True))
+    assert seq.state == sequence.DONE
+    copter = Vehicle(EmulatorConfig(modes.ARDUPILOT))
+    copter.start_airborne(50.0)
+    assert copter.offboard and copter.armed
+    seq = sequence.ArmTakeoff(modes.ARDUPILOT, 50.0)
+    seq.start(0.0)
+    seq.step(0.1, _view(armed=True, offboard=True, airborne=True))
+    assert seq.state == sequence.DONE and "already flying" in seq.events[-1]

@@ -68,6 +68,12 @@ class Vehicle:
         self.custom_mode = (modes.px4_custom_mode(modes.PX4_MAIN_POSCTL) if self.px4
                             else modes.COPTER_LOITER)
 
+    def start_airborne(self, height: float) -> None:
+        """Boot already flying: armed, hovering ``height`` m above the origin, in PX4's AUTO.LOITER or
+        Copter's GUIDED (as after a take-off), so a run can start at its altitude."""
+        self.armed, self.position[2] = True, -float(height)
+        self.custom_mode = modes.hold_custom_mode(modes.PX4) if self.px4 else modes.COPTER_GUIDED
+
     @property
     def px4(self) -> bool:
         return self.config.autopilot == modes.PX4

@@ -61,6 +61,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--origin", type=_triple, default=(0.0, 0.0, 0.0), metavar="X,Y,Z",
                    help="where the vehicle boots, map ENU m: its local origin (the MAVLink stream "
                         "is local; this only labels the log in map coordinates)")
+    p.add_argument("--airborne", type=float, default=0.0, metavar="HEIGHT",
+                   help="boot armed and hovering HEIGHT m above the origin (PX4 AUTO.LOITER, Copter GUIDED); "
+                        "0 (default): on the ground, disarmed")
     p.add_argument("--duration", type=float, default=0.0, help="stop after this many s (0: run until signalled)")
     return p
 
@@ -82,6 +85,8 @@ class Emulator:
     def __init__(self, args: argparse.Namespace, conn):
         self.args, self.conn = args, conn
         self.vehicle = Vehicle(EmulatorConfig(args.autopilot, args.tau, args.setpoint_timeout))
+        if args.airborne > 0:
+            self.vehicle.start_airborne(args.airborne)
         self.t0 = time.monotonic()
         self.ignored: dict[str, float] = {}
         self.setpoints_heard = 0   # since the last status line
@@ -159,7 +164,10 @@ class Emulator:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not (math.isfinite(args.airborne) and args.airborne >= 0):
+        parser.error(f"--airborne: expected a height >= 0, got {args.airborne!r}")
     try:
         conn = open_link(args.url, args.system_id, mavlink.MAV_COMP_ID_AUTOPILOT1)
     except LinkError as exc:
