@@ -453,6 +453,7 @@ def fuzz(per_topic: int, seed: int, rate_hz: float, policy: str, run_dir: Path, 
         "refusal_log_lines": {name: sum(1 for line in text.splitlines() if REFUSED_RE.search(line))
                               for name, text in texts.items()},
         "tracebacks": {name: text.count("Traceback") for name, text in texts.items()},
+        "clock_guard_lines": {name: text.count("/clock: ignored") for name, text in texts.items()},
         "alive_after_fuzz": alive_through, "exit_codes": codes,
         "commands_during_fuzz": commands_during,
         "outcomes": record.get("outcomes"), "held_steps": record.get("held_steps"),

@@ -84,10 +84,14 @@ def run_nodes(build: Callable[[], list[Node]], argv: list[str] | None = None,
     finally:
         if executor is not None:
             executor.shutdown(timeout_sec=1.0)
-        for node in nodes:
+        for node in nodes:  # what each node refused or warned about, counted exactly
             throttle = getattr(node, "throttle", None)
             if throttle is not None and throttle.counts:
-                node.get_logger().info(f"throttled reports at exit: {throttle.summary()}")
+                line = f"throttled reports at exit: {throttle.summary()}"
+                if node.context.ok():
+                    node.get_logger().info(line)
+                else:  # SIGINT shut the context down: the logger could not reach /rosout
+                    print(f"[INFO] [{node.get_logger().name}]: {line}", file=sys.stderr, flush=True)
         _tear_down(nodes, DESTROY_TIMEOUT_S)
     if hard_exit is None:
         hard_exit = argv is None

@@ -8,9 +8,10 @@ that the policy runs on: the J_n nearest peers and obstacles within sensing rang
 with neighbour ids ``i`` for UAV ``uav<i>`` and ``OBSTACLE_ID_BASE + m`` for obstacles, exactly as
 the batched world builds it.
 
-A peer whose latest odometry is older than ``neighbour_timeout_s`` (relative to the own stamp)
-or that ``/world/outcomes`` reports as finished is not observed. Peer positions are extrapolated
-with their observed velocity to the own stamp (a no-op when the stamps agree, as in the sim).
+A peer whose latest odometry is older than ``neighbour_timeout_s`` (relative to the own stamp),
+more than a step newer, or that ``/world/outcomes`` reports as finished is not observed. Peer
+positions are extrapolated with their observed velocity to the own stamp (a no-op when the stamps
+agree, as in the sim).
 """
 
 from __future__ import annotations
@@ -141,9 +142,12 @@ class FleetView:
         return self.sinr[1]
 
     def observed_peers(self, stamp_s: float) -> list[tuple[int, State]]:
-        """Peers with odometry within ``neighbour_timeout_s`` of the stamp, not departed, by id."""
+        """Peers, not departed, by id, with odometry at most ``neighbour_timeout_s`` older than
+        the stamp or up to one step newer (a peer's next step can arrive before the own decision;
+        it is extrapolated back, and dropping it would hide the peer for that step)."""
+        lead = max(self.dt, self.neighbour_timeout_s) + 1e-9
         return [(j, p) for j, p in sorted(self.peers.items())
-                if j not in self.departed and abs(stamp_s - p.stamp_s) <= self.neighbour_timeout_s]
+                if j not in self.departed and -lead <= stamp_s - p.stamp_s <= self.neighbour_timeout_s]
 
     def observation(self) -> Observation:
         """The (1, 1) observation at the own state's stamp; needs ``own`` and ``goal``."""

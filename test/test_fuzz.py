@@ -1,0 +1,70 @@
+"""Fuzz every subscribed topic of every node in a live realtime flight, over real DDS.
+
+A seeded slice of ``scripts/fuzz_nodes.py`` (the full 10,000 messages per topic: docs/reliability.md):
+1,000 generated messages on each of the 11 topics the nodes subscribe to, mixed into a 2-UAV
+flight of real processes (simulator, cellular node, a policy node, a policy container). No node
+may crash or print a traceback, the flight must finish without a collision while commands keep
+coming, every node must have refused input on each of its topics, and the refusals must be
+logged throttled: a bounded number of lines, not one per message.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import pytest
+
+pytest.importorskip("rclpy")
+
+from ros_support import ROOT  # noqa: E402
+
+sys.path.insert(0, str(ROOT / "scripts"))
+
+import fuzz_nodes  # noqa: E402
+
+PER_TOPIC = 1000
+SUBSCRIBED = {  # throttle keys each node reports its refusals under, one per topic it reads
+    "sim": {"cmd0", "cmd1"},
+    "cellular": {"odom0", "odom1", "origin0"},
+    "uav0": {"uav0/odom", "uav1/odom", "goal", "sinr", "gbs", "outcomes", "origin0"},
+    "uav1": {"uav0/odom", "uav1/odom", "sinr", "gbs", "outcomes"},
+}
+USE_SIM_TIME = ("cellular", "uav0", "uav1")  # their time sources read /clock
+
+
+@pytest.fixture(scope="module")
+def findings(tmp_path_factory):
+    return fuzz_nodes.fuzz(PER_TOPIC, seed=0, rate_hz=4.0, policy="rltcw-sp",
+                           run_dir=tmp_path_factory.mktemp("fuzz"), duration_s=8.0,
+                           say=lambda _text: None)
+
+
+def test_no_node_crashes_or_prints_a_traceback(findings):
+    assert findings["tracebacks"] == {name: 0 for name in SUBSCRIBED}, findings
+    assert all(findings["alive_after_fuzz"].values()), findings["alive_after_fuzz"]
+    assert findings["exit_codes"] == {name: 0 for name in ("sim", "uav0", "uav1", "cellular")}
+
+
+def test_every_topic_got_its_share_of_every_kind(findings):
+    assert findings["sent_total"] == {topic: PER_TOPIC for topic in fuzz_nodes.TOPICS}
+    for topic, kinds in findings["sent"].items():
+        assert len(kinds) >= 2 and min(kinds.values()) >= 10, (topic, kinds)
+
+
+def test_the_flight_goes_on_and_ends_without_collision(findings):
+    outcomes = findings["outcomes"]
+    assert outcomes and "flying" not in outcomes and "collision" not in outcomes, outcomes
+    assert min(findings["commands_during_fuzz"].values()) >= 5, findings["commands_during_fuzz"]
+
+
+def test_each_node_refuses_input_on_each_topic_and_logs_it_throttled(findings):
+    reports, lines = findings["reports_at_exit"], findings["refusal_log_lines"]
+    for name, keys in SUBSCRIBED.items():
+        assert keys <= set(reports[name]), (name, reports[name])
+        refused = sum(reports[name][k] for k in keys)
+        assert refused >= 0.3 * PER_TOPIC * len(keys), (name, reports[name])  # best effort drops some
+        # at most one line per key per 5 s period, plus the /clock guard's: bounded, not thousands
+        bound = (len(reports[name]) + 1) * (findings["total_wall_s"] / 5 + 2)
+        assert lines[name] <= bound and lines[name] * 20 < refused, (name, lines[name], refused)
+    for name in USE_SIM_TIME:  # the guarded time source refused the /clock it cannot represent
+        assert 1 <= findings["clock_guard_lines"][name] <= findings["total_wall_s"] / 5 + 2
