@@ -61,8 +61,9 @@ def test_each_node_refuses_input_on_each_topic_and_logs_it_throttled(findings):
     reports, lines = findings["reports_at_exit"], findings["refusal_log_lines"]
     for name, keys in SUBSCRIBED.items():
         assert keys <= set(reports[name]), (name, reports[name])
-        refused = sum(reports[name][k] for k in keys)
-        assert refused >= 0.3 * PER_TOPIC * len(keys), (name, reports[name])  # best effort drops some
+        # stale, reordered and duplicated copies are dropped unreported, best effort drops some
+        refused = sum(n for k, n in reports[name].items() if k.split("-")[0] in keys)
+        assert refused >= 0.25 * PER_TOPIC * len(keys), (name, reports[name])
         # at most one line per key per 5 s period, plus the /clock guard's: bounded, not thousands
         bound = (len(reports[name]) + 1) * (findings["total_wall_s"] / 5 + 2)
         assert lines[name] <= bound and lines[name] * 20 < refused, (name, lines[name], refused)
