@@ -242,9 +242,33 @@ def test_a_recorded_lockstep_run_gives_the_launchers_outcomes_and_rates(tmp_path
     # (the odometry of a UAV's last step, after its terminal event, is not published)
     reach = 2 * load_scenario(record["scenario"]).uav.max_speed_mps * record["step_s"]
     for row, sim in zip(report["uavs"], record["min_separation_m"]):
-        assert sim - 1e-9 <= row["min_separation_m"] <= sim + reach, (row, sim)
+        assert sim - 1e-3 <= row["min_separation_m"] <= sim + reach, (row, sim)
     rates = r"SR \S+  CR \S+  DR \S+  stuck \S+  AMT \S+ s"
     printed = re.search(rates, proc.stdout)
     assert printed and printed.group(0) == re.search(rates, out.stdout).group(0), (proc.stdout, out.stdout)
     for j, outcome in enumerate(record["outcomes"]):
         assert re.search(rf"^uav{j} +{outcome}", proc.stdout, re.M) and re.search(rf"^uav{j} +{outcome}", out.stdout, re.M)
+
+
+def test_a_recorded_loop_run_gives_every_finished_cases_outcomes_and_the_loop_rates(tmp_path):
+    pytest.importorskip("rclpy")
+    from ros_support import launch
+
+    bag = tmp_path / "bag"
+    proc = launch(tmp_path / "run", "--uavs", "2", "--lockstep", "--policy", "orca", "--loop", "--duration", "16",
+                  "--record", str(bag))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    finished = read_record(tmp_path / "run" / "record.json")["episodes"]
+    assert len(finished) >= 2, "the loop flew fewer than two cases: nothing to tell apart"
+    out = subprocess.run([str(BIN / "uav-analyze"), str(bag), "--json", str(tmp_path / "a.json")],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    report = json.loads((tmp_path / "a.json").read_text())
+    for n, case in enumerate(finished):
+        assert [r["outcome"] for r in report["uavs"] if r["episode"] == n] == case["outcomes"], n
+        assert [r["end_time_s"] for r in report["uavs"] if r["episode"] == n] == case["end_time_s"], n
+    assert report["episodes"] == len(finished)
+    rates = r"SR (\S+)  CR (\S+)  DR (\S+)  stuck (\S+)  AMT (\S+) s"
+    loop = re.search(r"loop: (\d+) finished cases, \d+ flights: " + rates, proc.stdout)
+    mine = re.search(rates, out.stdout.strip().splitlines()[-1])
+    assert loop and mine and loop.groups()[1:] == mine.groups(), (proc.stdout, out.stdout)

@@ -68,52 +68,92 @@ def pair_separation(a: Track, b: Track) -> float:
     return best
 
 
-def min_separations(flight: Flight) -> dict[int, float]:
+def min_separations(tracks: dict[int, Track]) -> dict[int, float]:
     """Each UAV's smallest distance to any other UAV (inf: never seen with another)."""
-    uavs = sorted(flight.tracks)
+    uavs = sorted(tracks)
     out = {u: math.inf for u in uavs}
     for i, u in enumerate(uavs):
         for v in uavs[i + 1:]:
-            d = pair_separation(flight.tracks[u], flight.tracks[v])
+            d = pair_separation(tracks[u], tracks[v])
             out[u], out[v] = min(out[u], d), min(out[v], d)
     return out
+
+
+@dataclass(frozen=True)
+class Episode:
+    """One case: from its first ``/world/outcomes`` message to the next case's (a loop run flies
+    several), with its final outcome table."""
+
+    start_s: float
+    end_s: float
+    outcomes: dict
+
+
+def episodes(flight: Flight) -> list[Episode]:
+    """The cases of the flight: a new one starts where every UAV flies again after all had ended."""
+    log = flight.outcome_log
+    if not log:
+        return [Episode(-math.inf, math.inf, {})]
+
+    def ended(table: dict) -> bool:
+        return bool(table) and all(row.outcome != "flying" for row in table.values())
+
+    starts = [0] + [k for k in range(1, len(log)) if ended(log[k - 1][1])
+                    and all(row.outcome == "flying" for row in log[k][1].values())]
+    bounds = [-math.inf] + [log[k][0] for k in starts[1:]] + [math.inf]
+    ends = starts[1:] + [len(log)]
+    return [Episode(bounds[n], bounds[n + 1], log[ends[n] - 1][1]) for n in range(len(starts))]
 
 
 def _finite(value: float) -> float | None:
     return float(value) if math.isfinite(value) else None
 
 
+def uav_row(uav: int, row, track: Track | None, separation: float) -> dict:
+    """One UAV's entry of the report (``row`` its outcome record, None while flying)."""
+    name = row.outcome if row else "flying"
+    end, straight = (row.end_time_s, row.straight_time_s) if row else (math.nan, math.nan)
+    has_sinr = track is not None and track.sinr_t.size > 0
+    return {
+        "uav": uav, "outcome": name, "end_time_s": _finite(end), "straight_time_s": _finite(straight),
+        "extra_time_s": _finite(end - straight) if name == "success" else None,
+        "min_separation_m": _finite(separation),
+        "odometry_samples": 0 if track is None else int(track.t.size),
+        "path_length_m": 0.0 if track is None or track.t.size < 2 else
+        float(np.sqrt((np.diff(track.xy, axis=0) ** 2).sum(axis=1)).sum()),
+        "sinr_samples": 0 if track is None else int(track.sinr_t.size),
+        "sinr_threshold_db": None if track is None else _finite(track.threshold_db),
+        "sinr_min_db": float(track.sinr_db.min()) if has_sinr else None,
+        "sinr_mean_db": float(track.sinr_db.mean()) if has_sinr else None,
+        "disconnection_spells": [{"start_s": sp.start_s, "end_s": sp.end_s, "duration_s": sp.duration_s,
+                                  "samples": sp.samples, "min_sinr_db": sp.min_sinr_db}
+                                 for sp in (disconnection_spells(track) if has_sinr else [])],
+    }
+
+
 def report(flight: Flight) -> dict:
-    """The JSON report: ``uav-eval``'s keys for the fleet, then one entry per UAV."""
-    uavs = sorted(set(flight.tracks) | set(flight.outcomes))
-    seps = min_separations(flight)
-    rows = [flight.outcomes.get(u) for u in uavs]
-    names = [r.outcome if r else "flying" for r in rows]
-    end = np.array([r.end_time_s if r else math.nan for r in rows], dtype=float)
-    straight = np.array([r.straight_time_s if r else math.nan for r in rows], dtype=float)
-    sep = np.array([seps.get(u, math.inf) for u in uavs], dtype=float)
-    metrics = summarise(np.array([Outcome[n.upper()] for n in names], dtype=np.int8), end, straight, sep)
+    """The JSON report: ``uav-eval``'s keys over the finished cases (all cases if none finished),
+    then one entry per UAV and case (``episode`` counts the cases from 0)."""
+    rows = []
+    for n, episode in enumerate(episodes(flight)):
+        tracks = {u: t.window(episode.start_s, episode.end_s) for u, t in flight.tracks.items()}
+        tracks = {u: t for u, t in tracks.items() if t.t.size or t.sinr_t.size}
+        seps = min_separations(tracks)
+        for u in sorted(set(tracks) | set(episode.outcomes)):
+            rows.append({"episode": n, **uav_row(u, episode.outcomes.get(u), tracks.get(u), seps.get(u, math.inf))})
+    unfinished = {r["episode"] for r in rows if r["outcome"] == "flying"}
+    counted = [r for r in rows if r["episode"] not in unfinished] or rows
+    codes = np.array([Outcome[r["outcome"].upper()] for r in counted], dtype=np.int8)
+
+    def column(key: str) -> np.ndarray:
+        return np.array([math.inf if r[key] is None and key == "min_separation_m" else
+                         math.nan if r[key] is None else r[key] for r in counted], dtype=float)
+
+    metrics = summarise(codes, column("end_time_s"), column("straight_time_s"), column("min_separation_m"))
     custom = flight.custom_data
-    per_uav = []
-    for u, name, e, s in zip(uavs, names, end, straight):
-        track = flight.tracks.get(u)
-        spells = disconnection_spells(track) if track is not None else []
-        per_uav.append({
-            "uav": u, "outcome": name, "end_time_s": _finite(e), "straight_time_s": _finite(s),
-            "extra_time_s": _finite(e - s) if name == "success" else None,
-            "min_separation_m": _finite(seps.get(u, math.inf)),
-            "odometry_samples": 0 if track is None else int(track.t.size),
-            "path_length_m": 0.0 if track is None or track.t.size < 2 else
-            float(np.sqrt((np.diff(track.xy, axis=0) ** 2).sum(axis=1)).sum()),
-            "sinr_samples": 0 if track is None else int(track.sinr_t.size),
-            "sinr_threshold_db": None if track is None else _finite(track.threshold_db),
-            "sinr_min_db": None if track is None or not track.sinr_t.size else float(track.sinr_db.min()),
-            "sinr_mean_db": None if track is None or not track.sinr_t.size else float(track.sinr_db.mean()),
-            "disconnection_spells": [{"start_s": sp.start_s, "end_s": sp.end_s, "duration_s": sp.duration_s,
-                                      "samples": sp.samples, "min_sinr_db": sp.min_sinr_db} for sp in spells],
-        })
-    fleet = {"policy": custom.get("policy"), "scenario": custom.get("scenario"), "agents": len(uavs),
-             "episodes": 1, "seed": int(custom["seed"]) if custom.get("seed", "").isdigit() else None,
+    fleet = {"policy": custom.get("policy"), "scenario": custom.get("scenario"),
+             "agents": len({r["uav"] for r in rows}), "episodes": len({r["episode"] for r in counted}) or 1,
+             "seed": int(custom["seed"]) if custom.get("seed", "").isdigit() else None,
              **{k: _finite(v) for k, v in metrics.as_dict().items()}, "wall_time_s": flight.duration_s}
-    return {**fleet, "bag": str(flight.path), "case": custom.get("case"), "uavs": per_uav,
+    return {**fleet, "bag": str(flight.path), "case": custom.get("case"), "uavs": rows,
             "bad_messages": flight.bad_messages}

@@ -36,17 +36,20 @@ def _fmt(value, spec: str) -> str:
 
 def table(report: dict) -> str:
     """The launcher's outcome table, from the bag (plus separation and disconnection columns)."""
-    lines = [f"{'uav':<6} {'outcome':<14} {'time s':>7} {'straight s':>10} {'extra s':>8} "
-             f"{'min sep m':>9} {'disc s':>7} {'SINR min':>8}"]
+    cases = len({row["episode"] for row in report["uavs"]}) > 1   # a loop run: say which case
+    lines = [("case " if cases else "") + f"{'uav':<6} {'outcome':<14} {'time s':>7} {'straight s':>10} "
+             f"{'extra s':>8} {'min sep m':>9} {'disc s':>7} {'SINR min':>8}"]
     for row in report["uavs"]:
         disc = sum(s["duration_s"] for s in row["disconnection_spells"])
-        lines.append(f"uav{row['uav']:<3} {row['outcome']:<14} {_fmt(row['end_time_s'], '7.2f'):>7} "
+        lines.append((f"{row['episode']:<4} " if cases else "") +
+                     f"uav{row['uav']:<3} {row['outcome']:<14} {_fmt(row['end_time_s'], '7.2f'):>7} "
                      f"{_fmt(row['straight_time_s'], '10.2f'):>10} {_fmt(row['extra_time_s'], '8.2f'):>8} "
                      f"{_fmt(row['min_separation_m'], '9.2f'):>9} {disc:>7.2f} {_fmt(row['sinr_min_db'], '8.2f'):>8}")
     lines.append(f"SR {_fmt(report['success_rate'], '.3f')}  CR {_fmt(report['collision_rate'], '.3f')}  "
                  f"DR {_fmt(report['disconnection_rate'], '.3f')}  stuck {_fmt(report['stuck_rate'], '.3f')}  "
                  f"AMT {_fmt(report['amt_s'], '.2f')} s  min separation {_fmt(report['min_separation_m'], '.2f')} m  "
-                 f"({report['agents']} UAVs, bag {report['bag']})")
+                 f"({report['agents']} UAVs, {report['episodes']} case"
+                 f"{'s' if report['episodes'] != 1 else ''}, bag {report['bag']})")
     return "\n".join(lines)
 
 

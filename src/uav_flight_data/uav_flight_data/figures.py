@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 
-from uav_flight_data.analysis import disconnection_spells  # noqa: E402
+from uav_flight_data.analysis import disconnection_spells, episodes  # noqa: E402
 from uav_flight_data.flight import Flight  # noqa: E402
 
 END_MARKERS = {"success": "o", "collision": "X", "disconnection": "v", "stuck": "s", "flying": ">"}
@@ -29,16 +29,21 @@ def save_trajectories(flight: Flight, report: dict, path: Path) -> Path:
     if len(flight.gbs):
         ax.scatter(flight.gbs[:, 0], flight.gbs[:, 1], marker="^", s=70, c="#1f4fd8", edgecolors="white",
                    label="GBS", zorder=3)
-    outcomes = {row["uav"]: row["outcome"] for row in report["uavs"]}
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for n, episode in enumerate(episodes(flight)):   # a loop run: every case, one colour per UAV
+        outcomes = {row["uav"]: row["outcome"] for row in report["uavs"] if row["episode"] == n}
+        for uav, whole in sorted(flight.tracks.items()):
+            track = whole.window(episode.start_s, episode.end_s)
+            if not track.t.size:
+                continue
+            colour = colours[uav % len(colours)]
+            ax.plot(track.xy[:, 0], track.xy[:, 1], lw=1.8, color=colour, zorder=4,
+                    label=f"uav{uav} ({outcomes.get(uav, '?')})" if n == 0 else None)
+            ax.plot(*track.xy[0], "o", mfc="none", color=colour, ms=8, zorder=5)
+            ax.plot(*track.xy[-1], END_MARKERS.get(outcomes.get(uav), "."), color=colour, ms=8, zorder=5)
     for uav, track in sorted(flight.tracks.items()):
-        if not track.t.size:
-            continue
-        line, = ax.plot(track.xy[:, 0], track.xy[:, 1], lw=1.8, label=f"uav{uav} ({outcomes.get(uav, '?')})",
-                        zorder=4)
-        ax.plot(*track.xy[0], "o", mfc="none", color=line.get_color(), ms=8, zorder=5)
-        ax.plot(*track.xy[-1], END_MARKERS.get(outcomes.get(uav), "."), color=line.get_color(), ms=8, zorder=5)
         if track.goal is not None:
-            ax.plot(*track.goal, "*", color=line.get_color(), ms=13, mec="black", zorder=5)
+            ax.plot(*track.goal, "*", color=colours[uav % len(colours)], ms=13, mec="black", zorder=5)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m, map)")
     ax.set_ylabel("y (m, map)")

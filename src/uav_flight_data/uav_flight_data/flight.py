@@ -2,8 +2,8 @@
 
 Decodes the topics with the contract's own decoders (``uav_msgs_py.conversions``, which read
 rosbags' messages as they read ROS ones; encodings in docs/interfaces.md): per UAV its odometry
-track (one sample per stamp: lockstep re-sends are dropped), goal and measured SINR, the last
-``/world/outcomes``, the GBSs and the coverage grid.
+track (one sample per stamp: lockstep re-sends are dropped), goal and measured SINR, every
+``/world/outcomes`` message (by stamp), the GBSs and the coverage grid.
 """
 
 from __future__ import annotations
@@ -56,6 +56,13 @@ class Track:
     threshold_db: float
     goal: np.ndarray | None
 
+    def window(self, start_s: float, end_s: float) -> Track:
+        """The samples stamped in [start_s, end_s) (one case of a loop run)."""
+        o = (self.t >= start_s) & (self.t < end_s)
+        s = (self.sinr_t >= start_s) & (self.sinr_t < end_s)
+        return Track(self.uav, self.t[o], self.xy[o], self.yaw[o], self.velocity[o], self.sinr_t[s],
+                     self.sinr_db[s], self.serving[s], self.threshold_db, self.goal)
+
 
 @dataclass(frozen=True)
 class Coverage:
@@ -71,7 +78,7 @@ class Coverage:
 class Flight:
     path: Path
     tracks: dict[int, Track]
-    outcomes: dict[int, conversions.OutcomeRow]
+    outcome_log: list[tuple[float, dict[int, conversions.OutcomeRow]]]   # (stamp, table), by stamp
     gbs: np.ndarray
     coverage: Coverage | None
     duration_s: float          # bag time (receive clock) between its first and last message
@@ -101,7 +108,7 @@ def _decode(path: Path, bag: AnyReader) -> Flight:
     thresholds: dict[int, float] = {}
     goals: dict[int, np.ndarray] = {}
     origins: dict[str, tuple[float, float, float]] = {}
-    outcomes: dict[int, conversions.OutcomeRow] = {}
+    outcome_log: list[tuple[float, dict[int, conversions.OutcomeRow]]] = []
     gbs = np.zeros((0, 2))
     coverage = None
     bad = 0
@@ -127,7 +134,8 @@ def _decode(path: Path, bag: AnyReader) -> Flight:
                 elif uav is not None and name == topics.GOAL:
                     goals[uav] = conversions.goal_from_msg(msg)
                 elif conn.topic == topics.OUTCOMES:
-                    outcomes = conversions.outcomes_from_msg(msg)   # the last one counts
+                    table = conversions.outcomes_from_msg(msg)
+                    outcome_log.append((conversions.from_stamp(msg.header.stamp), table))
                 elif conn.topic == topics.GBS:
                     gbs = conversions.gbs_from_msg(msg)
                 elif conn.topic == topics.COVERAGE:
@@ -140,7 +148,8 @@ def _decode(path: Path, bag: AnyReader) -> Flight:
         st, sv = sinr.get(uav, Series()).arrays(2)
         tracks[uav] = Track(uav, t, o[:, 0:2], o[:, 2], o[:, 3:5], st, sv[:, 0], sv[:, 1].astype(int),
                             thresholds.get(uav, float("nan")), goals.get(uav))
-    return Flight(path, tracks, outcomes, gbs, coverage, bag.duration / 1e9 if bag.message_count else 0.0,
+    outcome_log.sort(key=lambda entry: entry[0])
+    return Flight(path, tracks, outcome_log, gbs, coverage, bag.duration / 1e9 if bag.message_count else 0.0,
                   _custom_data(path), bad)
 
 
