@@ -322,19 +322,24 @@ def run(args: argparse.Namespace, on_started=None) -> int:
                 break
             if world.poll() is not None:
                 if world.rc != 0:
-                    print(f"launch_sim: {world.name} failed (exit {world.rc}); see {world.log}",
-                          file=sys.stderr)
+                    print(f"launch_sim: {world.name} failed (exit {world.rc}){refusal(world)}; "
+                          f"see {world.log}", file=sys.stderr)
                     status = 1
                 break
             dead = [c for c in children if c is not world and c.poll() is not None]
+            told = set()  # the same refusal from several nodes is said once
             for c in dead:
-                if c.respawn and len(c.restarts) < args.max_restarts:
+                if c.respawn and c.rc != REFUSED and len(c.restarts) < args.max_restarts:
                     at = time.monotonic() - started
                     print(f"launch_sim: {c.name} exited (exit {c.rc}) at {at:.1f} s; restarting it "
                           f"({len(c.restarts) + 1} of {args.max_restarts})", file=sys.stderr, flush=True)
                     c.restart(env, run_dir, at)
                 else:
-                    print(f"launch_sim: {c.name} exited early (exit {c.rc}); see {c.log}", file=sys.stderr)
+                    why = refusal(c)
+                    if not why or why not in told:
+                        print(f"launch_sim: {c.name} exited early (exit {c.rc}){why}; see {c.log}",
+                              file=sys.stderr)
+                    told.add(why)
                     status = 1
             if status:
                 break
@@ -365,6 +370,19 @@ def run(args: argparse.Namespace, on_started=None) -> int:
     if lock is not None:
         lock.close()
     return status
+
+
+REFUSED = 2
+"""A node's exit status when it refuses to start (a bad parameter or file, one line saying which):
+not restarted, since it would refuse again."""
+
+
+def refusal(child: Child) -> str:
+    """``': <why>'`` from the last line of a child that refused to start, else ``''``."""
+    if child.rc != REFUSED:
+        return ""
+    lines = [line.strip() for line in child.log.read_text(errors="replace").splitlines() if line.strip()]
+    return f": {lines[-1]}" if lines else ""
 
 
 def attach_line(env: dict) -> str:
