@@ -121,6 +121,12 @@ def test_bridge_flies_the_emulated_vehicle_where_cmd_vel_says(tmp_path, autopilo
         half = next(t for t, m in listener.odom if t >= t0 and listener.state(m).velocity[1] >= 1.5)
         print(f"{autopilot}: cmd_vel -> odometry at half speed after {half - t0:.3f} s")
 
+        # Odometry is stamped on the odom_period grid (0.1 s) of the node clock, one message a step.
+        stamps = [conversions.from_stamp(m.header.stamp) for _, m in listener.odom[-20:]]
+        steps = [round(t / 0.1) for t in stamps]
+        assert all(abs(t - 0.1 * k) < 1e-6 for t, k in zip(stamps, steps)), stamps
+        assert all(b > a for a, b in zip(steps, steps[1:])), steps
+
         # A body-frame command: 2 m/s forward = north now.
         listener.spin(1.5, velocity=(2.0, 0.0), frame="uav0/base_link")
         np.testing.assert_allclose(listener.latest().velocity, [0.0, 2.0], atol=0.3)

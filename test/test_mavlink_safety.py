@@ -306,3 +306,13 @@ def test_emulator_boots_airborne_and_the_sequence_only_switches_mode():
     seq.start(0.0)
     seq.step(0.1, _view(armed=True, offboard=True, airborne=True))
     assert seq.state == sequence.DONE and "already flying" in seq.events[-1]
+
+
+def test_core_odometry_carried_to_a_grid_stamp():
+    core = _core()
+    _feed(core, 10.0, ned_position=(0.0, 0.0, -50.0))              # moving 1 north, 2 east (NED)
+    now = core.odometry(10.05)
+    ahead = core.odometry(10.05, at=10.1)
+    assert ahead.position == pytest.approx((now.position[0] + 0.2, now.position[1] + 0.1, 50.0))
+    far = core.odometry(10.05, at=11.0)                            # bounded at MAX_EXTRAPOLATION_S
+    assert far.position == pytest.approx((now.position[0] + 0.4, now.position[1] + 0.2, 50.0))

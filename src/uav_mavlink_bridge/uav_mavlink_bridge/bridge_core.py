@@ -23,6 +23,8 @@ AIRBORNE_TOLERANCE_M = 1.0
 """Within this of the take-off altitude the vehicle counts as airborne (commands are flown)."""
 LANDED_HEIGHT_M = 0.3
 """Below this height above the origin, disarmed or not, the vehicle counts as on the ground."""
+MAX_EXTRAPOLATION_S = 0.2
+"""At most this far (s) is a position carried forward or back to an odometry stamp."""
 MIN_TAKEOFF_HEIGHT_M = AIRBORNE_TOLERANCE_M + LANDED_HEIGHT_M
 """The take-off altitude must clear the origin by this much for the airborne test to mean anything."""
 
@@ -164,12 +166,16 @@ class BridgeCore:
         climb = max(-self.config.climb_rate, min(self.config.climb_rate, ALTITUDE_GAIN * error))
         return setpoints.velocity_setpoint((vx, vy, climb), self.config.yaw_follows_velocity), reasons
 
-    def odometry(self, now: float) -> OdomSample | None:
-        """The vehicle's state in ROS frames, or None while the link is lost."""
+    def odometry(self, now: float, at: float | None = None) -> OdomSample | None:
+        """The vehicle's state in ROS frames, or None while the link is lost. ``at`` (steady s, within
+        ``MAX_EXTRAPOLATION_S`` of the last LOCAL_POSITION_NED) moves the position there at the
+        measured velocity, so bridges can publish on a common time grid."""
         if self.link_problem(now) is not None:
             return None
         roll, pitch, yaw, p, q, r = self.attitude
         orientation = ned.attitude_to_enu_quaternion(roll, pitch, yaw)
         velocity = ned.ned_to_enu(*self.local_velocity)
-        return OdomSample(self.map_position(), orientation, ned.yaw_ned_to_enu(yaw), velocity,
+        lead = 0.0 if at is None else max(-MAX_EXTRAPOLATION_S, min(MAX_EXTRAPOLATION_S, at - self.position_s))
+        position = tuple(x + v * lead for x, v in zip(self.map_position(), velocity))
+        return OdomSample(position, orientation, ned.yaw_ned_to_enu(yaw), velocity,
                           ned.rotate_world_to_body(orientation, velocity), ned.frd_to_flu(p, q, r))

@@ -2,7 +2,8 @@
 over MAVLink in place of the simulator (ROS adapter over ``BridgeCore``).
 
 Publishes ``/<ns>/odom`` (nav_msgs/Odometry: pose in ``<ns>/odom`` relative to ``origin``, full
-ENU/FLU attitude, twist in the child frame) every ``odom_period`` and the latched
+ENU/FLU attitude, twist in the child frame) stamped at every multiple of ``odom_period`` on the
+node clock (the position carried to that instant at the measured velocity) and the latched
 ``/<ns>/odom_origin``; subscribes ``/<ns>/cmd_vel`` and streams SET_POSITION_TARGET_LOCAL_NED
 velocity set-points at ``setpoint_rate_hz`` plus its own HEARTBEAT at 1 Hz. The safety rules,
 link and command timeouts run on the steady clock (the vehicle flies in real time whatever
@@ -103,9 +104,9 @@ class MavlinkBridgeNode(Node):
         yaw_follows = params.declare(self, "yaw_follows_velocity", True,
                                      "command the heading along the velocity (the policies expect it)")
         self.odom_period = params.declare(self, "odom_period", scenario.timing.step_s,
-                                          "steady s between odometry messages (default the scenario's Δt: "
-                                          "one policy decision per step; 0: every LOCAL_POSITION_NED)",
-                                          params.non_negative)
+                                          "odometry at every multiple of this on the node clock, s (default "
+                                          "the scenario's Δt: one policy decision per step; 0: every "
+                                          "LOCAL_POSITION_NED, stamped on arrival)", params.non_negative)
         self.max_future = params.declare(self, "max_future", 1.0, "cmd_vel stamp check, s", params.positive)
         self.max_age = params.declare(self, "max_age", 2.0, "cmd_vel stamp check, s", params.positive)
 
@@ -128,7 +129,7 @@ class MavlinkBridgeNode(Node):
         self.sequence = sequence.ArmTakeoff(self.autopilot, self.core.config.takeoff_height)
         self.t0 = time.monotonic()
         self.stream_since: float | None = None
-        self.last_odom = -math.inf
+        self.last_grid = -1  # the last odom_period grid step published
         self.link_was_up = False
 
         self.odom_pub = self.create_publisher(Odometry, topics.ODOM, qos.SENSOR_PUB)
@@ -228,8 +229,8 @@ class MavlinkBridgeNode(Node):
             self.stream_since = None if not up else now if self.stream_since is None else self.stream_since
             for reason in reasons:
                 self.throttle.report(f"sp:{_kind(reason)}", f"set-point: {reason}")
-        if self.odom_period > 0.0 and now - self.last_odom >= self.odom_period:
-            self.publish_odometry(now)
+        if self.odom_period > 0.0:
+            self.publish_on_grid(now)
 
     def watch_link(self, now: float) -> None:
         problem = self.core.link_problem(now)
@@ -268,12 +269,27 @@ class MavlinkBridgeNode(Node):
         else:
             link.send_takeoff(self.conn, self.target_system, action.value)
 
-    def publish_odometry(self, now: float) -> None:
-        sample = self.core.odometry(now)
-        if sample is None:
+    def publish_on_grid(self, now: float) -> None:
+        """Odometry stamped k * odom_period on the node clock, the state carried to that instant:
+        every bridge of a fleet (one clock) then publishes the same stamps, as the simulator does,
+        so the policies' peer synchronisation matches them up."""
+        t_node = self.now_s()
+        k = math.floor(t_node / self.odom_period + 1e-9)
+        if k == self.last_grid:
             return
-        self.last_odom = now
-        self.odom_pub.publish(odometry_msg(self.ns, self.now_s(), sample, self.origin, self.child_frame))
+        first = self.last_grid < 0 or k < self.last_grid  # start, or the clock went back: resync
+        self.last_grid = k
+        if first:
+            return
+        stamp = k * self.odom_period
+        self.publish_odometry(now, stamp, now - (t_node - stamp))
+
+    def publish_odometry(self, now: float, stamp_s: float | None = None, at: float | None = None) -> None:
+        """One odometry message now (stamped now), or at the node-clock ``stamp_s`` (steady ``at``)."""
+        sample = self.core.odometry(now, at)
+        if sample is not None:
+            t_s = self.now_s() if stamp_s is None else stamp_s
+            self.odom_pub.publish(odometry_msg(self.ns, t_s, sample, self.origin, self.child_frame))
 
     def destroy_node(self):
         self.conn.close()
