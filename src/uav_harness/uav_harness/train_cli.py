@@ -21,6 +21,8 @@ import numpy as np
 import yaml
 
 from uav_msgs_py.scenario import Scenario, ScenarioError, load_scenario
+from uav_nav_policy.networks import RltcwModel
+from uav_nav_policy.rltcw import layout_for
 from uav_nav_policy.trainer import TrainConfig, Trainer
 from uav_sim_world.cases import SPLITS, CaseError, CaseGenerator
 from uav_sim_world.world import BatchedWorld
@@ -130,6 +132,8 @@ def main(argv: list[str] | None = None) -> int:
             cfg = dataclasses.replace(cfg, episodes=args.episodes)
         scenario = load_scenario(cfg.scenario)
         source = SimEpisodeSource(scenario, cfg)
+        if cfg.init_model:  # a missing, corrupt or mismatched warm start fails here, in one line
+            RltcwModel.load(cfg.init_model, expect=layout_for(scenario, cfg.variant))
     except (ValueError, ScenarioError, CaseError, TypeError) as exc:
         print(f"uav-train: error: {exc}", file=sys.stderr)
         return 2
