@@ -12,7 +12,7 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
-  <exec_depend>python3-pymavlink</exec_depend>
+  <!-- pip-only runtime dep (no rosdep key; pinned in requirements*.txt): pymavlink -->
 
   <test_depend>python3-pytest</test_depend>
 
