@@ -124,9 +124,27 @@ def test_measure_uav_reproduces_the_batched_measurement():
             agents = int(rng.integers(1, 12))
             pos = rng.uniform(0, 300, (1, agents, 2))
             seed, step = int(rng.integers(0, 3_000_000)), int(rng.integers(0, 400))
-            sinr, serving = radio.measure_episodes(pos, np.array([seed]), step)
+            sinr, serving = radio.measure_episodes(pos, radio.fading([seed], agents), step,
+                                                   np.ones((1, agents), dtype=bool))
             for j in range(agents):
-                assert radio.measure_uav(pos[0, j], seed, step, j) == (sinr[0, j], serving[0, j])
+                assert radio.measure_uav(pos[0, j], seed, step, j) == (sinr[j], serving[j])
+
+
+def test_measure_uav_reproduces_any_uav_of_a_large_batch():
+    """Bit-exact whichever UAVs a step measures, however many, and in whatever order of steps."""
+    radio = RadioModel(load_scenario("paper"))
+    rng = np.random.default_rng(4)
+    batch, agents = 96, 8
+    pos = rng.uniform(0, 400, (batch, agents, 2))
+    seeds = [int(s) for s in rng.integers(0, 3_000_000, batch)]
+    fading = radio.fading(seeds, agents)
+    for step in (0, 1, 9, 7, 300):
+        which = rng.random((batch, agents)) < 0.6
+        sinr, serving = radio.measure_episodes(pos, fading, step, which)
+        assert sinr.shape == serving.shape == (int(which.sum()),)
+        for m, (b, j) in enumerate(zip(*np.nonzero(which))):
+            if m % 5 == 0:
+                assert radio.measure_uav(pos[b, j], seeds[b], step, int(j)) == (sinr[m], serving[m])
 
 
 def test_sim_session_command_rules():

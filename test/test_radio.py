@@ -14,7 +14,7 @@ from scipy.special import exp1
 
 from uav_msgs_py.scenario import load_scenario
 from uav_cellular_model.levels import DISCONNECTED, MARGINAL, SinrLevels
-from uav_cellular_model.radio import (RadioModel, gbs_gain, path_loss, received_power,
+from uav_cellular_model.radio import (GAIN_LEVELS, RadioModel, gbs_gain, path_loss, received_power,
                                       serving_sinr, sinr_per_gbs, to_db, uav_gain)
 
 SHIPPED = load_scenario("paper")
@@ -270,6 +270,60 @@ def test_jensen_gap_measured_mean_exceeds_no_fading_sinr():
           f"mean {gap_db.mean():.3f} dB, p10 {np.percentile(gap_db, 10):.3f}, "
           f"p90 {np.percentile(gap_db, 90):.3f}, max {gap_db.max():.3f} dB")
     assert 0.3 < median < 0.8
+
+
+def test_fading_gain_levels_are_exp1_to_one_part_in_65536():
+    levels = np.sort(GAIN_LEVELS.astype(float))
+    assert len(levels) == 2 ** 16 and np.all(np.diff(levels) > 0)
+    assert levels.mean() == pytest.approx(1.0, abs=1e-7)            # E[h] = 1
+    assert levels.var() == pytest.approx(1.0, abs=3e-5)              # Var[h] = 1 (bins lose 1.6e-5)
+    # each level is the mean of its equiprobable quantile bin, so the CDFs agree at every bin edge
+    # and differ by less than one bin's probability in between
+    edges = -np.log1p(-np.arange(1, 2 ** 16) / 2 ** 16)
+    assert np.all((levels[:-1] < edges) & (edges < levels[1:]))
+    cdf_gap = np.abs(np.arange(1, 2 ** 16 + 1) / 2 ** 16 - (1.0 - np.exp(-levels)))
+    assert cdf_gap.max() <= 2.0 ** -16
+
+
+def _old_sampler(model: RadioModel, positions: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Measured SINR as drawn before the 16-bit gain levels: float32 Exp(1) gains from numpy."""
+    power = model.power(positions)
+    serving = power.argmax(axis=1)
+    h = rng.standard_exponential((len(positions), model.radio.measurements, power.shape[1]),
+                                 dtype=np.float32)
+    faded = h * power[:, None, :].astype(np.float32)
+    signal = np.take_along_axis(faded, serving[:, None, None], axis=2)[..., 0]
+    return (signal / (np.float32(model.noise_w) + faded.sum(axis=2) - signal)).mean(axis=1,
+                                                                                    dtype=np.float64)
+
+
+def test_measured_sinr_statistics_match_the_float32_exponential_sampler():
+    """Mean, spread and disconnection probability of the measured SINR, new sampler against old.
+
+    At four fixed paper positions (one where the expected measurement sits at T_s, so that about
+    half the measurements disconnect), 4000 measurements of each sampler; bounds are about 4
+    standard errors of the difference.
+    """
+    model = RadioModel(SHIPPED)
+    xs, ys = np.arange(5.0, 400.0, 10.0), np.arange(5.0, 300.0, 10.0)
+    grid = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)[::7]
+    edge = grid[np.argmin(np.abs(to_db(model.expected_measurement(grid)) - SHIPPED.radio.sinr_threshold_db))]
+    positions = np.array([edge, [10.0, 20.0], [200.0, 150.0], [330.0, 60.0]])
+    repeats = 4000
+    rows = np.repeat(positions, repeats, axis=0)
+    new = model.measure(rows, np.random.default_rng(7))[0].reshape(len(positions), repeats)
+    old = _old_sampler(model, rows, np.random.default_rng(8)).reshape(len(positions), repeats)
+    new_db, old_db = to_db(new), to_db(old)
+    se = np.sqrt((new.var(axis=1) + old.var(axis=1)) / repeats)
+    assert np.all(np.abs(new.mean(axis=1) - old.mean(axis=1)) < 4.0 * se), (new.mean(1), old.mean(1))
+    assert np.allclose(new_db.std(axis=1), old_db.std(axis=1), rtol=0.07), (new_db.std(1), old_db.std(1))
+    lost_new = (new_db < SHIPPED.radio.sinr_threshold_db).mean(axis=1)
+    lost_old = (old_db < SHIPPED.radio.sinr_threshold_db).mean(axis=1)
+    assert 0.2 < lost_new[0] < 0.8
+    assert np.all(np.abs(lost_new - lost_old) < 0.045), (lost_new, lost_old)
+    print(f"\nmeasured SINR, new vs old sampler: mean {new_db.mean(1).round(3)} vs "
+          f"{old_db.mean(1).round(3)} dB, std {new_db.std(1).round(3)} vs {old_db.std(1).round(3)} dB, "
+          f"P(< T_s) {lost_new.round(3)} vs {lost_old.round(3)}")
 
 
 def test_levels_boundaries_count_and_monotonic():

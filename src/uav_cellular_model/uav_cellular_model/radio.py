@@ -8,6 +8,10 @@ minus sign would turn the attenuation into a gain. We read it as 3GPP TR 36.814 
 ``G_B = 10^(-min(12((theta - theta_tilt)/theta_3dB)^2, G_m)/10)`` with
 ``theta = atan((H_B - H_V)/d)`` in degrees (positive below the horizon, so a UAV above the mast
 sees a negative elevation and is served by the beam's upper edge).
+
+Fading: a draw's power gain is one of 2^16 equally likely levels of a unit-mean exponential
+(``gain_levels``), indexed by 16 random bits; the bits of UAV j at step k of the episode seeded s
+sit at a fixed place of that episode's ``FadingStream``, so any process reproduces them.
 """
 
 from __future__ import annotations
@@ -15,6 +19,105 @@ from __future__ import annotations
 import numpy as np
 
 from uav_msgs_py.scenario import RadioConfig, Scenario
+
+FADING_BITS = 16
+"""Random bits per fading draw: a gain is one of 2^16 equally likely levels (docs/radio.md)."""
+
+UAV_BITS = 16
+"""A block of a fading stream has room for 2^16 UAVs."""
+
+BLOCK_STEPS = 8
+"""Steps of one block of a fading stream: a batch reads each UAV's fading 8 steps at a time."""
+
+SEED_MASK = 0xFFFFFFFFFFFF
+FADING_SPAWN_KEY = 0xFAD
+"""Spawn key that separates an episode's fading stream from the other streams of its seed."""
+
+GROUP_ROWS = 256
+"""UAVs measured together: their fading draws (about 2.4 kB each) stay in the CPU cache."""
+
+
+def gain_levels(bits: int = FADING_BITS) -> np.ndarray:
+    """The 2^bits equally likely values (float32) of a unit-mean exponential power gain.
+
+    Level i is the mean of Exp(1) over its quantile bin [-ln(1 - i/n), -ln(1 - (i+1)/n)), n = 2^bits:
+    with c = n - i, 1 + ln n - ln c + (c - 1) ln(1 - 1/c); so E[gain] = 1 exactly, and the levels
+    differ from Exp(1) only inside bins of probability 1/n.
+    """
+    n = 1 << bits
+    c = n - np.arange(n, dtype=float)
+    inside = np.where(c > 1, (c - 1) * np.log1p(-1.0 / np.maximum(c, 2.0)), 0.0)
+    return (1.0 + np.log(n) - np.log(c) + inside).astype(np.float32)
+
+
+GAIN_LEVELS = gain_levels()
+
+
+class FadingStream:
+    """The fading bits of one episode (or ROS run): a PCG64DXSM stream seeded by the episode seed alone.
+
+    Block (k // BLOCK_STEPS, j) holds UAV j's words at the BLOCK_STEPS steps from
+    BLOCK_STEPS * (k // BLOCK_STEPS); blocks lie in the order (block of steps, UAV), so the
+    blocks of consecutive UAVs are contiguous. PCG64DXSM jumps ahead in O(log) time, so reading any
+    place costs about the same; a read behind the last one restarts from the origin.
+    """
+
+    def __init__(self, seed: int, words_per_uav: int):
+        seq = np.random.SeedSequence(seed & SEED_MASK, spawn_key=(FADING_SPAWN_KEY,))
+        self._bits = np.random.PCG64DXSM(seq)
+        self._origin = self._bits.state
+        self._words = words_per_uav
+        self._at = 0  # words drawn from the origin so far
+
+    def blocks(self, step: int, first: int, count: int) -> np.ndarray:
+        """The words (count, BLOCK_STEPS, words_per_uav) of UAVs first .. first + count - 1 in
+        the block of steps holding ``step``."""
+        return self._read(self._place(step - step % BLOCK_STEPS, first), count * BLOCK_STEPS
+                          ).reshape(count, BLOCK_STEPS, self._words)
+
+    def words(self, step: int, uav: int) -> np.ndarray:
+        """The words (1, words_per_uav) of UAV ``uav`` at ``step``: its row of ``blocks``."""
+        return self._read(self._place(step, uav), 1).reshape(1, self._words)
+
+    def _place(self, step: int, uav: int) -> int:
+        if step < 0 or not 0 <= uav < 1 << UAV_BITS:
+            raise ValueError(f"no fading for step {step}, UAV {uav}")
+        block = ((step // BLOCK_STEPS) << UAV_BITS) + uav
+        return (block * BLOCK_STEPS + step % BLOCK_STEPS) * self._words
+
+    def _read(self, start: int, rows: int) -> np.ndarray:
+        if start < self._at:
+            self._bits.state = self._origin
+            self._at = 0
+        self._bits.advance(start - self._at)
+        self._at = start + rows * self._words
+        return self._bits.random_raw(rows * self._words)
+
+
+class BatchFading:
+    """The fading streams of a batch of B episodes x J UAVs, and the words of its current block of
+    steps for the UAVs that asked (one read per episode and block)."""
+
+    def __init__(self, seeds: list[int], agents: int, words_per_uav: int):
+        self.streams = [FadingStream(int(seed), words_per_uav) for seed in seeds]
+        self._block = -1
+        self._words = np.empty((len(seeds), agents, BLOCK_STEPS, words_per_uav), dtype=np.uint64)
+        self._held = np.zeros((len(seeds), agents), dtype=bool)
+
+    def words(self, step: int, which: np.ndarray) -> np.ndarray:
+        """The words (M, words_per_uav) of the UAVs ``which`` (B, J) at ``step``, row-major."""
+        if step // BLOCK_STEPS != self._block:
+            self._block = step // BLOCK_STEPS
+            self._held[:] = False
+        missing = which & ~self._held
+        agents = which.shape[1]
+        first = np.argmax(missing, axis=1)
+        stop = agents - np.argmax(missing[:, ::-1], axis=1)
+        for b in np.flatnonzero(missing.any(axis=1)).tolist():
+            lo, hi = int(first[b]), int(stop[b])
+            self._words[b, lo:hi] = self.streams[b].blocks(step, lo, hi - lo)
+            self._held[b, lo:hi] = True
+        return self._words[:, :, step % BLOCK_STEPS][which]
 
 
 def elevation_deg(horizontal_m: np.ndarray, gbs_height_m: float, uav_height_m: float) -> np.ndarray:
@@ -86,6 +189,8 @@ class RadioModel:
         self.gbs_xy = scenario.active_gbs_xy
         self.noise_w = scenario.radio.noise_power_w
         self.threshold = scenario.radio.sinr_threshold_linear
+        draws = scenario.radio.measurements * len(self.gbs_xy)
+        self.words_per_uav = -(-draws * FADING_BITS // 64)
 
     def power(self, positions: np.ndarray) -> np.ndarray:
         """Mean received power (..., K_on) from every active GBS."""
@@ -106,51 +211,57 @@ class RadioModel:
         n = self.radio.measurements if draws is None else draws
         power = self.power(positions)
         flat = power.reshape(-1, power.shape[-1])
-        fading = np.empty((flat.shape[0], n, flat.shape[1]), dtype=np.float32)
-        rng.standard_exponential(dtype=np.float32, out=fading)
-        sinr, serving = self._faded_mean(flat, fading)
+        words = rng.bit_generator.random_raw((len(flat), -(-n * flat.shape[1] * FADING_BITS // 64)))
+        sinr, serving = self._faded_mean(flat, words, n)
         return sinr.reshape(power.shape[:-1]), serving.reshape(power.shape[:-1])
 
-    def measure_episodes(self, positions: np.ndarray, seeds: np.ndarray,
-                         step: int) -> tuple[np.ndarray, np.ndarray]:
-        """Measured SINR for every UAV of a batch (B, J, 2) at one step.
+    def fading(self, seeds: list[int], agents: int) -> BatchFading:
+        """The fading of a batch of episodes (made once per batch: seeding costs tens of µs each)."""
+        return BatchFading(seeds, agents, self.words_per_uav)
 
-        Episode b draws its fading for all J UAVs, in UAV order, from a generator keyed by
-        (seeds[b], step), so any process that knows the seed and step (the cellular node)
-        reproduces exactly the same measurement.
+    def measure_episodes(self, positions: np.ndarray, fading: BatchFading, step: int,
+                         which: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Measured SINR and serving GBS (M,) of the UAVs ``which`` (B, J) of a batch (B, J, 2).
+
+        In row-major order of ``which``. UAV j of episode b draws from its place (step, j) of the
+        episode's ``FadingStream``, so any process that knows the seed, step and index (the
+        cellular node, ``measure_uav``) reproduces exactly the same measurement.
         """
-        batch, agents = positions.shape[:2]
-        n, k = self.radio.measurements, len(self.gbs_xy)
-        fading = np.empty((batch, agents * n * k), dtype=np.float32)
-        for b in range(batch):
-            measurement_rng(int(seeds[b]), step).standard_exponential(dtype=np.float32, out=fading[b])
-        power = self.power(positions).reshape(batch * agents, k)
-        sinr, serving = self._faded_mean(power, fading.reshape(batch * agents, n, k))
-        return sinr.reshape(batch, agents), serving.reshape(batch, agents)
+        words = fading.words(step, which)
+        power = self.power(positions[which])
+        n = self.radio.measurements
+        parts = [self._faded_mean(power[i:i + GROUP_ROWS], words[i:i + GROUP_ROWS], n)
+                 for i in range(0, len(words), GROUP_ROWS)]
+        if not parts:
+            return np.empty(0), np.empty(0, dtype=np.int64)
+        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
     def measure_uav(self, position: np.ndarray, seed: int, step: int, index: int) -> tuple[float, int]:
-        """UAV ``index``'s entry of ``measure_episodes`` for one episode, from its own position only.
-
-        The episode's generator fills the fading of UAV 0, 1, ... in order, so drawing
-        ``index + 1`` blocks and keeping the last reproduces it exactly, whatever the other UAVs'
-        positions (this is how the cellular node measures each UAV as its odometry arrives).
-        """
-        n, k = self.radio.measurements, len(self.gbs_xy)
-        fading = np.empty((index + 1) * n * k, dtype=np.float32)
-        measurement_rng(int(seed), step).standard_exponential(dtype=np.float32, out=fading)
+        """UAV ``index``'s entry of ``measure_episodes`` for one episode, from its own position only."""
+        words = FadingStream(seed, self.words_per_uav).words(step, index)
         power = self.power(np.asarray(position, dtype=float)[None])
-        sinr, serving = self._faded_mean(power, fading[index * n * k:].reshape(1, n, k))
+        sinr, serving = self._faded_mean(power, words, self.radio.measurements)
         return float(sinr[0]), int(serving[0])
 
-    def _faded_mean(self, power: np.ndarray, fading: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Mean over draws of the faded SINR to the strongest-on-average GBS, per row of power (M, K)."""
+    def _faded_mean(self, power: np.ndarray, words: np.ndarray,
+                    draws: int) -> tuple[np.ndarray, np.ndarray]:
+        """Mean over ``draws`` of the faded SINR to the strongest-on-average GBS, per row of power (M, K).
+
+        Row m's gains come from its words (M, W) uint64 alone, read as little-endian 16-bit level
+        indices, draw after draw, GBS after GBS; every operation is row-wise, so a row gives the same
+        result whichever batch it is measured in.
+        """
+        rows, k = power.shape
+        index = words.astype("<u8", copy=False).view("<u2")[:, :draws * k]
+        gain = np.take(GAIN_LEVELS, index, mode="clip").reshape(rows, draws, k)
         serving = np.argmax(power, axis=-1)
+        every = np.arange(rows)
         power32 = power.astype(np.float32)
-        total = np.matmul(fading, power32[:, :, None])[..., 0]
-        signal = np.take_along_axis(fading, serving[:, None, None], axis=2)[..., 0]
-        signal *= np.take_along_axis(power32, serving[:, None], axis=1)
-        sinr = (signal / (np.float32(self.noise_w) + total - signal)).mean(axis=1, dtype=np.float64)
-        return sinr, serving
+        signal = gain[every, :, serving] * power32[every, serving][:, None]
+        power32[every, serving] = 0.0
+        interference = np.matmul(gain, power32[:, :, None])[..., 0]
+        sinr = (signal / (np.float32(self.noise_w) + interference)).astype(np.float64)
+        return sinr.sum(axis=1) / draws, serving
 
     def expected_measurement(self, positions: np.ndarray, nodes: int = 4000) -> np.ndarray:
         """E[instantaneous SINR] under Rayleigh fading, the limit of ``measure`` as N_m grows.
@@ -170,11 +281,6 @@ class RadioModel:
         integrand = np.exp(log_terms)
         integral = np.trapezoid(integrand, s, axis=0)
         return (signal.reshape(-1) * integral).reshape(serving.shape)
-
-
-def measurement_rng(seed: int, step: int) -> np.random.Generator:
-    """The fading generator of one episode (or ROS run) at one step: a pure function of both."""
-    return np.random.default_rng((seed & 0xFFFFFFFFFFFF, step))
 
 
 def to_db(linear: np.ndarray) -> np.ndarray:

@@ -62,11 +62,12 @@ def select_neighbours(own_xy: np.ndarray, other_xy: np.ndarray, other_vel: np.nd
     m = key.shape[-1]
     take = min(count, m)
     order = np.argsort(key, axis=-1, kind="stable")[..., :take]
-    mask = np.take_along_axis(valid, order, axis=-1)
-    pos = np.take_along_axis(other_xy, order[..., None], axis=-2)
-    vel = np.take_along_axis(other_vel, order[..., None], axis=-2)
-    rad = np.take_along_axis(other_radius, order, axis=-1)
-    ids = np.take_along_axis(other_id, order, axis=-1)
+    slot = (*np.indices(order.shape, sparse=True)[:-1], order)  # one index for every field
+    mask = valid[slot]
+    pos = np.broadcast_to(other_xy, key.shape + (2,))[slot]
+    vel = np.broadcast_to(other_vel, key.shape + (2,))[slot]
+    rad = np.broadcast_to(other_radius, key.shape)[slot]
+    ids = np.broadcast_to(other_id, key.shape)[slot]
     if take < count:
         pad = count - take
         pos = np.concatenate([pos, np.zeros(pos.shape[:-2] + (pad, 2))], axis=-2)

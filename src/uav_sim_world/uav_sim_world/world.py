@@ -48,13 +48,13 @@ class BatchedWorld:
         self.disconnection_ends_flight = disconnection_ends_flight
         self.disconnected_checks = np.zeros((len(cases), cases[0].agents), dtype=np.int64)
         self.radio = RadioModel(scenario)
-        self.seeds = np.array([c.seed for c in cases], dtype=np.int64)
         uav, timing = scenario.uav, scenario.timing
         self.dt = timing.step_s
         self.max_turn = np.radians(uav.max_turn_rate_dps) * self.dt
         self.check_every = timing.check_every
         b, j = len(cases), agents.pop()
         self.shape = (b, j)
+        self.fading = self.radio.fading([c.seed for c in cases], j)
         self.position = np.stack([c.starts for c in cases]).astype(float)
         self.goal = np.stack([c.goals for c in cases]).astype(float)
         self.start = self.position.copy()
@@ -70,10 +70,16 @@ class BatchedWorld:
         self.end_time = np.full((b, j), np.nan)
         self.min_separation = np.full((b, j), np.inf)  # smallest centre distance to another UAV
         self.step_index = 0
-        self.sinr_db = to_db(self.radio.measure_episodes(self.position, self.seeds, 0)[0])
+        everyone = np.ones((b, j), dtype=bool)
+        self.sinr_db = to_db(self.radio.measure_episodes(self.position, self.fading, 0, everyone)[0]
+                             ).reshape(b, j)
         self.serving = np.zeros((b, j), dtype=np.int64)
         self.trajectory = [self.position.copy()] if record else None
         self._ids = np.broadcast_to(np.arange(j), (b, j))
+        self._pair = np.triu_indices(j, 1)           # each unordered pair of UAVs once
+        pair_index = np.zeros((j, j), dtype=np.int64)
+        pair_index[self._pair] = pair_index.T[self._pair] = np.arange(len(self._pair[0]))
+        self._pairs_of = pair_index[~np.eye(j, dtype=bool)].reshape(j, j - 1)  # UAV i's pairs
         obst = scenario.obstacles
         self._obst_xy = obst[:, :2]
         self._obst_r = obst[:, 2]
@@ -141,9 +147,10 @@ class BatchedWorld:
         self.end_time = np.where(succeeded | collided, t0 + event_time, self.end_time)
         self.step_index += 1
         still = active & (events == Outcome.FLYING)
-        sinr, serving = self.radio.measure_episodes(self.position, self.seeds, self.step_index)
-        self.sinr_db = np.where(still, to_db(sinr), self.sinr_db)
-        self.serving = np.where(still, serving, self.serving)
+        sinr, serving = self.radio.measure_episodes(self.position, self.fading, self.step_index, still)
+        self.sinr_db, self.serving = self.sinr_db.copy(), self.serving.copy()
+        self.sinr_db[still] = to_db(sinr)
+        self.serving[still] = serving
         if self.step_index % self.check_every == 0:
             lost = still & (self.sinr_db < self.scenario.radio.sinr_threshold_db)
             self.disconnected_checks += lost
@@ -168,18 +175,18 @@ class BatchedWorld:
         each UAV's smallest gap (centre distance minus the sum of radii) over the step, and
         updates the smallest centre distance to another UAV seen so far.
         """
-        b, j = self.shape
-        rel_p = self.position[:, :, None] - self.position[:, None]
-        rel_v = velocity[:, :, None] - velocity[:, None]
-        reach = self.radius[:, :, None] + self.radius[:, None]
-        pair = active[:, :, None] & active[:, None] & ~np.eye(j, dtype=bool)
+        one, two = self._pair
+        rel_p = self.position[:, one] - self.position[:, two]
+        rel_v = velocity[:, one] - velocity[:, two]
+        reach = self.radius[:, one] + self.radius[:, two]
+        pair = active[:, one] & active[:, two]
         touch = first_contact_time(rel_p, rel_v, reach, self.dt)
-        touch = np.where(pair & (touch < np.minimum(arrival[:, :, None], arrival[:, None])), touch, np.inf)
-        hit = touch.min(axis=2)
-        closest = min_distance_in_step(rel_p, rel_v, self.dt)
+        touch = np.where(pair & (touch < np.minimum(arrival[:, one], arrival[:, two])), touch, np.inf)
+        closest = np.where(pair, min_distance_in_step(rel_p, rel_v, self.dt), np.inf)
+        hit = touch[:, self._pairs_of].min(axis=2, initial=np.inf)
         self.min_separation = np.minimum(self.min_separation,
-                                         np.where(pair, closest, np.inf).min(axis=2))
-        gap = np.where(pair, closest - reach, np.inf).min(axis=2)
+                                         closest[:, self._pairs_of].min(axis=2, initial=np.inf))
+        gap = (closest - reach)[:, self._pairs_of].min(axis=2, initial=np.inf)
         if len(self._obst_r):
             rel_o = self.position[:, :, None] - self._obst_xy
             vel_o = np.broadcast_to(velocity[:, :, None], rel_o.shape)
