@@ -165,10 +165,10 @@ def test_bridge_flies_the_emulated_vehicle_where_cmd_vel_says(tmp_path, autopilo
 
 
 @pytest.mark.parametrize("args,needle", [
-    (["-r", "__ns:=/uav0", "-p", "connection_url:=bogus://x"], "connection URL 'bogus://x' not understood"),
-    (["-r", "__ns:=/uav0", "-p", "autopilot:=betaflight"], "autopilot 'betaflight' unknown"),
+    (["-r", "__ns:=/uav0", "-p", "connection_url:=bogus://x"], "parameter connection_url: connection URL 'bogus://x' not understood"),
+    (["-r", "__ns:=/uav0", "-p", "autopilot:=betaflight"], "parameter autopilot: 'betaflight' unknown"),
     (["-r", "__ns:=/robot", "-p", "connection_url:=udpin:127.0.0.1:0"], "is not a UAV's"),
-    (["-r", "__ns:=/uav1", "-p", "origin:=[1.0, 2.0]"], "origin [1.0, 2.0] must be three finite numbers"),
+    (["-r", "__ns:=/uav1", "-p", "origin:=[1.0, 2.0]"], "parameter origin: [1.0, 2.0] must be three finite numbers"),
 ])
 def test_bad_parameters_stop_the_bridge_with_one_line(tmp_path, args, needle):
     domain = Domain()
@@ -177,6 +177,6 @@ def test_bad_parameters_stop_the_bridge_with_one_line(tmp_path, args, needle):
         proc = domain.node("uav_mavlink_bridge", "mavlink_bridge", args, log)
         assert proc.wait(60) == 2
         text = log.read_text()
-        assert needle in text and "Traceback" not in text, text
+        assert needle in text.strip().splitlines()[-1] and "Traceback" not in text, text
     finally:
         domain.close()

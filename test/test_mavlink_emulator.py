@@ -129,7 +129,7 @@ def test_ardupilot_guided_arm_takeoff(vehicle):
 
 
 @pytest.mark.parametrize("args,needle", [
-    (["--url", "bogus"], "connection URL 'bogus' not understood"),
+    (["--url", "bogus"], "--url: connection URL 'bogus' not understood"),
     (["--url", "udpin:203.0.113.1:14540"], "cannot open"),    # not an address of this host
     (["--autopilot", "betaflight"], "invalid choice: 'betaflight'"),
     (["--tau", "-1"], "expected a number > 0"),
@@ -141,4 +141,4 @@ def test_bad_options_are_one_clear_line(tmp_path, args, needle):
     proc = start_emulator(args, log)
     assert proc.wait(30) == 2
     text = log.read_text()
-    assert needle in text and "Traceback" not in text, text
+    assert needle in text.strip().splitlines()[-1] and "Traceback" not in text, text

@@ -111,17 +111,17 @@ class MavlinkBridgeNode(Node):
         self.max_age = params.declare(self, "max_age", 2.0, "cmd_vel stamp check, s", params.positive)
 
         if self.autopilot not in modes.AUTOPILOTS:
-            raise SystemExit(f"{PROG}: error: autopilot {self.autopilot!r} unknown (px4 or ardupilot)")
+            raise SystemExit(f"{PROG}: error: parameter autopilot: {self.autopilot!r} unknown (px4 or ardupilot)")
         self.origin = _origin(origin_value)
         if self.origin is None:
-            raise SystemExit(f"{PROG}: error: origin {origin_value!r} must be three finite numbers [x, y, z]")
+            raise SystemExit(f"{PROG}: error: parameter origin: {origin_value!r} must be three finite numbers [x, y, z]")
         if takeoff_altitude <= self.origin[2] + MIN_TAKEOFF_HEIGHT_M:
-            raise SystemExit(f"{PROG}: error: takeoff_altitude {takeoff_altitude:g} m is not above the "
+            raise SystemExit(f"{PROG}: error: parameter takeoff_altitude: {takeoff_altitude:g} m is not above the "
                              f"origin's z {self.origin[2]:g} m by {MIN_TAKEOFF_HEIGHT_M:g} m")
         try:
             self.conn = link.open_link(url, source_system, link.BRIDGE_COMPONENT)
         except link.LinkError as exc:
-            raise SystemExit(f"{PROG}: error: {exc}") from None
+            raise SystemExit(f"{PROG}: error: parameter connection_url: {exc}") from None
         fence = safety.Fence.around(scenario.area, fence_margin)
         self.core = BridgeCore(BridgeConfig(self.autopilot, self.origin, takeoff_altitude,
                                             scenario.uav.max_speed_mps, fence, cmd_timeout, link_timeout,

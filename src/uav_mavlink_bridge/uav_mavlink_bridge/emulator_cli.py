@@ -171,7 +171,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         conn = open_link(args.url, args.system_id, mavlink.MAV_COMP_ID_AUTOPILOT1)
     except LinkError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        print(f"{PROG}: error: --url: {exc}", file=sys.stderr)
         return 2
     stopping = []
     for sig in (signal.SIGINT, signal.SIGTERM):
