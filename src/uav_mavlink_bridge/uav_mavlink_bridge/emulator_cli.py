@@ -47,7 +47,7 @@ def _positive(text: str) -> float:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0].replace("``", ""))
     p.add_argument("--url", default="udpout:127.0.0.1:14540",
                    help="pymavlink connection URL (default udpout:127.0.0.1:14540, as PX4 SITL)")
     p.add_argument("--system-id", type=int, default=1, choices=range(1, 256), metavar="1..255",
