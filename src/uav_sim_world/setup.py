@@ -29,6 +29,7 @@ setup(
     entry_points={
         'console_scripts': [
             'sim_world_node = uav_sim_world.sim_world_node:main',
+            'referee_node = uav_sim_world.referee_node:main',
         ],
     },
 )

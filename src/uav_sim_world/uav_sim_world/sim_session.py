@@ -105,23 +105,29 @@ class SimSession:
 
     def record(self) -> dict:
         """Everything a run report, a plot or a parity check needs (JSON-serialisable)."""
-        w = self.world
-        return {
-            "scenario": self.scenario.name,
-            "scenario_source": self.scenario.source,
-            "seed": int(self.case.seed),
-            "case": self.case.kind,
-            "uavs": self.agents,
-            "step_s": w.dt,
-            "steps": w.step_index,
-            "starts": self.case.starts.tolist(),
-            "goals": self.case.goals.tolist(),
-            "positions": np.stack(w.trajectory)[:, 0].tolist(),
-            "outcomes": [Outcome(int(o)).name.lower() for o in w.outcome[0]],
-            "end_time_s": w.end_time[0].tolist(),
-            "straight_time_s": w.straight_time[0].tolist(),
-            "min_separation_m": w.min_separation[0].tolist(),
-            "disconnected_checks": w.disconnected_checks[0].tolist(),
-            "held_steps": self.held.tolist(),
-            "commanded_steps": self.commanded.tolist(),
-        }
+        return flight_record(self.scenario, self.case, self.world, self.held, self.commanded)
+
+
+def flight_record(scenario: Scenario, case: Case, world: BatchedWorld, held: np.ndarray,
+                  commanded: np.ndarray) -> dict:
+    """The run record of a one-episode world (the simulator's and the referee's alike)."""
+    w = world
+    return {
+        "scenario": scenario.name,
+        "scenario_source": scenario.source,
+        "seed": int(case.seed),
+        "case": case.kind,
+        "uavs": case.agents,
+        "step_s": w.dt,
+        "steps": w.step_index,
+        "starts": case.starts.tolist(),
+        "goals": case.goals.tolist(),
+        "positions": np.stack(w.trajectory)[:, 0].tolist(),
+        "outcomes": [Outcome(int(o)).name.lower() for o in w.outcome[0]],
+        "end_time_s": w.end_time[0].tolist(),
+        "straight_time_s": w.straight_time[0].tolist(),
+        "min_separation_m": w.min_separation[0].tolist(),
+        "disconnected_checks": w.disconnected_checks[0].tolist(),
+        "held_steps": np.asarray(held).tolist(),
+        "commanded_steps": np.asarray(commanded).tolist(),
+    }

@@ -132,6 +132,22 @@ class BatchedWorld:
                                          self.max_speed, self.max_turn)
         velocity = np.where(active[..., None], velocity, 0.0)
         self.heading = np.where(active, heading, self.heading)
+        return self._advance(velocity, measured_sinr_db=None)
+
+    def track(self, position: np.ndarray, sinr_db: np.ndarray) -> StepReport:
+        """Judge one Δt of motion observed from outside (B, J, 2 positions at the step's end, and
+        the SINR measured there; NaN: none) by the rules of ``step``: no limits applied, the
+        displacement is the velocity, the measurement replaces the world's own draw."""
+        active = self.active
+        velocity = np.where(active[..., None], (np.asarray(position, float) - self.position) / self.dt, 0.0)
+        moving = active & (np.hypot(velocity[..., 0], velocity[..., 1]) > 1e-9)
+        self.heading = np.where(moving, np.arctan2(velocity[..., 1], velocity[..., 0]), self.heading)
+        return self._advance(velocity, measured_sinr_db=np.asarray(sinr_db, dtype=float))
+
+    def _advance(self, velocity: np.ndarray, measured_sinr_db: np.ndarray | None) -> StepReport:
+        """The step's rules on executed velocities: arrivals and contacts inside the step, the
+        move, the SINR (drawn, or ``measured_sinr_db``), connectivity checks, the stuck limit."""
+        active = self.active
         t0 = self.time_s
         arrival = first_contact_time(self.position - self.goal, velocity, self.radius, self.dt)
         arrival = np.where(active, arrival, np.inf)
@@ -147,10 +163,13 @@ class BatchedWorld:
         self.end_time = np.where(succeeded | collided, t0 + event_time, self.end_time)
         self.step_index += 1
         still = active & (events == Outcome.FLYING)
-        sinr, serving = self.radio.measure_episodes(self.position, self.fading, self.step_index, still)
         self.sinr_db, self.serving = self.sinr_db.copy(), self.serving.copy()
-        self.sinr_db[still] = to_db(sinr)
-        self.serving[still] = serving
+        if measured_sinr_db is None:
+            sinr, serving = self.radio.measure_episodes(self.position, self.fading, self.step_index, still)
+            self.sinr_db[still] = to_db(sinr)
+            self.serving[still] = serving
+        else:
+            self.sinr_db[still] = measured_sinr_db[still]
         if self.step_index % self.check_every == 0:
             lost = still & (self.sinr_db < self.scenario.radio.sinr_threshold_db)
             self.disconnected_checks += lost

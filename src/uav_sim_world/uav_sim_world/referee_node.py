@@ -1,0 +1,167 @@
+"""``ros2 run uav_sim_world referee_node``: the world's judge and clock when autopilots fly, not the sim.
+
+With the MAVLink backend nothing simulates the UAVs, yet the run needs what the simulator gave:
+the case's goals (``/uav<i>/goal``, latched), a clock (``/clock``: wall seconds since the node
+started, published every ``clock_period``, so every node runs ``use_sim_time`` as against the
+simulator and the policy nodes' command lines stay the same), and outcomes (``/world/outcomes``,
+latched) judged by the simulator's own rules (``Referee`` over ``BatchedWorld.track``) from each
+UAV's odometry and measured SINR. The flight starts once every UAV's odometry shows it within
+``altitude_tolerance`` of the flight altitude and every UAV's ``cmd_vel`` has a publisher (its
+policy node is up); when every UAV has finished the node writes the run record (the simulator's
+format) and exits.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+
+from uav_msgs_py import conversions, params, qos, topics
+from uav_msgs_py.node_main import declare_executor, run_nodes
+from uav_msgs_py.origins import OdomOrigins
+from uav_msgs_py.outcomes import Outcome
+from uav_msgs_py.scenario import ScenarioError, load_scenario
+from uav_msgs_py.validation import BadMessage, Throttle
+from uav_sim_world.cases import KINDS, SPLITS, CaseError, CaseGenerator
+from uav_sim_world.referee import Referee
+from uav_sim_world.run_record import write_record
+
+PROG = "referee_node"
+
+
+class RefereeNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__(PROG, **kwargs)
+        self.throttle = Throttle(self.get_logger().warning)
+        declare_executor(self)
+        scenario_name = params.declare(self, "scenario", "paper", "shipped scenario name or YAML path")
+        uavs = params.declare(self, "uavs", 2, "number of UAVs (namespaces uav0..uav<N-1>)",
+                              lambda v: None if 1 <= v <= 1000 else "must be in 1..1000")
+        seed = params.declare(self, "seed", SPLITS["test"][0], "case seed: the goals", params.non_negative)
+        kind = params.declare(self, "case", "random", f"case generator: {', '.join(KINDS)}",
+                              params.one_of(*KINDS))
+        self.clock_period = params.declare(self, "clock_period", 0.01, "wall s between /clock messages",
+                                           params.positive)
+        self.tolerance = params.declare(self, "altitude_tolerance", 2.0,
+                                        "m: a UAV this close to the flight altitude is airborne",
+                                        params.positive)
+        late_s = params.declare(self, "late", 1.0, "s a step waits for a UAV's odometry before it "
+                                "is judged on the last one, extrapolated", params.positive)
+        ends_flight = params.declare(self, "disconnection_ends_flight", True,
+                                     "a disconnection ends the UAV's flight (as in the paper)")
+        self.record_path = params.declare(self, "record", "", "write the run record (JSON) here")
+        self.exit_when_done = params.declare(self, "exit_when_done", True, "exit when every UAV has finished")
+        try:
+            self.scenario = load_scenario(scenario_name)
+            case = CaseGenerator(self.scenario).make(kind, uavs, seed)
+        except (ScenarioError, CaseError, ValueError) as exc:
+            raise SystemExit(f"{PROG}: error: {exc}") from None
+        self.referee = Referee(self.scenario, case, ends_flight, late_s)
+        self.altitude = self.scenario.uav.altitude_m
+        self.ns = [topics.uav_ns(j) for j in range(uavs)]
+        self.origins = OdomOrigins(self, self.throttle)
+        self.altitudes = np.full(uavs, np.nan)
+        self.clock_pub = self.create_publisher(ClockMsg, topics.CLOCK, qos.CLOCK_PUB)
+        self.outcome_pub = self.create_publisher(DiagnosticArray, topics.OUTCOMES, qos.LATCHED)
+        self.goal_pub = [self.create_publisher(PoseStamped, topics.uav_topic(j, topics.GOAL), qos.LATCHED)
+                         for j in range(uavs)]
+        for j in range(uavs):
+            self.origins.watch(j)
+            self.create_subscription(Odometry, topics.uav_topic(j, topics.ODOM),
+                                     lambda msg, j=j: self.on_odom(j, msg), qos.SENSOR_SUB)
+            self.create_subscription(DiagnosticArray, topics.uav_topic(j, topics.SINR),
+                                     lambda msg, j=j: self.on_sinr(j, msg), qos.SENSOR_SUB)
+            self.goal_pub[j].publish(conversions.goal_msg(0.0, case.goals[j], self.altitude))
+        self.started_wall = time.monotonic()
+        self.finished = False
+        self.publish_outcomes()
+        self.create_timer(self.clock_period, self.on_tick, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(f"{self.scenario.name}: judging {uavs} UAVs, case {kind} seed {seed}; "
+                               f"waiting for every UAV at {self.altitude:g} m")
+
+    def now_s(self) -> float:
+        return time.monotonic() - self.started_wall
+
+    def on_odom(self, j: int, msg: Odometry) -> None:
+        try:
+            odom = conversions.odometry_to_state(msg, self.ns[j], self.origins.table)
+        except BadMessage as exc:
+            self.throttle.report(f"odom{j}", f"/{self.ns[j]}/odom: ignored: {exc}")
+            return
+        self.altitudes[j] = odom.altitude
+        self.referee.add_odometry(j, odom.stamp_s, odom.position, odom.velocity)
+
+    def on_sinr(self, j: int, msg: DiagnosticArray) -> None:
+        try:
+            reading = conversions.sinr_from_msg(msg)
+        except BadMessage as exc:
+            self.throttle.report(f"sinr{j}", f"/{self.ns[j]}/sinr: ignored: {exc}")
+            return
+        self.referee.add_sinr(j, reading.stamp_s, reading.sinr_db)
+
+    def on_tick(self) -> None:
+        now = self.now_s()
+        self.clock_pub.publish(conversions.clock_msg(now))
+        if self.finished:
+            return
+        if self.referee.start_s is None:
+            commanded = all(self.count_publishers(topics.uav_topic(j, topics.CMD_VEL)) >= 1
+                            for j in range(len(self.ns)))
+            if commanded and np.all(np.abs(self.altitudes - self.altitude) <= self.tolerance):
+                self.referee.begin(now)
+                self.get_logger().info(f"every UAV airborne: the flight starts at t = {now:.2f} s")
+            return
+        while self.referee.due(now):
+            report = self.referee.judge()
+            ended = np.flatnonzero(report.events[0] != Outcome.FLYING)
+            for j in ended:
+                w = self.referee.world
+                self.get_logger().info(f"{self.ns[j]}: {Outcome(int(report.events[0, j])).name.lower()} "
+                                       f"at t = {w.end_time[0, j]:.2f} s of the flight")
+            if ended.size:
+                self.publish_outcomes()
+            if self.referee.world.done:
+                self.finish()
+                return
+
+    def publish_outcomes(self) -> None:
+        w = self.referee.world
+        rows = [conversions.OutcomeRow(j, Outcome(int(w.outcome[0, j])).name.lower(),
+                                       float(w.end_time[0, j]), float(w.straight_time[0, j]))
+                for j in range(len(self.ns))]
+        self.outcome_pub.publish(conversions.outcomes_msg(self.now_s(), rows))
+
+    def finish(self) -> None:
+        self.finished = True
+        summary = ", ".join(f"{ns} {Outcome(int(o)).name.lower()}"
+                            for ns, o in zip(self.ns, self.referee.world.outcome[0]))
+        self.get_logger().info(f"all UAVs finished: {summary}")
+        if self.record_path:
+            record = self.referee.record()
+            record.update(step_mode="realtime", backend="mavlink", wall_time_s=self.now_s(),
+                          parameters={name: p.value for name, p in sorted(self._parameters.items())})
+            write_record(self.record_path, record)
+            self.get_logger().info(f"run record written to {self.record_path}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    nodes: list[RefereeNode] = []
+
+    def build():
+        nodes.append(RefereeNode())
+        return nodes
+
+    return run_nodes(build, argv, done=lambda: bool(nodes) and nodes[0].finished
+                     and nodes[0].exit_when_done, linger_s=0.5)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
