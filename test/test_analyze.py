@@ -67,17 +67,18 @@ def write_synthetic_bag(path: Path) -> None:
 
     covered = np.zeros((8, 10), dtype=bool)
     covered[:, :6] = True
-    put("/coverage", "nav_msgs/msg/OccupancyGrid", conversions.occupancy_grid(0.0, -10.0, -10.0, 5.0, covered), 0,
-        qos.LATCHED)
-    put("/gbs", "geometry_msgs/msg/PoseArray", conversions.gbs_msg(0.0, np.array([[0.0, 30.0], [25.0, -5.0]]), 25.0),
-        0, qos.LATCHED)
-    put("/uav1/odom_origin", "geometry_msgs/msg/TransformStamped", conversions.odom_origin_msg("uav1", 0.0, ORIGIN1),
-        0, qos.LATCHED)
+    grid = conversions.occupancy_grid(0.0, -10.0, -10.0, 5.0, covered)
+    put("/coverage", "nav_msgs/msg/OccupancyGrid", grid, 0, qos.LATCHED)
+    gbs = conversions.gbs_msg(0.0, np.array([[0.0, 30.0], [25.0, -5.0]]), 25.0)
+    put("/gbs", "geometry_msgs/msg/PoseArray", gbs, 0, qos.LATCHED)
+    origin = conversions.odom_origin_msg("uav1", 0.0, ORIGIN1)
+    put("/uav1/odom_origin", "geometry_msgs/msg/TransformStamped", origin, 0, qos.LATCHED)
     for j in END:
-        put(f"/uav{j}/goal", "geometry_msgs/msg/PoseStamped", conversions.goal_msg(0.0, uav_xy(j, STEPS * DT), 50.0), 0,
-            qos.LATCHED)
+        goal = conversions.goal_msg(0.0, uav_xy(j, STEPS * DT), 50.0)
+        put(f"/uav{j}/goal", "geometry_msgs/msg/PoseStamped", goal, 0, qos.LATCHED)
     flying = [conversions.OutcomeRow(j, "flying", math.nan, END[j][2]) for j in END]
-    put("/world/outcomes", "diagnostic_msgs/msg/DiagnosticArray", conversions.outcomes_msg(0.0, flying), 0, qos.LATCHED)
+    put("/world/outcomes", "diagnostic_msgs/msg/DiagnosticArray", conversions.outcomes_msg(0.0, flying), 0,
+        qos.LATCHED)
     last1 = int(END[1][1] / DT)
     for k in range(STEPS):
         t = k * DT
@@ -137,10 +138,11 @@ def test_tracks_are_in_map_with_one_sample_per_stamp(synthetic):
     for j, table in rows.items():
         for row in table:
             if row["x_m"]:
-                np.testing.assert_allclose([float(row["x_m"]), float(row["y_m"])], uav_xy(j, float(row["t_s"])),
-                                           atol=1e-9)
+                xy = [float(row["x_m"]), float(row["y_m"])]
+                np.testing.assert_allclose(xy, uav_xy(j, float(row["t_s"])), atol=1e-9)
     assert [float(r["t_s"]) for r in rows[0]] == [k * DT for k in range(STEPS)]
-    assert report["uavs"][0]["path_length_m"] == pytest.approx(np.linalg.norm(uav_xy(0, (STEPS - 1) * DT) - uav_xy(0, 0)))
+    flown = np.linalg.norm(uav_xy(0, (STEPS - 1) * DT) - uav_xy(0, 0))   # a straight line
+    assert report["uavs"][0]["path_length_m"] == pytest.approx(flown)
 
 
 def test_min_separation_is_the_closest_approach_between_samples(synthetic):
@@ -221,17 +223,20 @@ def test_a_recorded_lockstep_run_gives_the_launchers_outcomes_and_rates(tmp_path
     for name in ("/clock", "/world/outcomes", "/gbs", "/coverage", "/tf", "/tf_static",
                  *(f"/uav{j}/{t}" for j in range(3) for t in ("odom", "sinr", "goal", "cmd_vel"))):
         assert topics.get(name, 0) > 0, f"{name} missing from the bag: {topics}"
-    # from step 0 on: every odometry stamp has its SINR and the command answering it in the bag
+    # from step 0 on: every odometry stamp has the command answering it in the bag (lockstep: the
+    # simulator waited for each one); SINR only where the cellular node measured (under load it
+    # drops odometry older than its max_age, and lockstep policies do not wait for SINR)
     stamps = _header_stamps(bag)
+    record = read_record(tmp_path / "run" / "record.json")
     for j in range(3):
         odom = stamps[f"/uav{j}/odom"]
-        assert stamps[f"/uav{j}/sinr"] == odom and stamps[f"/uav{j}/cmd_vel"] == odom, j
-        assert min(odom) == 0
+        assert min(odom) == 0 and stamps[f"/uav{j}/sinr"] <= odom, j
+        if record["held_steps"][j] == 0:
+            assert stamps[f"/uav{j}/cmd_vel"] == odom, j
     out = subprocess.run([str(BIN / "uav-analyze"), str(bag), "--json", str(tmp_path / "a.json")],
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     report = json.loads((tmp_path / "a.json").read_text())
-    record = read_record(tmp_path / "run" / "record.json")
     assert [u["outcome"] for u in report["uavs"]] == record["outcomes"]
     assert [u["end_time_s"] for u in report["uavs"]] == record["end_time_s"]
     assert [u["straight_time_s"] for u in report["uavs"]] == record["straight_time_s"]
@@ -247,7 +252,8 @@ def test_a_recorded_lockstep_run_gives_the_launchers_outcomes_and_rates(tmp_path
     printed = re.search(rates, proc.stdout)
     assert printed and printed.group(0) == re.search(rates, out.stdout).group(0), (proc.stdout, out.stdout)
     for j, outcome in enumerate(record["outcomes"]):
-        assert re.search(rf"^uav{j} +{outcome}", proc.stdout, re.M) and re.search(rf"^uav{j} +{outcome}", out.stdout, re.M)
+        row = re.compile(rf"^uav{j} +{outcome}", re.M)
+        assert row.search(proc.stdout) and row.search(out.stdout), j
 
 
 def test_a_recorded_loop_run_gives_every_finished_cases_outcomes_and_the_loop_rates(tmp_path):
@@ -255,8 +261,8 @@ def test_a_recorded_loop_run_gives_every_finished_cases_outcomes_and_the_loop_ra
     from ros_support import launch
 
     bag = tmp_path / "bag"
-    proc = launch(tmp_path / "run", "--uavs", "2", "--lockstep", "--policy", "orca", "--loop", "--duration", "16",
-                  "--record", str(bag))
+    proc = launch(tmp_path / "run", "--uavs", "2", "--lockstep", "--policy", "orca", "--loop",
+                  "--duration", "16", "--record", str(bag))
     assert proc.returncode == 0, proc.stdout + proc.stderr
     finished = read_record(tmp_path / "run" / "record.json")["episodes"]
     assert len(finished) >= 2, "the loop flew fewer than two cases: nothing to tell apart"

@@ -23,7 +23,7 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from ros_support import ROOT, Domain  # noqa: E402
+from ros_support import Domain  # noqa: E402
 from rosbags.rosbag2 import Reader  # noqa: E402
 from rosbags.typesys import Stores, get_typestore  # noqa: E402
 
@@ -78,7 +78,8 @@ rclpy.shutdown()
 
 def test_offered_qos_goes_into_the_metadata_and_the_subscription_matches_it():
     latched, sensor = bag_qos(qos.LATCHED), bag_qos(qos.SENSOR_PUB)
-    assert (latched.reliability.name, latched.durability.name, latched.depth) == ("RELIABLE", "TRANSIENT_LOCAL", 1)
+    assert (latched.reliability.name, latched.durability.name, latched.depth) == \
+        ("RELIABLE", "TRANSIENT_LOCAL", 1)
     assert (sensor.history.name, sensor.depth, sensor.durability.name) == ("KEEP_LAST", 10, "VOLATILE")
     # every publisher reliable and latched: so is the request (latched history delivered)
     assert subscription_qos([latched, latched]) == subscription_qos([latched])
@@ -95,13 +96,18 @@ def _cdr(msg) -> bytes:
     return serialize_message(msg)
 
 
+def _odom(ns: str, t: float, x: float, y: float = 0.0, yaw: float = 0.0) -> bytes:
+    """CDR of the odometry the simulator publishes (pose in map, 2 m/s forward)."""
+    return _cdr(conversions.odometry_msg(ns, t, (x, y), 50.0, yaw, (2.0, 0.0)))
+
+
 def _transforms(raw: bytes) -> list:
     return STORE.deserialize_cdr(raw, TF_TYPE).transforms
 
 
 def test_tf_from_map_posed_odometry_is_the_pose_below_an_identity_static():
     tf = TfBuilder()
-    out = tf.on_odometry("/uav2/odom", _cdr(conversions.odometry_msg("uav2", 1.5, (12.0, -4.0), 50.0, 0.7, (1, 0))))
+    out = tf.on_odometry("/uav2/odom", _odom("uav2", 1.5, 12.0, -4.0, 0.7))
     assert [topic for topic, _ in out] == [TF_STATIC, TF]
     (static,) = _transforms(out[0][1])
     assert (static.header.frame_id, static.child_frame_id) == ("map", "uav2/odom")
@@ -115,7 +121,7 @@ def test_tf_from_map_posed_odometry_is_the_pose_below_an_identity_static():
     q = dynamic.transform.rotation
     assert (q.x, q.y, q.z, q.w) == pytest.approx(conversions.frames.yaw_to_quaternion(0.7))
     # the static transform goes out once per UAV, the dynamic one with every message
-    again = tf.on_odometry("/uav2/odom", _cdr(conversions.odometry_msg("uav2", 2.0, (13.0, -4.0), 50.0, 0.7, (1, 0))))
+    again = tf.on_odometry("/uav2/odom", _odom("uav2", 2.0, 13.0, -4.0, 0.7))
     assert [topic for topic, _ in again] == [TF]
 
 
@@ -134,7 +140,7 @@ def test_tf_from_odom_posed_odometry_uses_the_announced_origin():
     p = dynamic.transform.translation
     assert (p.x + origin[0], p.y + origin[1], p.z + origin[2]) == (35.0, 41.0, 50.0)
     # a second UAV's static transform joins the first on the latched topic
-    out = dict(tf.on_odometry("/uav0/odom", _cdr(conversions.odometry_msg("uav0", 0.5, (1.0, 2.0), 50.0, 0.0, (1, 0)))))
+    out = dict(tf.on_odometry("/uav0/odom", _odom("uav0", 0.5, 1.0, 2.0)))
     assert [s.child_frame_id for s in _transforms(out[TF_STATIC])] == ["uav0/odom", "uav1/odom"]
 
 
@@ -145,7 +151,7 @@ def test_recorder_core_writes_a_version_9_mcap_bag(tmp_path):
     rec.add_topic("/world/outcomes", "diagnostic_msgs/msg/DiagnosticArray", [bag_qos(qos.LATCHED)])
     sent = 25
     for k in range(sent):
-        rec.write("/uav0/odom", _cdr(conversions.odometry_msg("uav0", 0.5 * k, (k, 0.0), 50.0, 0.0, (2, 0))), 1000 + k)
+        rec.write("/uav0/odom", _odom("uav0", 0.5 * k, k), 1000 + k)
         if k == 10:
             rec.flush()
     rec.write("/world/outcomes", _cdr(conversions.outcomes_msg(0.0, [])), 2000)
@@ -175,7 +181,7 @@ def test_reindex_keeps_every_flushed_chunk_and_drops_a_partial_tail(tmp_path):
     k = 0
     for n in (*flushed, pending):
         for _ in range(n):
-            rec.write("/uav0/odom", _cdr(conversions.odometry_msg("uav0", 0.5 * k, (k, 0.0), 50.0, 0.0, (2, 0))), k)
+            rec.write("/uav0/odom", _odom("uav0", 0.5 * k, k), k)
             k += 1
         if n != pending:
             rec.flush()
@@ -240,7 +246,8 @@ def _stamps(bag: Path) -> dict[str, list[float]]:
     return out
 
 
-@pytest.mark.parametrize("sig,steps", [(signal.SIGINT, 500), (signal.SIGTERM, 120)], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("sig,steps", [(signal.SIGINT, 500), (signal.SIGTERM, 120)],
+                         ids=["SIGINT", "SIGTERM"])
 def test_every_message_is_recorded_and_the_signal_closes_the_bag(tmp_path, sig, steps):
     domain = Domain()
     bag, log = tmp_path / "bag", tmp_path / "recorder.log"

@@ -140,7 +140,8 @@ def report(flight: Flight) -> dict:
         tracks = {u: t for u, t in tracks.items() if t.t.size or t.sinr_t.size}
         seps = min_separations(tracks)
         for u in sorted(set(tracks) | set(episode.outcomes)):
-            rows.append({"episode": n, **uav_row(u, episode.outcomes.get(u), tracks.get(u), seps.get(u, math.inf))})
+            row = uav_row(u, episode.outcomes.get(u), tracks.get(u), seps.get(u, math.inf))
+            rows.append({"episode": n, **row})
     unfinished = {r["episode"] for r in rows if r["outcome"] == "flying"}
     counted = [r for r in rows if r["episode"] not in unfinished] or rows
     codes = np.array([Outcome[r["outcome"].upper()] for r in counted], dtype=np.int8)

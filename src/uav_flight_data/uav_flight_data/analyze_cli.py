@@ -18,7 +18,8 @@ from pathlib import Path
 from uav_flight_data.analysis import report as make_report
 from uav_flight_data.flight import BagError, Flight, read_flight
 
-CSV_COLUMNS = ("t_s", "x_m", "y_m", "yaw_rad", "vx_mps", "vy_mps", "sinr_db", "serving_gbs", "below_threshold")
+CSV_COLUMNS = ("t_s", "x_m", "y_m", "yaw_rad", "vx_mps", "vy_mps", "sinr_db", "serving_gbs",
+               "below_threshold")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -26,7 +27,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("bag", type=Path, help="rosbag2 bag directory (flight_recorder or ros2 bag record)")
     p.add_argument("--json", type=Path, help="write the report as JSON here")
     p.add_argument("--png", type=Path, metavar="DIR", help="write trajectories.png and sinr.png here")
-    p.add_argument("--csv", type=Path, metavar="DIR", help="write uav<i>.csv (odometry and SINR per stamp) here")
+    p.add_argument("--csv", type=Path, metavar="DIR",
+                   help="write uav<i>.csv (odometry and SINR per stamp) here")
     return p
 
 
@@ -44,10 +46,12 @@ def table(report: dict) -> str:
         lines.append((f"{row['episode']:<4} " if cases else "") +
                      f"uav{row['uav']:<3} {row['outcome']:<14} {_fmt(row['end_time_s'], '7.2f'):>7} "
                      f"{_fmt(row['straight_time_s'], '10.2f'):>10} {_fmt(row['extra_time_s'], '8.2f'):>8} "
-                     f"{_fmt(row['min_separation_m'], '9.2f'):>9} {disc:>7.2f} {_fmt(row['sinr_min_db'], '8.2f'):>8}")
+                     f"{_fmt(row['min_separation_m'], '9.2f'):>9} {disc:>7.2f} "
+                     f"{_fmt(row['sinr_min_db'], '8.2f'):>8}")
     lines.append(f"SR {_fmt(report['success_rate'], '.3f')}  CR {_fmt(report['collision_rate'], '.3f')}  "
-                 f"DR {_fmt(report['disconnection_rate'], '.3f')}  stuck {_fmt(report['stuck_rate'], '.3f')}  "
-                 f"AMT {_fmt(report['amt_s'], '.2f')} s  min separation {_fmt(report['min_separation_m'], '.2f')} m  "
+                 f"DR {_fmt(report['disconnection_rate'], '.3f')}  "
+                 f"stuck {_fmt(report['stuck_rate'], '.3f')}  AMT {_fmt(report['amt_s'], '.2f')} s  "
+                 f"min separation {_fmt(report['min_separation_m'], '.2f')} m  "
                  f"({report['agents']} UAVs, {report['episodes']} case"
                  f"{'s' if report['episodes'] != 1 else ''}, bag {report['bag']})")
     return "\n".join(lines)

@@ -47,7 +47,8 @@ def save_trajectories(flight: Flight, report: dict, path: Path) -> Path:
     ax.set_aspect("equal")
     ax.set_xlabel("x (m, map)")
     ax.set_ylabel("y (m, map)")
-    ax.set_title(f"{report['agents']} UAVs: SR {_pct(report['success_rate'])}, CR {_pct(report['collision_rate'])}, "
+    ax.set_title(f"{report['agents']} UAVs: SR {_pct(report['success_rate'])}, "
+                 f"CR {_pct(report['collision_rate'])}, "
                  f"DR {_pct(report['disconnection_rate'])} (yellow: covered; o start, * goal)")
     ax.legend(loc="upper right", fontsize=8, framealpha=0.85)
     return _save(fig, path)
@@ -60,7 +61,8 @@ def save_sinr(flight: Flight, path: Path) -> Path:
                              sharex=True, squeeze=False)
     for ax, track in zip(axes[:, 0], tracks):
         ax.plot(track.sinr_t, track.sinr_db, lw=1.2, label="SINR")
-        ax.axhline(track.threshold_db, color="red", ls="--", lw=1, label=f"threshold {track.threshold_db:g} dB")
+        ax.axhline(track.threshold_db, color="red", ls="--", lw=1,
+                   label=f"threshold {track.threshold_db:g} dB")
         for spell in disconnection_spells(track):
             ax.axvspan(spell.start_s, spell.end_s, color="red", alpha=0.15)
         ax.set_ylabel(f"uav{track.uav} dB")

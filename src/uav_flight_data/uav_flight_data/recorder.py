@@ -12,7 +12,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from rosbags.interfaces import Connection, Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+from rosbags.interfaces import (Connection, Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
+                                QosTime)
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 from uav_flight_data.transforms import ODOMETRY_TYPE, ORIGIN_TYPE, STORE, TF, TF_STATIC, TF_TYPE, TfBuilder
@@ -40,8 +41,7 @@ def known_type(types: list[str]) -> str | None:
 class Recorder:
     """One bag being written: selection, connections, messages, derived transforms."""
 
-    def __init__(self, path: str | Path, pattern: str = "", build_tf: bool = True,
-                 custom_data: dict[str, str] | None = None):
+    def __init__(self, path: str | Path, pattern: str = "", custom_data: dict[str, str] | None = None):
         try:
             self.pattern = re.compile(pattern)
         except re.error as exc:
@@ -53,16 +53,15 @@ class Recorder:
         for key, value in (custom_data or {}).items():
             self.writer.set_custom_data(key, value)
         self.writer.open()
-        self.tf = TfBuilder() if build_tf else None
+        self.tf = TfBuilder()
         self.connections: dict[str, Connection] = {}
         self.types: dict[str, str] = {}
         self.closed = False
 
     def selected(self, topic: str) -> bool:
-        """Whether a topic of the graph is to be recorded (``re.search``; the built /tf excluded)."""
-        if self.tf is not None and topic in (TF, TF_STATIC):
-            return False
-        return self.pattern.search(topic) is not None
+        """Whether a topic of the graph is to be recorded (``re.search``; /tf and /tf_static are
+        built here instead, so another publisher's are not recorded)."""
+        return topic not in (TF, TF_STATIC) and self.pattern.search(topic) is not None
 
     def add_topic(self, topic: str, msgtype: str, offered: list[Qos]) -> None:
         """Open the bag's connection for ``topic`` with the publishers' offered QoS."""
@@ -73,8 +72,6 @@ class Recorder:
     def write(self, topic: str, data: bytes, t_ns: int) -> list[tuple[str, bytes]]:
         """Write one received message; returns the transforms derived from it (topic, CDR)."""
         self.writer.write(self.connections[topic], t_ns, data)
-        if self.tf is None:
-            return []
         kind = self.types[topic]
         if kind == ODOMETRY_TYPE and topics.parse_uav_topic(topic, topics.ODOM) is not None:
             derived = self.tf.on_odometry(topic, data)

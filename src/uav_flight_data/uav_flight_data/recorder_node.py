@@ -26,7 +26,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from uav_flight_data.qos_map import bag_qos, subscription_qos
 from uav_flight_data.recorder import TF_QOS, Recorder, RecorderError, known_type
 from uav_flight_data.reindex import RecoveryError, recover
-from uav_flight_data.transforms import TF, TF_STATIC
+from uav_flight_data.transforms import TF_STATIC
 from uav_msgs_py import params, topics
 from uav_msgs_py.node_main import declare_executor, run_nodes
 
@@ -47,6 +47,8 @@ def _rclpy_qos(depth: int, reliable: bool, latched: bool) -> QoSProfile:
 
 
 class FlightRecorder(Node):
+    """The ROS side of ``Recorder``: graph discovery, raw subscriptions, flushing, clean close."""
+
     def __init__(self, overrides: list[Parameter] | None = None):
         super().__init__("flight_recorder", parameter_overrides=overrides or [])
         declare_executor(self)
@@ -103,8 +105,8 @@ class FlightRecorder(Node):
             cls = message_class(msgtype) if msgtype else None
             if cls is None:
                 self.refused.add(topic)
-                self.get_logger().warning(f"{topic}: not recorded: type {', '.join(types)} "
-                                          f"{'not in the Jazzy typestore' if not msgtype else 'does not import'}")
+                why = "does not import" if msgtype else "not in the Jazzy typestore"
+                self.get_logger().warning(f"{topic}: not recorded: type {', '.join(types)} {why}")
                 continue
             offered = [bag_qos(i.qos_profile) for i in infos if i.topic_type == msgtype]
             want = subscription_qos(offered)
