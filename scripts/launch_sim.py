@@ -43,6 +43,8 @@ DOMAIN_RANGE = range(100, 230)
 LOCK_DIR = Path(os.environ.get("UAV_DOMAIN_LOCK_DIR", "/tmp/uav_ros_domains"))
 STOP_GRACE_S = 5.0
 WORLD_NODES = ("sim_world_node", "referee_node")
+MAVLINK_PORT = 14540          # PX4 SITL's first offboard port
+MAVLINK_PORT_BASE = 15000     # isolated runs: 15000 + 32 k for the k-th domain of DOMAIN_RANGE
 """The node whose exit ends the run (it writes the run record)."""
 
 
@@ -228,6 +230,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--vehicle-url", action="append", default=[], metavar="URL",
                    help="mavlink backend: one vehicle's MAVLink URL per UAV, in order (default: "
                         "start an emulated vehicle per UAV on loopback UDP)")
+    p.add_argument("--mavlink-port", type=int, default=0, metavar="PORT",
+                   help="mavlink backend, emulated vehicles: UAV i talks on loopback UDP PORT + i "
+                        "(default: a range of the run's own, from its ROS domain)")
+    p.add_argument("--emulator-arg", action="append", default=[], metavar="OPTION",
+                   help="mavlink backend: an option for every emulated vehicle, e.g. --emulator-arg=--tau=0.1")
     p.add_argument("--record", default="", metavar="DIR",
                    help="record every topic into a rosbag2 (MCAP) bag in DIR")
     p.add_argument("--record-topics", default="", metavar="REGEX", help="with --record: only these topics")
@@ -254,7 +261,8 @@ def launch_config(args: argparse.Namespace, run_dir: Path) -> LaunchConfig:
         policy_params=dict(parse_assignment(a) for a in args.policy_param),
         cellular=not args.no_cellular, record=args.record, record_topics=args.record_topics,
         backend=args.backend, vehicle_urls=tuple(args.vehicle_url), respawn=args.respawn,
-        run_record=str(run_dir / "record.json"), loop=args.loop)
+        run_record=str(run_dir / "record.json"), loop=args.loop,
+        mavlink_port=args.mavlink_port or MAVLINK_PORT, emulator_args=tuple(args.emulator_arg))
 
 
 def stack(args: argparse.Namespace, run_dir: Path, use_ros2: bool | None = None) -> list[Child]:
@@ -274,6 +282,8 @@ def run(args: argparse.Namespace, on_started=None) -> int:
     if not args.no_isolate:
         domain, lock = claim_domain(args.domain_id)
         env = isolated_env(domain, env)
+        # emulated vehicles' UDP ports: a range per claimed domain, so concurrent runs never meet
+        args.mavlink_port = args.mavlink_port or MAVLINK_PORT_BASE + 32 * (domain - DOMAIN_RANGE.start)
     elif args.domain_id is not None:
         env["ROS_DOMAIN_ID"] = str(args.domain_id)
     env.setdefault("PYTHONUNBUFFERED", "1")

@@ -12,6 +12,8 @@
 - The simulator package imports neither the navigator nor torch (AST scan, and importing the
   world and the sim node loads neither).
 - The policy node loads neither the simulator nor the trainer.
+- The MAVLink bridge (uav_mavlink_bridge) imports neither the simulator nor the navigator: it
+  takes the simulator's place for real or emulated vehicles (AST scan).
 - Core modules never import rclpy; only the ROS adapters do. The launch plan is core too.
 """
 
@@ -30,8 +32,10 @@ ROS_ADAPTERS = {
     "uav_msgs_py": {"qos", "conversions", "params", "node_main", "origins"},
     "uav_cellular_model": {"cellular_node"},
     "uav_nav_policy": {"policy_node", "policy_container"},
-    "uav_sim_world": {"sim_world_node"},
+    "uav_sim_world": {"sim_world_node", "referee_node"},
     "uav_bringup": set(),
+    "uav_flight_data": {"recorder_node"},
+    "uav_mavlink_bridge": {"bridge_node", "px4_msgs_adapter"},
 }
 
 
@@ -139,3 +143,13 @@ def test_the_launch_plan_imports_no_node_and_no_heavy_layer():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "", f"the plan loads: {out.stdout.strip()}"
+
+
+def test_bridge_package_imports_neither_the_simulator_nor_the_navigator():
+    """The MAVLink bridge takes the simulator's place: it must not lean on it (or on a policy)."""
+    files = sorted((ROOT / "src" / "uav_mavlink_bridge").rglob("*.py"))
+    assert any(f.name == "bridge_node.py" for f in files)
+    offenders = [f"{f.relative_to(ROOT)}:{line}: {mod}" for f in files for line, mod in imports_of(f)
+                 if _forbidden(mod, "uav_sim_world") or _forbidden(mod, "uav_nav_policy")
+                 or _forbidden(mod, "uav_harness") or _forbidden(mod, "torch")]
+    assert not offenders, "uav_mavlink_bridge imports the simulator or the navigator:\n" + "\n".join(offenders)

@@ -27,14 +27,24 @@ EXPECTED_EXECUTABLES = {
     },
     'uav_sim_world': {
         'sim_world_node': 'uav_sim_world.sim_world_node:main',
+        'referee_node': 'uav_sim_world.referee_node:main',
     },
     'uav_harness': {
         'uav-eval': 'uav_harness.eval_cli:main',
         'uav-train': 'uav_harness.train_cli:main',
     },
     'uav_bringup': {},
+    'uav_flight_data': {
+        'flight_recorder': 'uav_flight_data.recorder_node:main',
+        'uav-analyze': 'uav_flight_data.analyze_cli:main',
+    },
+    'uav_mavlink_bridge': {
+        'mavlink_bridge': 'uav_mavlink_bridge.bridge_node:main',
+        'mavlink_vehicle_emulator': 'uav_mavlink_bridge.emulator_cli:main',
+    },
 }
-NODE_PACKAGES = {'uav_msgs_py', 'uav_cellular_model', 'uav_nav_policy', 'uav_sim_world'}
+NODE_PACKAGES = {'uav_msgs_py', 'uav_cellular_model', 'uav_nav_policy', 'uav_sim_world', 'uav_flight_data',
+                 'uav_mavlink_bridge'}
 """Packages whose code runs inside ROS processes (the harness runs the batched core only)."""
 PACKAGES = sorted(EXPECTED_EXECUTABLES)
 EXES = [(p, e) for p in PACKAGES for e in sorted(EXPECTED_EXECUTABLES[p])]

@@ -51,6 +51,10 @@ class LaunchConfig:
     respawn: bool = True
     run_record: str = ""
     loop: bool = False
+    mavlink_port: int = 14540
+    emulator_args: tuple[str, ...] = ()
+    """mavlink backend: extra options of every emulated vehicle (e.g. ``--tau=0.1``)."""
+    """mavlink backend, emulated vehicles: UAV i's link is loopback UDP port mavlink_port + i."""
 
     def check(self) -> None:
         """Raise PlanError naming the first argument out of range."""
@@ -191,7 +195,12 @@ def plan(config: LaunchConfig) -> list[NodeSpec]:
     common = {"scenario": config.scenario, "executor": config.executor}
     specs: list[NodeSpec] = []
     if config.record:
-        recorder = {"output": str(Path(config.record).resolve()), **common}
+        # odometry_after_commands: the simulator's wait for the recorder covers the commands too;
+        # custom_data: the run's description in the bag, for uav-analyze
+        described = (("policy", config.policy), ("scenario", config.scenario), ("seed", config.seed),
+                     ("case", config.case))
+        recorder = {"output": str(Path(config.record).resolve()), **common, "odometry_after_commands": True,
+                    "custom_data": [f"{k}={v}" for k, v in described]}
         if config.record_topics:
             recorder["topics"] = config.record_topics
         specs.append(NodeSpec("flight_recorder", "uav_flight_data", "flight_recorder",
@@ -214,7 +223,7 @@ def plan(config: LaunchConfig) -> list[NodeSpec]:
         specs.append(NodeSpec("sim_world_node", "uav_sim_world", "sim_world_node",
                               parameters=sim, params_files=files))
     else:
-        specs += mavlink_backend(config, common, files, listeners)
+        specs += mavlink_backend(config, common, files)
     if config.cellular:
         specs.append(NodeSpec("cellular_node", "uav_cellular_model", "cellular_node",
                               parameters={**common, "use_sim_time": True, "seed": config.seed},
@@ -242,8 +251,38 @@ def plan(config: LaunchConfig) -> list[NodeSpec]:
     return specs
 
 
-def mavlink_backend(config: LaunchConfig, common: dict, files: tuple[str, ...],
-                    listeners: int) -> list[NodeSpec]:
-    """The simulator's place taken by autopilots: a referee, and per UAV a bridge (and an
-    emulated vehicle unless real vehicles' URLs are given)."""
-    raise PlanError("backend mavlink is not available yet")
+def mavlink_backend(config: LaunchConfig, common: dict, files: tuple[str, ...]) -> list[NodeSpec]:
+    """The simulator's place taken by autopilots: the referee (goals, clock, outcomes), and per
+    UAV a MAVLink bridge and, unless real vehicles' URLs are given, an emulated vehicle booted
+    hovering at the flight altitude over the case's start (its local origin)."""
+    from uav_msgs_py.scenario import load_scenario
+    from uav_sim_world.cases import CaseGenerator
+
+    scenario = load_scenario(config.scenario)
+    case = CaseGenerator(scenario).make(config.case, config.uavs, config.seed)
+    referee = {**common, "uavs": config.uavs, "seed": config.seed, "case": config.case}
+    if config.run_record:
+        referee["record"] = config.run_record
+    referee.update(config.sim_params)
+    specs = [NodeSpec("referee_node", "uav_sim_world", "referee_node", parameters=referee,
+                      params_files=files)]
+    for i, ((x, y), (gx, gy)) in enumerate(zip(case.starts, case.goals)):
+        origin = [float(x), float(y), 0.0]
+        heading = math.atan2(float(gy - y), float(gx - x))  # facing the goal, as the world starts
+        if config.vehicle_urls:
+            url = config.vehicle_urls[i]
+        else:
+            port = config.mavlink_port + i
+            url = f"udpin:127.0.0.1:{port}"
+            specs.append(NodeSpec(
+                f"vehicle_uav{i}", "uav_mavlink_bridge", "mavlink_vehicle_emulator", ros=False,
+                arguments=("--url", f"udpout:127.0.0.1:{port}", "--system-id", str(i + 1),
+                           "--origin", ",".join(f"{v:g}" for v in origin),
+                           "--heading", repr(heading),
+                           "--airborne", f"{scenario.uav.altitude_m:g}", *config.emulator_args)))
+        specs.append(NodeSpec(
+            f"bridge_uav{i}", "uav_mavlink_bridge", "mavlink_bridge", namespace=topics.uav_ns(i),
+            parameters={**common, "use_sim_time": True, "connection_url": url, "target_system": i + 1,
+                        "origin": origin, "arm_and_takeoff": True},
+            params_files=files))
+    return specs

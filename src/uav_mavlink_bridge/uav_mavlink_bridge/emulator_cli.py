@@ -64,6 +64,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--airborne", type=float, default=0.0, metavar="HEIGHT",
                    help="boot armed and hovering HEIGHT m above the origin (PX4 AUTO.LOITER, Copter GUIDED); "
                         "0 (default): on the ground, disarmed")
+    p.add_argument("--heading", type=float, default=0.0, metavar="RAD",
+                   help="boot heading, map ENU yaw in rad (0: facing east; default 0)")
     p.add_argument("--duration", type=float, default=0.0, help="stop after this many s (0: run until signalled)")
     return p
 
@@ -87,6 +89,7 @@ class Emulator:
         self.vehicle = Vehicle(EmulatorConfig(args.autopilot, args.tau, args.setpoint_timeout))
         if args.airborne > 0:
             self.vehicle.start_airborne(args.airborne)
+        self.vehicle.yaw = ned.yaw_enu_to_ned(args.heading)
         self.t0 = time.monotonic()
         self.ignored: dict[str, float] = {}
         self.setpoints_heard = 0   # since the last status line
@@ -166,6 +169,8 @@ class Emulator:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if not math.isfinite(args.heading):
+        parser.error(f"--heading: expected a finite yaw in rad, got {args.heading!r}")
     if not (math.isfinite(args.airborne) and args.airborne >= 0):
         parser.error(f"--airborne: expected a height >= 0, got {args.airborne!r}")
     try:
