@@ -23,9 +23,10 @@ CSV_COLUMNS = ("t_s", "x_m", "y_m", "yaw_rad", "vx_mps", "vy_mps", "sinr_db", "s
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="uav-analyze", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="uav-analyze", description="A recorded flight's outcomes, rates, "
+                                "separations and SINR, from the bag alone (docs/recording.md).")
     p.add_argument("bag", type=Path, help="rosbag2 bag directory (flight_recorder or ros2 bag record)")
-    p.add_argument("--json", type=Path, help="write the report as JSON here")
+    p.add_argument("--json", type=Path, metavar="FILE", help="write the report as JSON here")
     p.add_argument("--png", type=Path, metavar="DIR", help="write trajectories.png and sinr.png here")
     p.add_argument("--csv", type=Path, metavar="DIR",
                    help="write uav<i>.csv (odometry and SINR per stamp) here")

@@ -143,11 +143,15 @@ class FlightRecorder(Node):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="flight_recorder", description=__doc__.split("\n\n")[0],
-                                epilog="Arguments after --ros-args go to ROS (parameters topics, "
-                                       "output, discovery_period, flush_period, custom_data).")
-    p.add_argument("--topics", help="regex (re.search) of the topics to record (default: all)")
-    p.add_argument("--output", "-o", help="bag directory to create (default: rosbag2_<date-time>)")
+    p = argparse.ArgumentParser(prog="flight_recorder",
+                                description="Record the ROS graph's topics into a rosbag2 bag (MCAP).",
+                                epilog="Arguments after --ros-args go to ROS (parameters topics, output, "
+                                       "discovery_period, flush_period, custom_data, "
+                                       "odometry_after_commands, odometry_hold_s). See docs/recording.md.")
+    p.add_argument("--topics", metavar="REGEX",
+                   help="regex (re.search) of the topics to record (default: all)")
+    p.add_argument("--output", "-o", metavar="DIR",
+                   help="bag directory to create (default: rosbag2_<date-time>)")
     p.add_argument("--reindex", metavar="BAG", help="rebuild the summary and metadata.yaml of a bag "
                                                      "whose recorder was killed, then exit")
     return p
