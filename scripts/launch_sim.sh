@@ -2,7 +2,8 @@
 # Launch the ROS 2 stack: one sim_world_node, one cellular_node and N policy nodes.
 #
 #   scripts/launch_sim.sh --uavs N --scenario NAME [--policy VARIANT] [--seed S] [--case K] [--lockstep]
-#                         [--rate-hz HZ] [--container K] [--run-dir DIR] [--domain-id ID] [--no-isolate] ...
+#                         [--rate-hz HZ] [--container K] [--run-dir DIR] [--domain-id ID] [--no-isolate]
+#                         [--record BAG_DIR] ...
 #
 # Uses `ros2 run` when a ros2 command exists, otherwise the same executables resolved through
 # the ament index. With a sourced ROS 2 / colcon install it runs as is; otherwise it activates the
