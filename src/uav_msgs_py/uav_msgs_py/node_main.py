@@ -78,6 +78,16 @@ def run_nodes(build: Callable[[], list[Node]], argv: list[str] | None = None,
             code = exc.code or 0
     except (KeyboardInterrupt, ExternalShutdownException):
         code = 0
+    except RuntimeError as exc:
+        # A SIGINT/SIGTERM that shuts the context down while spin_once waits can surface as a
+        # RuntimeError from the wait set ("Unable to convert call argument ...", seen now and
+        # then under load): a requested stop, not a failure. Anything else is one.
+        if rclpy.ok():
+            traceback.print_exc()
+            code = 1
+        else:
+            print(f"shutdown: the executor stopped with {exc!r} after the context was shut down",
+                  file=sys.stderr)
     except Exception:  # noqa: BLE001 - report, and fail the process
         traceback.print_exc()
         code = 1
