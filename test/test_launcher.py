@@ -61,6 +61,9 @@ def test_plan_with_containers_recorder_and_extra_parameters():
 def test_parameter_values_render_as_rcl_reads_them():
     assert [render(v) for v in (True, False, 2, 2.0, "paper", [0, 1])] == [
         "true", "false", "2", "2.0", "paper", "[0, 1]"]
+    # strings YAML would read as something else stay strings
+    assert [render(v) for v in ("[ab]c", "/uav[0-9]+/odom", "true", "", "it's")] == [
+        "'[ab]c'", "/uav[0-9]+/odom", "'true'", "''", "it's"]
     assert parse_assignment("rate_hz:=4") == ("rate_hz", 4)
     assert parse_assignment("case:=swap") == ("case", "swap")
     with pytest.raises(PlanError, match="NAME:=VALUE"):
@@ -223,7 +226,7 @@ def test_the_rviz_configuration_shows_contract_topics_with_matching_qos():
 def test_a_loop_run_flies_case_after_case_until_its_duration(tmp_path):
     from ros_support import launch
 
-    proc = launch(tmp_path, "--uavs", "2", "--policy", "orca", "--rate-hz", "20", "--loop",
+    proc = launch(tmp_path, "--uavs", "2", "--policy", "orca", "--lockstep", "--loop",
                   "--duration", "20", "--seed", "2000000", timeout_s=120)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     record = launch_sim_record(tmp_path)

@@ -363,7 +363,12 @@ class PolicyNode(Node):
         t, self.pending = self.pending, None
         self.waiting = set()
         self.deadline.cancel()
-        obs = self.view.observation()
+        try:
+            obs = self.view.observation()
+        except Exception as exc:  # noqa: BLE001 - nothing the node was told may kill it
+            self.throttle.report("observation", f"cannot build the observation ({exc!r}): holding")
+            self.last = (t, self.publish(t, (0.0, 0.0)))
+            return
         if math.isnan(float(obs.sinr_db[0, 0])):
             if not self.sinr_fallback:
                 self.get_logger().warning(f"no SINR measurement on {self.sinr_topic} for t = {t:.2f} s: "
