@@ -382,21 +382,8 @@ def fuzz(per_topic: int, seed: int, rate_hz: float, policy: str, run_dir: Path, 
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     fuzzer = Fuzzer(node, seed)
-    from geometry_msgs.msg import TwistStamped
-
-    from uav_msgs_py import qos
-
-    commands: dict[int, set[float]] = {0: set(), 1: set()}  # distinct stamps of real commands
-
-    def on_command(j: int, msg) -> None:
-        if valid(f"/uav{j}/cmd_vel", msg, fuzzer.now_s):
-            commands[j].add(msg.header.stamp.sec + msg.header.stamp.nanosec / 1e9)
-
-    for j in range(2):
-        node.create_subscription(TwistStamped, f"/uav{j}/cmd_vel", lambda m, j=j: on_command(j, m),
-                                 qos.COMMAND)
     started = time.monotonic()
-    alive_through = True
+    alive_through: dict[str, bool] = {}
     try:
         for name, (pkg, exe, ros_args) in specs.items():
             with open(logs[name], "w") as out:
@@ -417,7 +404,6 @@ def fuzz(per_topic: int, seed: int, rate_hz: float, policy: str, run_dir: Path, 
             raise RuntimeError("the flight never started")
         say(f"fuzz: flight started after {time.monotonic() - started:.1f} s; sending {per_topic} "
             f"messages on each of {len(TOPICS)} topics over about {duration_s:g} s")
-        commands_before = {j: len(c) for j, c in commands.items()}
         fuzz_start = time.monotonic()
         for k in range(per_topic):
             for topic in TOPICS:
@@ -425,7 +411,6 @@ def fuzz(per_topic: int, seed: int, rate_hz: float, policy: str, run_dir: Path, 
             due = fuzz_start + duration_s * (k + 1) / per_topic
             spin(max(due - time.monotonic(), 0.0))
         fuzz_wall = time.monotonic() - fuzz_start
-        commands_during = {j: len(commands[j]) - commands_before[j] for j in range(2)}
         alive_through = {name: p.poll() is None for name, p in procs.items()}
         say(f"fuzz: sent in {fuzz_wall:.1f} s; waiting for the flight to end")
         end = time.monotonic() + 240
@@ -455,7 +440,6 @@ def fuzz(per_topic: int, seed: int, rate_hz: float, policy: str, run_dir: Path, 
         "tracebacks": {name: text.count("Traceback") for name, text in texts.items()},
         "clock_guard_lines": {name: text.count("/clock: ignored") for name, text in texts.items()},
         "alive_after_fuzz": alive_through, "exit_codes": codes,
-        "commands_during_fuzz": commands_during,
         "outcomes": record.get("outcomes"), "held_steps": record.get("held_steps"),
         "steps": record.get("steps"),
     }

@@ -54,7 +54,8 @@ def test_every_topic_got_its_share_of_every_kind(findings):
 def test_the_flight_goes_on_and_ends_without_collision(findings):
     outcomes = findings["outcomes"]
     assert outcomes and "flying" not in outcomes and "collision" not in outcomes, outcomes
-    assert min(findings["commands_during_fuzz"].values()) >= 5, findings["commands_during_fuzz"]
+    # the simulator had a fresh command (a decision or a hold) for most steps of each UAV
+    assert max(findings["held_steps"]) <= findings["steps"] / 2, (findings["held_steps"], findings["steps"])
 
 
 def test_each_node_refuses_input_on_each_topic_and_logs_it_throttled(findings):
