@@ -147,8 +147,9 @@ def path_loss(horizontal_m: np.ndarray, gbs_height_m: float, uav_height_m: float
 
 def horizontal_distances(positions: np.ndarray, gbs_xy: np.ndarray) -> np.ndarray:
     """Horizontal distances (..., K) from UAV positions (..., 2) to GBSs (K, 2)."""
-    diff = positions[..., None, :] - gbs_xy
-    return np.sqrt(np.einsum("...i,...i->...", diff, diff))
+    dx = positions[..., 0, None] - gbs_xy[:, 0]
+    dy = positions[..., 1, None] - gbs_xy[:, 1]
+    return np.sqrt(dx * dx + dy * dy)
 
 
 def received_power(positions: np.ndarray, gbs_xy: np.ndarray, radio: RadioConfig,

@@ -14,14 +14,20 @@ def wrap_angle(angle: np.ndarray) -> np.ndarray:
     return (np.asarray(angle) + np.pi) % (2.0 * np.pi) - np.pi
 
 
+def planar_dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Element-wise dot product of planar vectors (..., 2): two products and one sum, which numpy
+    runs over whole arrays (a two-term einsum loops over each vector; same values)."""
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]
+
+
 def min_distance_in_step(rel_pos: np.ndarray, rel_vel: np.ndarray, duration: float) -> np.ndarray:
     """Minimum of |rel_pos + rel_vel * tau| over tau in [0, duration], element-wise over (..., 2)."""
-    vv = np.einsum("...i,...i->...", rel_vel, rel_vel)
-    pv = np.einsum("...i,...i->...", rel_pos, rel_vel)
+    vv = planar_dot(rel_vel, rel_vel)
+    pv = planar_dot(rel_pos, rel_vel)
     with np.errstate(divide="ignore", invalid="ignore"):
         tau = np.where(vv > 1e-12, np.clip(-pv / vv, 0.0, duration), 0.0)
     closest = rel_pos + rel_vel * tau[..., None]
-    return np.sqrt(np.einsum("...i,...i->...", closest, closest))
+    return np.sqrt(planar_dot(closest, closest))
 
 
 def first_contact_time(rel_pos: np.ndarray, rel_vel: np.ndarray, contact: np.ndarray,
@@ -32,9 +38,9 @@ def first_contact_time(rel_pos: np.ndarray, rel_vel: np.ndarray, contact: np.nda
     smaller root.
     """
     contact = np.asarray(contact, dtype=float)
-    pp = np.einsum("...i,...i->...", rel_pos, rel_pos)
-    pv = np.einsum("...i,...i->...", rel_pos, rel_vel)
-    vv = np.einsum("...i,...i->...", rel_vel, rel_vel)
+    pp = planar_dot(rel_pos, rel_pos)
+    pv = planar_dot(rel_pos, rel_vel)
+    vv = planar_dot(rel_vel, rel_vel)
     c = pp - contact ** 2
     disc = pv ** 2 - vv * c
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -55,19 +55,21 @@ def select_neighbours(own_xy: np.ndarray, other_xy: np.ndarray, other_vel: np.nd
     the agent itself, departed agents and padding. Returns (pos, vel, radius, id, mask) with a
     slot axis of length ``count``, nearest first, masked slots zeroed.
     """
-    diff = other_xy - own_xy[..., None, :]
-    edge = np.sqrt(np.einsum("...i,...i->...", diff, diff)) - other_radius
+    dx = other_xy[..., 0] - own_xy[..., None, 0]
+    dy = other_xy[..., 1] - own_xy[..., None, 1]
+    edge = np.sqrt(dx * dx + dy * dy) - other_radius
     valid = other_valid & (edge <= sensing_range_m)
     key = np.where(valid, edge, np.inf)
     m = key.shape[-1]
     take = min(count, m)
     order = np.argsort(key, axis=-1, kind="stable")[..., :take]
-    slot = (*np.indices(order.shape, sparse=True)[:-1], order)  # one index for every field
-    mask = valid[slot]
-    pos = np.broadcast_to(other_xy, key.shape + (2,))[slot]
-    vel = np.broadcast_to(other_vel, key.shape + (2,))[slot]
-    rad = np.broadcast_to(other_radius, key.shape)[slot]
-    ids = np.broadcast_to(other_id, key.shape)[slot]
+    flat = np.arange(int(np.prod(key.shape[:-1]))).reshape(key.shape[:-1] + (1,)) * m + order  # one index for all
+
+    def pick(field: np.ndarray, tail: tuple[int, ...] = ()) -> np.ndarray:
+        return np.take(np.broadcast_to(field, key.shape + tail).reshape((-1,) + tail), flat, axis=0)
+
+    mask, rad, ids = pick(valid), pick(other_radius), pick(other_id)
+    pos, vel = pick(other_xy, (2,)), pick(other_vel, (2,))
     if take < count:
         pad = count - take
         pos = np.concatenate([pos, np.zeros(pos.shape[:-2] + (pad, 2))], axis=-2)
@@ -84,7 +86,7 @@ def select_neighbours(own_xy: np.ndarray, other_xy: np.ndarray, other_vel: np.nd
 
 def nearest_gbs(own_xy: np.ndarray, gbs_xy: np.ndarray, count: int) -> np.ndarray:
     """The ``count`` nearest GBS positions (..., count, 2) to each own position, nearest first."""
-    diff = gbs_xy - own_xy[..., None, :]
-    dist = np.einsum("...i,...i->...", diff, diff)
-    order = np.argsort(dist, axis=-1, kind="stable")[..., :count]
-    return gbs_xy[order]
+    dx = gbs_xy[:, 0] - own_xy[..., 0, None]
+    dy = gbs_xy[:, 1] - own_xy[..., 1, None]
+    order = np.argsort(dx * dx + dy * dy, axis=-1, kind="stable")[..., :count]
+    return np.take(gbs_xy, order, axis=0)
