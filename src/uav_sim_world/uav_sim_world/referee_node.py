@@ -1,14 +1,15 @@
 """``ros2 run uav_sim_world referee_node``: the world's judge and clock when autopilots fly, not the sim.
 
 With the MAVLink backend nothing simulates the UAVs, yet the run needs what the simulator gave:
-the case's goals (``/uav<i>/goal``, latched), a clock (``/clock``: wall seconds since the node
+the case's goals (``/uav<i>/goal``, latched, sent at the flight's start so every UAV sets off
+at once), a clock (``/clock``: wall seconds since the node
 started, published every ``clock_period``, so every node runs ``use_sim_time`` as against the
 simulator and the policy nodes' command lines stay the same), and outcomes (``/world/outcomes``,
 latched) judged by the simulator's own rules (``Referee`` over ``BatchedWorld.track``) from each
-UAV's odometry and measured SINR. The flight starts once every UAV's odometry shows it within
-``altitude_tolerance`` of the flight altitude and every UAV's ``cmd_vel`` has a publisher (its
-policy node is up); when every UAV has finished the node writes the run record (the simulator's
-format) and exits.
+UAV's odometry and measured SINR. The flight starts ``settle`` s after every UAV's odometry
+shows it within ``altitude_tolerance`` of the flight altitude and every UAV's ``cmd_vel`` has a
+publisher (its policy node is up); when every UAV has finished the node writes the run record
+(the simulator's format) and exits.
 """
 
 from __future__ import annotations
@@ -53,6 +54,10 @@ class RefereeNode(Node):
         self.tolerance = params.declare(self, "altitude_tolerance", 2.0,
                                         "m: a UAV this close to the flight altitude is airborne",
                                         params.positive)
+        self.settle_s = params.declare(self, "settle", 3.0,
+                                       "s to wait, once every UAV is airborne with its policy node up, "
+                                       "before the goals go out (the bridges enter OFFBOARD / GUIDED)",
+                                       params.non_negative)
         late_s = params.declare(self, "late", 1.0, "s a step waits for a UAV's odometry before it "
                                 "is judged on the last one, extrapolated", params.positive)
         ends_flight = params.declare(self, "disconnection_ends_flight", True,
@@ -79,7 +84,7 @@ class RefereeNode(Node):
                                      lambda msg, j=j: self.on_odom(j, msg), qos.SENSOR_SUB)
             self.create_subscription(DiagnosticArray, topics.uav_topic(j, topics.SINR),
                                      lambda msg, j=j: self.on_sinr(j, msg), qos.SENSOR_SUB)
-            self.goal_pub[j].publish(conversions.goal_msg(0.0, case.goals[j], self.altitude))
+        self.ready_s: float | None = None   # when every UAV was first airborne with a policy
         self.started_wall = time.monotonic()
         self.finished = False
         self.publish_outcomes()
@@ -113,11 +118,14 @@ class RefereeNode(Node):
         if self.finished:
             return
         if self.referee.start_s is None:
-            commanded = all(self.count_publishers(topics.uav_topic(j, topics.CMD_VEL)) >= 1
-                            for j in range(len(self.ns)))
-            if commanded and np.all(np.abs(self.altitudes - self.altitude) <= self.tolerance):
-                self.referee.begin(now)
-                self.get_logger().info(f"every UAV airborne: the flight starts at t = {now:.2f} s")
+            if self.ready_s is None:
+                commanded = all(self.count_publishers(topics.uav_topic(j, topics.CMD_VEL)) >= 1
+                                for j in range(len(self.ns)))
+                if commanded and np.all(np.abs(self.altitudes - self.altitude) <= self.tolerance):
+                    self.ready_s = now
+                    self.get_logger().info(f"every UAV airborne with its policy node up at t = {now:.2f} s")
+            elif now >= self.ready_s + self.settle_s:
+                self.start(now)
             return
         while self.referee.due(now):
             report = self.referee.judge()
@@ -131,6 +139,13 @@ class RefereeNode(Node):
             if self.referee.world.done:
                 self.finish()
                 return
+
+    def start(self, now: float) -> None:
+        """Step 0: the goals go out (the policy nodes hold until they have one), every UAV at once."""
+        self.referee.begin(now)
+        for j, goal in enumerate(self.referee.case.goals):
+            self.goal_pub[j].publish(conversions.goal_msg(now, goal, self.altitude))
+        self.get_logger().info(f"the flight starts at t = {now:.2f} s: goals sent")
 
     def publish_outcomes(self) -> None:
         w = self.referee.world
