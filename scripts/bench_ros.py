@@ -14,6 +14,10 @@ stuck) for ``--episodes`` cases and reports:
   rate_hz), over every UAV-step flown;
 - CPU (percent of one core, averaged over the flight, start-up excluded) and peak resident
   memory of every node process, read from /proc.
+
+``--loop S`` instead flies one long run of S seconds that starts the next case whenever every
+UAV has finished (``launch_sim --loop``) and adds each node's memory growth: its resident memory
+at the end against a minute into the flight (the start-up allocations done).
 """
 
 from __future__ import annotations
@@ -33,6 +37,8 @@ sys.path.insert(0, str(ROOT / "scripts"))
 import launch_sim  # noqa: E402
 
 CLK_TCK = __import__("os").sysconf("SC_CLK_TCK")
+SETTLED_S = 60.0
+"""Memory growth is measured from this long into the flight (start-up allocations done)."""
 
 
 def _tree(pid: int) -> list[int]:
@@ -100,6 +106,10 @@ class Sampler(threading.Thread):
             (t0, (c0, _)), (t1, (c1, _)) = seen[0], seen[-1]
             out[name] = {"cpu_percent": 100.0 * (c1 - c0) / max(t1 - t0, 1e-9),
                          "rss_mb": max(r for _, (_, r) in seen) / 1024.0}
+            settled = [r for t, (_, r) in seen if t >= start + SETTLED_S]
+            if len(settled) >= 2:
+                out[name].update(rss_mb_settled=settled[0] / 1024.0, rss_mb_end=settled[-1] / 1024.0,
+                                 rss_growth_percent=100.0 * (settled[-1] - settled[0]) / settled[0])
         return out
 
 
@@ -110,11 +120,13 @@ def run_once(args, seed: int, run_dir: Path) -> dict:
         "--container", str(args.container), "--run-dir", str(run_dir), "--quiet",
         "--executor", args.executor,
         "--sim-param", "disconnection_ends_flight:=false", "--sim-param", "startup_timeout:=300.0",
-        "--timeout", str(args.timeout)])
+        "--timeout", str(args.timeout)]
+        + (["--loop", "--duration", str(args.loop)] if args.loop else []))
     holder = {}
 
     def on_started(children):
-        holder["sampler"] = Sampler(children, run_dir / "logs" / "sim_world_node.log")
+        holder["sampler"] = Sampler(children, run_dir / "logs" / "sim_world_node.log",
+                                    period=1.0 if args.loop else 0.25)
         holder["sampler"].start()
 
     status = launch_sim.run(launch_args, on_started=on_started)
@@ -141,13 +153,17 @@ def summarise(runs: list[dict], args) -> dict:
                     "cpu_percent_mean": float(np.mean([s["cpu_percent"] for s in v])),
                     "cpu_percent_max": float(np.max([s["cpu_percent"] for s in v])),
                     "rss_mb_mean": float(np.mean([s["rss_mb"] for s in v])),
-                    "rss_mb_max": float(np.max([s["rss_mb"] for s in v]))} for role, v in roles.items()}
+                    "rss_mb_max": float(np.max([s["rss_mb"] for s in v])),
+                    **({"rss_growth_percent_max": float(np.max([s["rss_growth_percent"] for s in v]))}
+                       if all("rss_growth_percent" in s for s in v) else {})}
+             for role, v in roles.items()}
     total_cpu = float(np.mean([sum(s["cpu_percent"] for s in r["nodes"].values()) for r in runs]))
     total_rss = float(np.mean([sum(s["rss_mb"] for s in r["nodes"].values()) for r in runs]))
     outcomes: dict[str, int] = {}
-    for r in runs:
-        for o in r["record"].get("outcomes", []):
-            outcomes[o] = outcomes.get(o, 0) + 1
+    for r in runs:  # a loop run's finished cases, else the run's one case
+        for case in r["record"].get("episodes") or [r["record"]]:
+            for o in case.get("outcomes", []):
+                outcomes[o] = outcomes.get(o, 0) + 1
     return {
         "uavs": args.uavs, "policy": args.policy, "container": args.container, "rate_hz": args.rate_hz,
         "executor": args.executor,
@@ -179,6 +195,10 @@ def print_summary(s: dict) -> None:
               f"{n['cpu_percent_max']:>9.1f} {n['rss_mb_mean']:>11.0f} {n['rss_mb_max']:>10.0f}")
     print(f"  total: CPU {s['total_cpu_percent']:.0f} % of one core, RSS {s['total_rss_mb']:.0f} MB; "
           f"outcomes {s['outcomes']}; exit status {s['status']}")
+    growth = {role: n["rss_growth_percent_max"] for role, n in s["nodes"].items() if "rss_growth_percent_max" in n}
+    if growth:
+        print("  memory growth, end against a minute in (largest process of each kind): "
+              + ", ".join(f"{role} {g:+.1f} %" for role, g in growth.items()))
 
 
 def default_policy(agents: int) -> str:
@@ -203,6 +223,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--case", default="circle")
     p.add_argument("--seed", type=int, default=2_000_000)
     p.add_argument("--episodes", type=int, default=1)
+    p.add_argument("--loop", type=float, default=0.0, metavar="S",
+                   help="one long run of S s flying case after case (memory growth reported)")
     p.add_argument("--timeout", type=float, default=600.0)
     p.add_argument("--run-dir", default="", help="default: runs/bench-<time>")
     p.add_argument("--json", type=Path, help="write the summary here")
