@@ -146,9 +146,9 @@ def path_loss(horizontal_m: np.ndarray, gbs_height_m: float, uav_height_m: float
 
 
 def horizontal_distances(positions: np.ndarray, gbs_xy: np.ndarray) -> np.ndarray:
-    """Horizontal distances (..., K) from UAV positions (..., 2) to GBSs (K, 2)."""
-    dx = positions[..., 0, None] - gbs_xy[:, 0]
-    dy = positions[..., 1, None] - gbs_xy[:, 1]
+    """Horizontal distances (..., K) from UAV positions (..., 2) to GBSs (K, 2) or (..., K, 2)."""
+    dx = positions[..., None, 0] - gbs_xy[..., 0]
+    dy = positions[..., None, 1] - gbs_xy[..., 1]
     return np.sqrt(dx * dx + dy * dy)
 
 

@@ -63,7 +63,8 @@ def select_neighbours(own_xy: np.ndarray, other_xy: np.ndarray, other_vel: np.nd
     m = key.shape[-1]
     take = min(count, m)
     order = np.argsort(key, axis=-1, kind="stable")[..., :take]
-    flat = np.arange(int(np.prod(key.shape[:-1]))).reshape(key.shape[:-1] + (1,)) * m + order  # one index for all
+    # one flat index into the (broadcast) fields for all of them
+    flat = np.arange(int(np.prod(key.shape[:-1]))).reshape(key.shape[:-1] + (1,)) * m + order
 
     def pick(field: np.ndarray, tail: tuple[int, ...] = ()) -> np.ndarray:
         return np.take(np.broadcast_to(field, key.shape + tail).reshape((-1,) + tail), flat, axis=0)
