@@ -236,3 +236,26 @@ def test_a_loop_run_flies_case_after_case_until_its_duration(tmp_path):
     assert re.search(rf"^loop: {len(seeds)} finished cases, {2 * len(seeds)} flights: SR ", proc.stdout, re.M)
     log = (tmp_path / "logs" / "policy_uav0.log").read_text()
     assert log.count("a new mission") == len(seeds)
+
+
+def test_the_mavlink_backend_replaces_the_simulator_and_leaves_the_policy_nodes_as_they_are():
+    sim = plan(LaunchConfig(uavs=2, seed=2_000_003))
+    mav = plan(LaunchConfig(uavs=2, seed=2_000_003, backend="mavlink", mavlink_port=15100))
+    policies = lambda specs: [s for s in specs if s.package == "uav_nav_policy"]
+    assert [s.ros_args() for s in policies(mav)] == [s.ros_args() for s in policies(sim)]
+    names = [s.name for s in mav]
+    assert names == ["referee_node", "vehicle_uav0", "bridge_uav0", "vehicle_uav1", "bridge_uav1",
+                     "cellular_node", "policy_uav0", "policy_uav1"]
+    vehicle, bridge = mav[1], mav[2]
+    assert not vehicle.ros and vehicle.arguments[:2] == ("--url", "udpout:127.0.0.1:15100")
+    assert bridge.namespace == "uav0" and bridge.parameters["connection_url"] == "udpin:127.0.0.1:15100"
+    assert bridge.parameters["target_system"] == 1 and bridge.parameters["arm_and_takeoff"] is True
+    starts = _params(sim, "sim_world_node")  # the vehicles boot where the simulator's UAVs start
+    from uav_msgs_py.scenario import load_scenario
+    from uav_sim_world.cases import CaseGenerator
+
+    case = CaseGenerator(load_scenario("paper")).make("random", 2, starts["seed"])
+    assert bridge.parameters["origin"] == [float(case.starts[0][0]), float(case.starts[0][1]), 0.0]
+    real = plan(LaunchConfig(uavs=2, backend="mavlink", vehicle_urls=("udpin:0.0.0.0:14540", "udpin:0.0.0.0:14541")))
+    assert [s.name for s in real if not s.ros] == []   # real vehicles: no emulators
+    assert _params(real, "bridge_uav1")["connection_url"] == "udpin:0.0.0.0:14541"
