@@ -280,8 +280,16 @@ def test_cellular_node_stalls_then_dies_and_the_flight_completes(tmp_path):
     def mark(name: str) -> None:
         marks[name] = {j: len((tmp_path / f"{j}.log").read_text()) for j in ("uav0", "uav1")}
 
+    def measured() -> bool:  # every policy flies on measured SINR (a start-up fallback is over)
+        texts = [(tmp_path / f"{j}.log").read_text() for j in ("uav0", "uav1")]
+        return all(t.count(BACK) == t.count(FALLBACK) and "variant" in t for t in texts)
+
     try:
         _wait_for_clock(watcher, 2.0)
+        deadline = time.monotonic() + 20
+        while not measured() and time.monotonic() < deadline:
+            watcher.spin(0.1)
+        assert measured(), "the policies never got measured SINR"
         cellular = procs["cellular"]
         mark("stall")
         os.killpg(cellular.pid, signal.SIGSTOP)
@@ -322,6 +330,9 @@ def test_simulator_dies_and_every_policy_stops_commanding_and_says_so(tmp_path):
     try:
         commands = _commands(watcher, [0, 1])
         _wait_for_clock(watcher, 2.0)
+        deadline = time.monotonic() + 20             # both policies are heard commanding
+        while not all(commands.values()) and time.monotonic() < deadline:
+            watcher.spin(0.1)
         os.killpg(procs["sim"].pid, signal.SIGKILL)
         killed = time.monotonic()
         procs["sim"].wait(10)
