@@ -91,3 +91,37 @@ def nearest_gbs(own_xy: np.ndarray, gbs_xy: np.ndarray, count: int) -> np.ndarra
     dy = gbs_xy[:, 1] - own_xy[..., 1, None]
     order = np.argsort(dx * dx + dy * dy, axis=-1, kind="stable")[..., :count]
     return np.take(gbs_xy, order, axis=0)
+
+
+def build_observation(step: int, time_s: float, position: np.ndarray, velocity: np.ndarray,
+                      heading: np.ndarray, goal: np.ndarray, radius: np.ndarray, max_speed: np.ndarray,
+                      active: np.ndarray, peer_xy: np.ndarray, peer_vel: np.ndarray,
+                      peer_radius: np.ndarray, peer_id: np.ndarray, peer_valid: np.ndarray,
+                      obstacles: np.ndarray, gbs_xy: np.ndarray, observed_neighbours: int,
+                      sensing_range_m: float, observed_gbs: int, sinr_db: np.ndarray) -> Observation:
+    """The one way an Observation is made, by the batched world and by a policy node alike.
+
+    Own fields are (B, J, ...); the peers a UAV could observe are (B, J, P, ...) with
+    ``peer_valid`` masking itself, departed UAVs and padding; ``obstacles`` (M, 3) rows x, y,
+    radius join them as non-moving agents with ids ``OBSTACLE_ID_BASE + m``. The J_n nearest
+    within sensing range (edge distance) and the K_n nearest GBSs are kept, nearest first.
+    """
+    lead = position.shape[:2]
+    m = len(obstacles)
+    if m:
+        peer_xy = np.concatenate([np.broadcast_to(peer_xy, peer_valid.shape + (2,)),
+                                  np.broadcast_to(obstacles[:, :2], lead + (m, 2))], axis=2)
+        peer_vel = np.concatenate([np.broadcast_to(peer_vel, peer_valid.shape + (2,)),
+                                   np.zeros(lead + (m, 2))], axis=2)
+        peer_radius = np.concatenate([np.broadcast_to(peer_radius, peer_valid.shape),
+                                      np.broadcast_to(obstacles[:, 2], lead + (m,))], axis=2)
+        peer_id = np.concatenate([np.broadcast_to(peer_id, peer_valid.shape),
+                                  np.broadcast_to(OBSTACLE_ID_BASE + np.arange(m), lead + (m,))], axis=2)
+        peer_valid = np.concatenate([peer_valid, np.ones(lead + (m,), dtype=bool)], axis=2)
+    pos, vel, rad, ids, mask = select_neighbours(position, peer_xy, peer_vel, peer_radius, peer_id,
+                                                 peer_valid, observed_neighbours, sensing_range_m)
+    return Observation(
+        step=step, time_s=time_s, position=position, velocity=velocity, heading=heading, goal=goal,
+        radius=radius, max_speed=max_speed, active=active, neighbour_position=pos,
+        neighbour_velocity=vel, neighbour_radius=rad, neighbour_id=ids, neighbour_mask=mask,
+        gbs_position=nearest_gbs(position, gbs_xy, observed_gbs), sinr_db=sinr_db)

@@ -5,8 +5,8 @@ odometry of every peer it has found, its goal, the GBSs and its SINR, decides wh
 for an own-odometry stamp is ready (the peers that may be in range and the SINR stream have
 reported for that stamp, or a deadline passed) and builds the ``Observation`` of shape (1, 1)
 that the policy runs on: the J_n nearest peers and obstacles within sensing range, nearest first,
-with neighbour ids ``i`` for UAV ``uav<i>`` and ``OBSTACLE_ID_BASE + m`` for obstacles, exactly as
-the batched world builds it.
+with neighbour ids ``i`` for UAV ``uav<i>`` and ``OBSTACLE_ID_BASE + m`` for obstacles, built by
+the same ``build_observation`` as the batched world's.
 
 A peer whose latest odometry is older than ``neighbour_timeout_s`` (relative to the own stamp),
 more than a step newer, or that ``/world/outcomes`` reports as finished is not observed. Peer
@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation, nearest_gbs, select_neighbours
+from uav_msgs_py.observation import Observation, build_observation
 from uav_msgs_py.scenario import Scenario
 
 REACH_SLACK_M = 1.0
@@ -64,8 +64,6 @@ class FleetView:
         self.sinr: tuple[float, float] | None = None  # (stamp, dB)
         self.sinr_expected = False         # a SINR publisher exists for this UAV
         self.sinr_silent = False
-        obst = scenario.obstacles
-        self._obst_xy, self._obst_r = obst[:, :2], obst[:, 2]
 
     # --- inputs ------------------------------------------------------------------------------
     def set_own(self, state: State) -> None:
@@ -154,28 +152,14 @@ class FleetView:
         own, uav = self.own, self.scenario.uav
         t = own.stamp_s
         peers = self.observed_peers(t)
-        m = len(self._obst_r)
-        xy = np.zeros((len(peers) + m, 2))
-        vel = np.zeros((len(peers) + m, 2))
-        rad = np.full(len(peers) + m, self.radius)
-        ids = np.zeros(len(peers) + m, dtype=np.int64)
-        for k, (j, p) in enumerate(peers):
-            xy[k] = p.position + p.velocity * (t - p.stamp_s)
-            vel[k], ids[k] = p.velocity, j
-        if m:
-            xy[len(peers):], rad[len(peers):] = self._obst_xy, self._obst_r
-            ids[len(peers):] = OBSTACLE_ID_BASE + np.arange(m)
-        valid = np.ones(len(ids), dtype=bool)
-        pos, nvel, nrad, nid, mask = select_neighbours(
-            own.position[None, None], xy[None, None], vel[None, None], rad[None, None],
-            ids[None, None], valid[None, None], uav.observed_neighbours, self.sensing_range_m)
-        gbs = nearest_gbs(own.position[None, None], self.gbs_xy, self.scenario.radio.observed_gbs)
+        xy = np.array([p.position + p.velocity * (t - p.stamp_s) for _, p in peers]).reshape(1, 1, -1, 2)
+        vel = np.array([p.velocity for _, p in peers]).reshape(1, 1, -1, 2)
+        ids = np.array([j for j, _ in peers], dtype=np.int64).reshape(1, 1, -1)
         one = np.ones((1, 1))
-        return Observation(
-            step=int(round(t / self.dt)), time_s=t, position=own.position[None, None].copy(),
-            velocity=own.velocity[None, None].copy(), heading=np.full((1, 1), own.yaw),
-            goal=self.goal[None, None].copy(), radius=one * self.radius,
-            max_speed=one * self.max_speed, active=np.ones((1, 1), dtype=bool),
-            neighbour_position=pos, neighbour_velocity=nvel, neighbour_radius=nrad,
-            neighbour_id=nid, neighbour_mask=mask, gbs_position=gbs,
-            sinr_db=np.full((1, 1), self.sinr_for(t)))
+        return build_observation(
+            int(round(t / self.dt)), t, own.position[None, None].copy(), own.velocity[None, None].copy(),
+            np.full((1, 1), own.yaw), self.goal[None, None].copy(), one * self.radius,
+            one * self.max_speed, np.ones((1, 1), dtype=bool), xy, vel,
+            np.full(ids.shape, self.radius), ids, np.ones(ids.shape, dtype=bool),
+            self.scenario.obstacles, self.gbs_xy, uav.observed_neighbours, self.sensing_range_m,
+            self.scenario.radio.observed_gbs, np.full((1, 1), self.sinr_for(t)))

@@ -15,7 +15,7 @@ import numpy as np
 
 from uav_msgs_py.geometry import first_contact_time, min_distance_in_step
 from uav_msgs_py.outcomes import Outcome
-from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation, nearest_gbs, select_neighbours
+from uav_msgs_py.observation import Observation, build_observation
 from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.radio import RadioModel, to_db
 from uav_sim_world.cases import Case
@@ -99,31 +99,14 @@ class BatchedWorld:
     def observe(self) -> Observation:
         """Each UAV's own observation: itself, J_n nearest observable neighbours, K_n nearest GBSs."""
         b, j = self.shape
-        uav = self.scenario.uav
-        m = len(self._obst_r)
-        others_xy = np.broadcast_to(self.position[:, None], (b, j, j, 2))
-        others_v = np.broadcast_to(self.velocity[:, None], (b, j, j, 2))
-        others_r = np.broadcast_to(self.radius[:, None], (b, j, j))
-        others_id = np.broadcast_to(self._ids[:, None], (b, j, j))
-        valid = self.active[:, None, :] & ~np.eye(j, dtype=bool)[None]
-        if m:
-            others_xy = np.concatenate([others_xy, np.broadcast_to(self._obst_xy, (b, j, m, 2))], axis=2)
-            others_v = np.concatenate([others_v, np.zeros((b, j, m, 2))], axis=2)
-            others_r = np.concatenate([others_r, np.broadcast_to(self._obst_r, (b, j, m))], axis=2)
-            others_id = np.concatenate(
-                [others_id, np.broadcast_to(OBSTACLE_ID_BASE + np.arange(m), (b, j, m))], axis=2)
-            valid = np.concatenate([valid, np.ones((b, j, m), dtype=bool)], axis=2)
-        pos, vel, rad, ids, mask = select_neighbours(
-            self.position, others_xy, others_v, others_r, others_id, valid,
-            uav.observed_neighbours, uav.sensing_range_m)
-        gbs = nearest_gbs(self.position, self.scenario.active_gbs_xy, self.scenario.radio.observed_gbs)
-        return Observation(
-            step=self.step_index, time_s=self.time_s, position=self.position.copy(),
-            velocity=self.velocity.copy(), heading=self.heading.copy(), goal=self.goal,
-            radius=self.radius, max_speed=self.max_speed, active=self.active,
-            neighbour_position=pos, neighbour_velocity=vel, neighbour_radius=rad,
-            neighbour_id=ids, neighbour_mask=mask, gbs_position=gbs,
-            sinr_db=self.sinr_db.copy())
+        uav, radio = self.scenario.uav, self.scenario.radio
+        return build_observation(
+            self.step_index, self.time_s, self.position.copy(), self.velocity.copy(),
+            self.heading.copy(), self.goal, self.radius, self.max_speed, self.active,
+            self.position[:, None], self.velocity[:, None], self.radius[:, None], self._ids[:, None],
+            self.active[:, None, :] & ~np.eye(j, dtype=bool)[None], self.scenario.obstacles,
+            self.scenario.active_gbs_xy, uav.observed_neighbours, uav.sensing_range_m,
+            radio.observed_gbs, self.sinr_db.copy())
 
     def step(self, command: np.ndarray) -> StepReport:
         """Advance every episode by one Δt under world-frame velocity commands (B, J, 2)."""
