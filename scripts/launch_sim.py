@@ -369,6 +369,9 @@ def run(args: argparse.Namespace, on_started=None) -> int:
         from uav_sim_world.run_record import outcome_table, read_record, write_record
 
         record = read_record(record_path)
+        if world.rc not in (0, None):
+            print(f"launch_sim: {world.name} did not finish the flight: its last record "
+                  f"(step {record['steps']}) follows", file=sys.stderr)
         record["policy"] = args.policy
         record["restarts"] = [{"node": c.name, "at_s": at, "exit": rc}
                               for c in children for at, rc in c.restarts]

@@ -259,3 +259,27 @@ def test_the_mavlink_backend_replaces_the_simulator_and_leaves_the_policy_nodes_
     real = plan(LaunchConfig(uavs=2, backend="mavlink", vehicle_urls=("udpin:0.0.0.0:14540", "udpin:0.0.0.0:14541")))
     assert [s.name for s in real if not s.ros] == []   # real vehicles: no emulators
     assert _params(real, "bridge_uav1")["connection_url"] == "udpin:0.0.0.0:14541"
+
+
+def test_a_dead_simulator_fails_the_run_with_the_table_of_what_was_known(tmp_path):
+    run_dir = tmp_path / "run"
+    cmd = ["bash", str(LAUNCH), "--uavs", "2", "--policy", "orca", "--case", "circle", "--rate-hz", "10",
+           "--run-dir", str(run_dir), "--timeout", "120"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT)
+    try:
+        record = run_dir / "record.json"
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and not record.is_file():   # written at the start
+            time.sleep(0.2)
+        time.sleep(2.0)
+        pid = _pid_of(run_dir, "sim_world_node")
+        assert pid is not None, "simulator not found"
+        os.kill(pid, signal.SIGKILL)
+        out, _ = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 1, out
+    assert "sim_world_node failed (exit -9)" in out and "did not finish the flight: its last record" in out, out
+    for j in range(2):
+        assert re.search(rf"^uav{j} +(flying|success|collision|disconnection|stuck) ", out, re.M), out

@@ -46,6 +46,10 @@ from uav_sim_world.sim_session import SimSession
 from uav_msgs_py.outcomes import Outcome
 
 
+RECORD_EVERY_STEPS = 100
+"""The run record is also written at the start, every this many steps and at every terminal event."""
+
+
 class SimWorldNode(Node):
     def __init__(self, **kwargs):
         super().__init__("sim_world_node", **kwargs)
@@ -157,6 +161,7 @@ class SimWorldNode(Node):
     def start(self) -> None:
         self.started_wall = time.monotonic()
         self.get_logger().info("starting the flight")
+        self.write_record()
         self.publish_step()
 
     # --- commands ----------------------------------------------------------------------------
@@ -226,6 +231,8 @@ class SimWorldNode(Node):
         if self.session.done:
             self.finish()
             return
+        if self.session.step_index % RECORD_EVERY_STEPS == 0 or np.any(report.events[0] != Outcome.FLYING):
+            self.write_record()  # what is known so far survives a simulator that dies
         self.publish_step()
 
     def publish_step(self) -> None:
@@ -296,7 +303,8 @@ class SimWorldNode(Node):
         if self.loop:
             record["episodes"] = self.episodes
         write_record(self.record_path, record)
-        self.get_logger().info(f"run record written to {self.record_path}")
+        if self.finished or self.loop:
+            self.get_logger().info(f"run record written to {self.record_path}")
 
     def destroy_node(self):
         if self.loop and not self.finished:  # stopped mid-case: keep what was flown
