@@ -205,8 +205,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=2_000_000, help="case seed (as uav-eval --seed)")
     p.add_argument("--case", default="random", help="case kind: random, swap or circle")
     p.add_argument("--lockstep", action="store_true", help="deterministic lockstep stepping")
-    p.add_argument("--rate-hz", type=float, default=10.0, help="realtime steps per second")
-    p.add_argument("--cmd-timeout", type=float, default=0.5, help="command timeout (sim s)")
+    p.add_argument("--rate-hz", type=float, default=None,
+                   help="realtime steps per second (default: the --params-file's, else 10)")
+    p.add_argument("--cmd-timeout", type=float, default=None,
+                   help="command timeout, sim s (default: the --params-file's, else 0.5)")
     p.add_argument("--online-sinr-learning", action="store_true", help="policy nodes learn SINR online")
     p.add_argument("--container", type=int, default=0, metavar="K",
                    help="host K policy nodes per process (policy_container); 0: one process each")
@@ -254,8 +256,8 @@ def launch_config(args: argparse.Namespace, run_dir: Path) -> LaunchConfig:
     """The launch plan's configuration from the command line; PlanError for a bad argument."""
     return LaunchConfig(
         uavs=args.uavs, scenario=args.scenario, policy=args.policy, model=args.model, seed=args.seed,
-        case=args.case, lockstep=args.lockstep, rate_hz=float(args.rate_hz),
-        cmd_timeout=float(args.cmd_timeout), online_sinr_learning=args.online_sinr_learning,
+        case=args.case, lockstep=args.lockstep, rate_hz=args.rate_hz,
+        cmd_timeout=args.cmd_timeout, online_sinr_learning=args.online_sinr_learning,
         container=args.container, executor=args.executor, params_file=args.params_file,
         sim_params=dict(parse_assignment(a) for a in args.sim_param),
         policy_params=dict(parse_assignment(a) for a in args.policy_param),

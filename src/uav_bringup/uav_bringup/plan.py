@@ -35,8 +35,10 @@ class LaunchConfig:
     seed: int = 2_000_000
     case: str = "random"
     lockstep: bool = False
-    rate_hz: float = 10.0
-    cmd_timeout: float = 0.5
+    rate_hz: float | None = None
+    """Realtime steps per second; None: not passed, so a parameters file or the node default
+    (10) decides. The same for the other tunables set None."""
+    cmd_timeout: float | None = None
     online_sinr_learning: bool = False
     container: int = 0
     executor: str = "events"
@@ -62,7 +64,7 @@ class LaunchConfig:
             raise PlanError(f"uavs must be >= 1, got {self.uavs}")
         if self.container < 0:
             raise PlanError(f"container must be >= 0, got {self.container}")
-        if not (self.rate_hz > 0 and math.isfinite(self.rate_hz)):
+        if self.rate_hz is not None and not (self.rate_hz > 0 and math.isfinite(self.rate_hz)):
             raise PlanError(f"rate_hz must be > 0, got {self.rate_hz}")
         if self.executor not in EXECUTORS:
             raise PlanError(f"executor must be one of {', '.join(EXECUTORS)}, got {self.executor!r}")
@@ -156,7 +158,7 @@ LAUNCH_ARGUMENTS: dict[str, tuple[str, str]] = {
     "seed": ("2000000", "case seed (as uav-eval --seed)"),
     "case": ("random", "case kind: random, swap or circle"),
     "lockstep": ("false", "deterministic lockstep stepping"),
-    "rate_hz": ("10.0", "realtime steps per second"),
+    "rate_hz": ("", "realtime steps per second ('' = the parameters file's or 10)"),
     "container": ("0", "policy nodes per process (0: one process each)"),
     "executor": ("events", "rclpy executor: events or single"),
     "params_file": ("", "ROS parameters file for every node (e.g. config/stack.params.yaml)"),
@@ -184,7 +186,7 @@ def config_from_launch_arguments(values: dict[str, str]) -> LaunchConfig:
     v = {name: values.get(name, default) for name, (default, _) in LAUNCH_ARGUMENTS.items()}
     try:
         numbers = {"uavs": int(v["uavs"]), "seed": int(v["seed"]), "container": int(v["container"]),
-                   "rate_hz": float(v["rate_hz"])}
+                   "rate_hz": float(v["rate_hz"]) if v["rate_hz"] else None}
     except ValueError as exc:
         raise PlanError(f"launch argument: not a number ({exc})") from None
     flags = {name: _flag(name, v[name]) for name in ("lockstep", "cellular", "respawn", "loop")}
@@ -219,7 +221,9 @@ def plan(config: LaunchConfig) -> list[NodeSpec]:
     listeners = policy_processes + int(config.cellular) + int(bool(config.record))
     if config.backend == "sim":
         sim = {**common, "uavs": config.uavs, "seed": config.seed, "case": config.case,
-               "rate_hz": float(config.rate_hz), "cmd_timeout": float(config.cmd_timeout),
+               **{name: float(value) for name, value in (("rate_hz", config.rate_hz),
+                                                          ("cmd_timeout", config.cmd_timeout))
+                  if value is not None},
                "step_mode": "lockstep" if config.lockstep else "realtime",
                "expect_subscribers": listeners}
         if config.run_record:

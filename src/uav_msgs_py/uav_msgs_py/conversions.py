@@ -66,6 +66,11 @@ def clock_msg(t_s: float) -> Clock:
 
 # --- odometry ----------------------------------------------------------------------------------
 
+class UnknownOrigin(BadMessage):
+    """Odometry posed in a ``<ns>/odom`` frame whose origin has not been heard yet (transient:
+    the latched origin is on its way), as opposed to odometry that is wrong."""
+
+
 @dataclass(frozen=True)
 class OdomState:
     """What a node takes from one Odometry message (map frame, world-frame velocity)."""
@@ -145,7 +150,7 @@ def odometry_to_state(msg: Odometry, namespace: str | None = None, origins=None)
                              + (f" or {frames.odom_frame(namespace)!r})" if namespace else ")"))
         offset = (origins or {}).get(pose_frame)
         if offset is None:
-            raise BadMessage(f"odometry: no origin known for frame {pose_frame!r} yet "
+            raise UnknownOrigin(f"odometry: no origin known for frame {pose_frame!r} yet "
                              f"(latched on /{pose_frame}_origin)")
     child = frames.normalise(msg.child_frame_id)
     index = frames.frame_uav_index(child)

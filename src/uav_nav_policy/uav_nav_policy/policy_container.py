@@ -25,6 +25,7 @@ from uav_msgs_py import params, qos, topics
 from uav_msgs_py.node_main import declare_executor, run_nodes, uav_odometry_topics
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.validation import Throttle
+from uav_nav_policy.fleet_view import State
 from uav_nav_policy.policy_node import PolicyNode
 
 
@@ -71,7 +72,7 @@ class OdometryHub:
         for i, node in self.nodes.items():
             if i == j:
                 node.on_own_state(state)
-            elif state is not None:
+            elif isinstance(state, State):
                 node.on_peer_state(j, state)
 
 

@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from enum import Enum
 from dataclasses import replace
 
 import numpy as np
@@ -44,6 +45,13 @@ from uav_nav_policy.health import NavigationHealth
 
 DEFAULT_VARIANT = "rltcw-sp"
 STAMP_EPS = 1e-9
+
+
+class Refused(Enum):
+    """Why an odometry message was not taken."""
+
+    BAD = "bad"                # untrustworthy: the own UAV holds
+    NO_ORIGIN = "no origin"    # posed in a frame whose latched origin has not arrived yet
 
 
 class PolicyNode(Node):
@@ -185,14 +193,14 @@ class PolicyNode(Node):
     def now_s(self) -> float:
         return self.get_clock().now().nanoseconds / 1e9
 
-    def state_of(self, msg: Odometry, namespace: str, what: str) -> State | None:
-        """Validated state of an odometry message, or None (reported) if it must be ignored."""
+    def state_of(self, msg: Odometry, namespace: str, what: str) -> State | Refused:
+        """Validated state of an odometry message, or why (reported) it must be ignored."""
         try:
             odom = conversions.odometry_to_state(msg, namespace, self.origins.table)
             check_stamp(odom.stamp_s, self.now_s(), self.max_future, self.max_age, what)
         except BadMessage as exc:
             self.throttle.report(what, f"{what}: ignored: {exc}")
-            return None
+            return Refused.NO_ORIGIN if isinstance(exc, conversions.UnknownOrigin) else Refused.BAD
         return State(odom.stamp_s, odom.position, odom.velocity, odom.yaw)
 
     def publish(self, stamp_s: float, velocity) -> TwistStamped:
@@ -226,12 +234,15 @@ class PolicyNode(Node):
 
     def on_peer_odom(self, j: int, ns: str, msg: Odometry) -> None:
         state = self.state_of(msg, ns, f"{ns}/odom")
-        if state is not None:
+        if isinstance(state, State):
             self.on_peer_state(j, state)
 
-    def on_own_state(self, state: State | None) -> None:
-        """A validated own odometry (None: a bad one, already reported) starts a decision."""
-        if state is None:
+    def on_own_state(self, state: State | Refused) -> None:
+        """A validated own odometry starts a decision; a bad one (already reported) commands a
+        hold; one whose frame's origin is still on its way is only skipped (nothing is wrong)."""
+        if state is Refused.NO_ORIGIN:
+            return
+        if state is Refused.BAD:
             self.hold()
             return
         if self.odom_lost:
