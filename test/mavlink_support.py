@@ -31,19 +31,6 @@ def start_emulator(args: list[str], log: Path, env: dict | None = None) -> subpr
     return proc
 
 
-def stop(proc: subprocess.Popen, timeout_s: float = 10.0) -> int:
-    """SIGINT the process group, SIGKILL after ``timeout_s``; its exit status."""
-    if proc.poll() is None:
-        os.killpg(proc.pid, 2)
-        try:
-            return proc.wait(timeout_s)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, 9)
-            proc.wait()
-            return -9
-    return proc.returncode
-
-
 class Peer:
     """A pymavlink connection that remembers the latest message of each type."""
 

@@ -129,25 +129,33 @@ def _pid_of(run_dir: Path, needle: str) -> int | None:
     return None
 
 
-def test_a_killed_policy_node_is_restarted_and_the_run_completes(tmp_path):
-    run_dir = tmp_path / "run"
-    cmd = ["bash", str(LAUNCH), "--uavs", "3", "--policy", "rltcw-sp", "--case", "circle",
-           "--rate-hz", "10", "--run-dir", str(run_dir), "--timeout", "150"]
+def _launch_and_kill(run_dir: Path, args: list[str], started, needle: str, timeout_s: float = 170):
+    """Run launch_sim.sh, SIGKILL this run's process whose command line has ``needle`` once
+    ``started()`` holds; the launcher's exit status and output."""
+    cmd = ["bash", str(LAUNCH), *args, "--run-dir", str(run_dir)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT)
     try:
-        sim_log = run_dir / "logs" / "sim_world_node.log"
         deadline = time.monotonic() + 90
-        while time.monotonic() < deadline and not (sim_log.is_file() and "starting the flight" in sim_log.read_text()):
+        while time.monotonic() < deadline and not started():
             time.sleep(0.2)
         time.sleep(2.0)
-        pid = _pid_of(run_dir, "__ns:=/uav1")
-        assert pid is not None, "policy node of uav1 not found"
+        pid = _pid_of(run_dir, needle)
+        assert pid is not None, f"no process with {needle!r}"
         os.kill(pid, signal.SIGKILL)
-        out, _ = proc.communicate(timeout=170)
+        out, _ = proc.communicate(timeout=timeout_s)
     finally:
         if proc.poll() is None:
             proc.kill()
-    assert proc.returncode == 0, out
+    return proc.returncode, out
+
+
+def test_a_killed_policy_node_is_restarted_and_the_run_completes(tmp_path):
+    run_dir = tmp_path / "run"
+    sim_log = run_dir / "logs" / "sim_world_node.log"
+    rc, out = _launch_and_kill(
+        run_dir, ["--uavs", "3", "--policy", "rltcw-sp", "--case", "circle", "--rate-hz", "10", "--timeout", "150"],
+        lambda: sim_log.is_file() and "starting the flight" in sim_log.read_text(), "__ns:=/uav1")
+    assert rc == 0, out
     assert re.search(r"policy_uav1 exited \(exit -9\) at [\d.]+ s; restarting it \(1 of 3\)", out), out
     assert re.search(r"^restarted policy_uav1 at [\d.]+ s wall \(it exited with -9\)$", out, re.M), out
     for j in range(3):
@@ -263,23 +271,10 @@ def test_the_mavlink_backend_replaces_the_simulator_and_leaves_the_policy_nodes_
 
 def test_a_dead_simulator_fails_the_run_with_the_table_of_what_was_known(tmp_path):
     run_dir = tmp_path / "run"
-    cmd = ["bash", str(LAUNCH), "--uavs", "2", "--policy", "orca", "--case", "circle", "--rate-hz", "10",
-           "--run-dir", str(run_dir), "--timeout", "120"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT)
-    try:
-        record = run_dir / "record.json"
-        deadline = time.monotonic() + 90
-        while time.monotonic() < deadline and not record.is_file():   # written at the start
-            time.sleep(0.2)
-        time.sleep(2.0)
-        pid = _pid_of(run_dir, "sim_world_node")
-        assert pid is not None, "simulator not found"
-        os.kill(pid, signal.SIGKILL)
-        out, _ = proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-    assert proc.returncode == 1, out
+    rc, out = _launch_and_kill(    # the record is written at the start, so there is one to show
+        run_dir, ["--uavs", "2", "--policy", "orca", "--case", "circle", "--rate-hz", "10", "--timeout", "120"],
+        lambda: (run_dir / "record.json").is_file(), "sim_world_node", timeout_s=60)
+    assert rc == 1, out
     assert "sim_world_node failed (exit -9)" in out and "did not finish the flight: its last record" in out, out
     for j in range(2):
         assert re.search(rf"^uav{j} +(flying|success|collision|disconnection|stuck) ", out, re.M), out

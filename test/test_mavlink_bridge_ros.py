@@ -19,7 +19,6 @@ from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
 from mavlink_support import free_udp_port, start_emulator  # noqa: E402
-from mavlink_support import stop as stop_emulator  # noqa: E402
 from ros_support import Domain, stop  # noqa: E402
 from uav_msgs_py import conversions, qos  # noqa: E402
 
@@ -146,7 +145,7 @@ def test_bridge_flies_the_emulated_vehicle_where_cmd_vel_says(tmp_path, autopilo
             assert needle in text, (needle, logs())
 
         # The link goes: odometry stops within link_timeout (1.5 s) and the bridge says so.
-        assert stop_emulator(emulator) == 0
+        assert stop(emulator) == 0
         rates = [float(r) for r in re.findall(r"set-points ([0-9.]+) Hz", emulator_log.read_text())]
         print(f"{autopilot}: set-point rate seen by the emulator: {rates} Hz")
         assert rates and max(rates) >= 18.0, emulator_log.read_text()
@@ -157,7 +156,7 @@ def test_bridge_flies_the_emulated_vehicle_where_cmd_vel_says(tmp_path, autopilo
         assert listener.wait(lambda: "link lost" in bridge_log.read_text(), 3.0), logs()
     finally:
         listener.close()
-        stop_emulator(emulator)
+        stop(emulator)
         code = stop(bridge)
         domain.close()
     assert code == 0, bridge_log.read_text()[-2000:]

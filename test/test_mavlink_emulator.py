@@ -11,7 +11,8 @@ pytest.importorskip("pymavlink")
 
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
-from mavlink_support import Peer, free_udp_port, start_emulator, stop  # noqa: E402
+from mavlink_support import Peer, free_udp_port, start_emulator  # noqa: E402
+from ros_support import stop  # noqa: E402
 from uav_mavlink_bridge import link, modes, setpoints  # noqa: E402
 
 

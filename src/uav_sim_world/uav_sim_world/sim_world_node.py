@@ -278,13 +278,13 @@ class SimWorldNode(Node):
         record = self.session.record()
         self.episodes.append({k: record[k] for k in ("seed", "outcomes", "end_time_s", "straight_time_s",
                                                      "min_separation_m", "held_steps", "steps")})
-        self.write_record()
         self.t0 = self.now_s() + self.session.world.dt
         self.seed += 1
         case = CaseGenerator(self.scenario).make(self.case_kind, self.session.agents, self.seed)
         self.session = SimSession(self.scenario, case, *self.session_options)
         self.sent_wall.clear()
         self.answered[:] = -1
+        self.write_record()  # the finished cases, and the one now in flight
         for j in range(self.session.agents):
             self.goal_pub[j].publish(conversions.goal_msg(self.now_s(), case.goals[j], self.altitude))
         self.publish_outcomes()
