@@ -22,7 +22,7 @@ from uav_sim_world.run_record import read_record
 
 SEED = 2_000_000
 TAU_S = 0.3            # the emulator's default velocity time constant
-STEPS_COMPARED = 10    # 5 s: the UAVs of this case first come within sensing range later
+STEPS_COMPARED = 8     # 4 s: from about step 9 the UAVs of this case start to meet and part
 
 
 @pytest.mark.skipif(learned_variant(2) is None, reason="no shipped 2-UAV rltcw-sp model")
