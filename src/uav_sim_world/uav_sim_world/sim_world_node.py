@@ -102,7 +102,8 @@ class SimWorldNode(Node):
 
         try:
             self.scenario = load_scenario(scenario_name)
-            case = CaseGenerator(self.scenario).make(case_kind, uavs, seed)
+            self.cases = CaseGenerator(self.scenario)  # kept: it holds the coverage map
+            case = self.cases.make(case_kind, uavs, seed)
         except (ScenarioError, CaseError, ValueError) as exc:
             raise SystemExit(f"sim_world_node: error: {exc}") from None
         self.session = SimSession(self.scenario, case, cmd_timeout, ends_flight)
@@ -274,13 +275,14 @@ class SimWorldNode(Node):
         self.write_record()
 
     def next_case(self) -> None:
-        """Loop mode: keep the finished case's outcomes, then fly the next seed's case from here."""
+        """Loop mode: keep the finished case's outcomes, then fly the next seed's case from here
+        (the case is made first, so a stop meanwhile leaves the record consistent)."""
+        case = self.cases.make(self.case_kind, self.session.agents, self.seed + 1)
         record = self.session.record()
         self.episodes.append({k: record[k] for k in ("seed", "outcomes", "end_time_s", "straight_time_s",
                                                      "min_separation_m", "held_steps", "steps")})
         self.t0 = self.now_s() + self.session.world.dt
         self.seed += 1
-        case = CaseGenerator(self.scenario).make(self.case_kind, self.session.agents, self.seed)
         self.session = SimSession(self.scenario, case, *self.session_options)
         self.sent_wall.clear()
         self.answered[:] = -1
