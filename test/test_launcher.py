@@ -243,7 +243,8 @@ def test_a_loop_run_flies_case_after_case_until_its_duration(tmp_path):
     assert record["seed"] == seeds[-1] + 1        # the case in flight when it stopped
     assert re.search(rf"^loop: {len(seeds)} finished cases, {2 * len(seeds)} flights: SR ", proc.stdout, re.M)
     log = (tmp_path / "logs" / "policy_uav0.log").read_text()
-    assert log.count("a new mission") == len(seeds)
+    # every case after the first is a new mission; the stop may come before the last one's goal
+    assert log.count("a new mission") in (len(seeds) - 1, len(seeds))
 
 
 def test_the_mavlink_backend_replaces_the_simulator_and_leaves_the_policy_nodes_as_they_are():
