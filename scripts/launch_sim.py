@@ -148,6 +148,7 @@ class Child:
     proc: subprocess.Popen | None = None
     rc: int | None = None
     restarts: list[tuple[float, int]] = field(default_factory=list)  # (wall s into the run, exit)
+    killed: bool = False  # it did not stop when asked and was SIGKILLed
 
     def start(self, env: dict, cwd: Path) -> None:
         self.log.parent.mkdir(parents=True, exist_ok=True)
@@ -186,6 +187,7 @@ def stop_all(children: list[Child], grace_s: float = STOP_GRACE_S) -> None:
         if sig == signal.SIGKILL:  # ask for stack traces (node_main registers SIGUSR1) first
             for c in running:
                 c.signal(signal.SIGUSR1)
+                c.killed = True
             time.sleep(0.5)
         for c in running:
             c.signal(sig)
@@ -363,7 +365,12 @@ def run(args: argparse.Namespace, on_started=None) -> int:
         for s, handler in old.items():
             signal.signal(s, handler)
     for c in children:
-        if c.rc not in (0, None) and status == 0:
+        if c.killed and world.rc == 0 and status == 0:
+            # The flight ended and its record is complete; the node hung in its teardown (seen
+            # now and then inside rclpy's destroy_node, stack in its log): say so, do not fail.
+            print(f"launch_sim: warning: {c.name} did not stop when asked and was killed after the "
+                  f"flight; see the stacks in {c.log}", file=sys.stderr)
+        elif c.rc not in (0, None) and status == 0:
             print(f"launch_sim: {c.name} exited with {c.rc} when stopped; see {c.log}", file=sys.stderr)
             status = 1
     record_path = run_dir / "record.json"
