@@ -41,20 +41,14 @@ POSE_VARIANCE = (0.25, 0.25, 0.25, 1e-3, 1e-3, 1e-3)
 """Nominal pose variances (m², rad²) of an autopilot's EKF with GNSS; LOCAL_POSITION_NED has none."""
 TWIST_VARIANCE = (0.01, 0.01, 0.01, 1e-3, 1e-3, 1e-3)
 """Nominal twist variances ((m/s)², (rad/s)²)."""
+_POSE_COVARIANCE = conversions.diagonal_covariance(POSE_VARIANCE)
+_TWIST_COVARIANCE = conversions.diagonal_covariance(TWIST_VARIANCE)
 
 
 def _origin(value) -> tuple[float, float, float] | None:
     ok = (isinstance(value, (list, tuple)) and len(value) == 3
           and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value))
     return tuple(float(v) for v in value) if ok else None
-
-
-def _diagonal(variances) -> list[float]:
-    """A 6 x 6 row-major covariance with ``variances`` on its diagonal."""
-    out = [0.0] * 36
-    for k, v in enumerate(variances):
-        out[7 * k] = float(v)
-    return out
 
 
 def _kind(reason: str) -> str:
@@ -305,8 +299,8 @@ def odometry_msg(ns: str, t_s: float, s: OdomSample, origin, child_frame: str) -
     lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
     lin.x, lin.y, lin.z = s.body_velocity
     ang.x, ang.y, ang.z = s.body_rates
-    msg.pose.covariance = _diagonal(POSE_VARIANCE)
-    msg.twist.covariance = _diagonal(TWIST_VARIANCE)
+    msg.pose.covariance = _POSE_COVARIANCE
+    msg.twist.covariance = _TWIST_COVARIANCE
     return msg
 
 

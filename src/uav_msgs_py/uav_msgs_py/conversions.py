@@ -90,7 +90,7 @@ TWIST_VARIANCE = (1e-4, 1e-4, 1e-4, 1e-6, 1e-6, 1e-6)
 """Diagonal of the twist covariance ((m/s)², (rad/s)²)."""
 
 
-def _diagonal(variances) -> list[float]:
+def diagonal_covariance(variances) -> list[float]:
     """A 6 x 6 row-major covariance with ``variances`` on the diagonal."""
     out = [0.0] * 36
     for k, v in enumerate(variances):
@@ -98,8 +98,8 @@ def _diagonal(variances) -> list[float]:
     return out
 
 
-_POSE_COVARIANCE = _diagonal(POSE_VARIANCE)
-_TWIST_COVARIANCE = _diagonal(TWIST_VARIANCE)
+_POSE_COVARIANCE = diagonal_covariance(POSE_VARIANCE)
+_TWIST_COVARIANCE = diagonal_covariance(TWIST_VARIANCE)
 
 
 MAX_QUATERNION = 1e3
