@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from uav_msgs_py.scenario import ScenarioError, available_scenarios, load_scenario
 
-SHIPPED = ("de1", "de2", "de3", "h100", "obstacles", "paper", "tilt15")
+SHIPPED = ("autopilot", "de1", "de2", "de3", "h100", "obstacles", "paper", "tilt15")
 
 
 def paper_raw() -> dict:

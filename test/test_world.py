@@ -156,3 +156,43 @@ def test_measurements_reproducible_for_a_seed(paper):
             w.step(toward_goal(w.observe()))
     assert np.array_equal(worlds[0].sinr_db, worlds[1].sinr_db)
     assert np.array_equal(worlds[0].position, worlds[1].position)
+
+
+def test_velocity_response_integrates_the_first_order_loop():
+    from uav_msgs_py.geometry import velocity_response
+
+    v0, setpoint, tau, dt = np.array([3.0, -2.0]), np.array([-4.0, 6.0]), 0.3, 0.5
+    assert velocity_response(v0, setpoint, 0.0, dt) == (setpoint, setpoint)
+    fine, v, moved = 20_000, v0.copy(), np.zeros(2)
+    for _ in range(fine):               # Euler on dv/dt = (setpoint - v) / tau
+        moved += v * dt / fine
+        v += (setpoint - v) / tau * dt / fine
+    mean, final = velocity_response(v0, setpoint, tau, dt)
+    np.testing.assert_allclose(mean * dt, moved, atol=1e-3)
+    np.testing.assert_allclose(final, v, atol=1e-3)
+    spans = np.array([[0.5], [2.0]])    # one duration per row
+    means, _ = velocity_response(np.stack([v0, v0]), setpoint, tau, spans)
+    np.testing.assert_allclose(means[1], velocity_response(v0, setpoint, tau, 2.0)[0])
+
+
+def test_a_lagging_vehicle_moves_by_the_loops_mean_and_reports_its_final_velocity(paper):
+    from dataclasses import replace
+
+    lagging = replace(paper, uav=replace(paper.uav, velocity_time_constant_s=0.3))
+    a = covered_point(paper, paper.active_gbs_xy[0])
+    worlds = [world_for(s, [a, a + [0.0, 60.0]], [a + [200, 0], a + [200, 60]]) for s in (paper, lagging)]
+    command = np.array([[[10.0, 0.0], [10.0, 0.0]]])
+    ideal, lag = (w.step(command) for w in worlds)
+    np.testing.assert_allclose(ideal.velocity, command)
+    k = 1.0 - np.exp(-0.5 / 0.3)
+    expected_mean = 10.0 * (1.0 - 0.3 * k / 0.5)
+    np.testing.assert_allclose(lag.velocity[0, :, 0], expected_mean)
+    np.testing.assert_allclose(worlds[1].position[0, :, 0] - a[0], expected_mean * 0.5)
+    np.testing.assert_allclose(worlds[1].observe().velocity[0, :, 0], 10.0 * k)
+    worlds[1].step(np.zeros((1, 2, 2)))  # a stop decays the velocity; the UAV coasts on
+    np.testing.assert_allclose(worlds[1].velocity[0, :, 0], 10.0 * k * np.exp(-0.5 / 0.3))
+
+
+def test_ideal_vehicle_scenarios_keep_the_papers_kinematics():
+    assert load_scenario("paper").uav.velocity_time_constant_s == 0.0
+    assert load_scenario("autopilot").uav.velocity_time_constant_s == pytest.approx(0.3)

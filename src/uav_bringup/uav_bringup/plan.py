@@ -265,12 +265,16 @@ def plan(config: LaunchConfig) -> list[NodeSpec]:
 def mavlink_backend(config: LaunchConfig, common: dict, files: tuple[str, ...]) -> list[NodeSpec]:
     """The simulator's place taken by autopilots: the referee (goals, clock, outcomes), and per
     UAV a MAVLink bridge and, unless real vehicles' URLs are given, an emulated vehicle booted
-    hovering at the flight altitude over the case's start (its local origin)."""
+    hovering at the flight altitude over the case's start (its local origin). An emulated
+    vehicle responds with the scenario's velocity time constant, or its own default where the
+    scenario's vehicle is ideal (τ = 0)."""
     from uav_msgs_py.scenario import load_scenario
     from uav_sim_world.cases import CaseGenerator
 
     scenario = load_scenario(config.scenario)
     case = CaseGenerator(scenario).make(config.case, config.uavs, config.seed)
+    tau = scenario.uav.velocity_time_constant_s
+    response = ("--tau", f"{tau:g}") if tau > 0 else ()
     referee = {**common, "uavs": config.uavs, "seed": config.seed, "case": config.case}
     if config.run_record:
         referee["record"] = config.run_record
@@ -290,7 +294,8 @@ def mavlink_backend(config: LaunchConfig, common: dict, files: tuple[str, ...]) 
                 arguments=("--url", f"udpout:127.0.0.1:{port}", "--system-id", str(i + 1),
                            "--origin", ",".join(f"{v:g}" for v in origin),
                            "--heading", repr(heading),
-                           "--airborne", f"{scenario.uav.altitude_m:g}", *config.emulator_args)))
+                           "--airborne", f"{scenario.uav.altitude_m:g}", *response,
+                           *config.emulator_args)))
         specs.append(NodeSpec(
             f"bridge_uav{i}", "uav_mavlink_bridge", "mavlink_bridge", namespace=topics.uav_ns(i),
             parameters={**common, "use_sim_time": True, "connection_url": url, "target_system": i + 1,

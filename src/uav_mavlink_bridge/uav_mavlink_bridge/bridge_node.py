@@ -5,7 +5,8 @@ Publishes ``/<ns>/odom`` (nav_msgs/Odometry: pose in ``<ns>/odom`` relative to `
 ENU/FLU attitude, twist in the child frame) stamped at every multiple of ``odom_period`` on the
 node clock (the position carried to that instant at the measured velocity) and the latched
 ``/<ns>/odom_origin``; subscribes ``/<ns>/cmd_vel`` and streams SET_POSITION_TARGET_LOCAL_NED
-velocity set-points at ``setpoint_rate_hz`` plus its own HEARTBEAT at 1 Hz. The safety rules,
+velocity set-points at ``setpoint_rate_hz`` (and one at once on every new command, so a command
+does not wait for the next tick) plus its own HEARTBEAT at 1 Hz. The safety rules,
 link and command timeouts run on the steady clock (the vehicle flies in real time whatever
 ``use_sim_time`` says); stamps come from the node clock. ``connection_url``, ``autopilot`` and
 ``origin`` are not replaced by defaults when malformed: the node refuses to start (exit 2).
@@ -154,7 +155,9 @@ class MavlinkBridgeNode(Node):
         except BadMessage as exc:
             self.throttle.report(f"cmd:{_kind(str(exc))}", f"cmd_vel ignored: {exc}")
             return
-        self.core.on_command(time.monotonic(), float(velocity[0]), float(velocity[1]))
+        now = time.monotonic()
+        self.core.on_command(now, float(velocity[0]), float(velocity[1]))
+        self.stream_setpoint(now)  # a new command goes out at once, not at the next tick
 
     def on_arm_takeoff(self, _request, response):
         response.message = self.start_sequence()
@@ -213,18 +216,22 @@ class MavlinkBridgeNode(Node):
             self.on_mavlink(now, msg)
         self.watch_link(now)
         self.run_sequence(now)
-        if self.sequence.pauses_setpoints:
-            self.stream_since = None
-        else:
-            sp, reasons = self.core.setpoint(now)
-            link.send_setpoint(self.conn, self.target_system, int((now - self.t0) * 1000), sp)
-            # The autopilot hears the stream only while the link is up (PX4 needs it before OFFBOARD).
-            up = self.core.link_problem(now) is None
-            self.stream_since = None if not up else now if self.stream_since is None else self.stream_since
-            for reason in reasons:
-                self.throttle.report(f"sp:{_kind(reason)}", f"set-point: {reason}")
+        self.stream_setpoint(now)
         if self.odom_period > 0.0:
             self.publish_on_grid(now)
+
+    def stream_setpoint(self, now: float) -> None:
+        """The set-point for now (the stream pauses while a Copter take-off runs)."""
+        if self.sequence.pauses_setpoints:
+            self.stream_since = None
+            return
+        sp, reasons = self.core.setpoint(now)
+        link.send_setpoint(self.conn, self.target_system, int((now - self.t0) * 1000), sp)
+        # The autopilot hears the stream only while the link is up (PX4 needs it before OFFBOARD).
+        up = self.core.link_problem(now) is None
+        self.stream_since = None if not up else now if self.stream_since is None else self.stream_since
+        for reason in reasons:
+            self.throttle.report(f"sp:{_kind(reason)}", f"set-point: {reason}")
 
     def watch_link(self, now: float) -> None:
         problem = self.core.link_problem(now)

@@ -1,7 +1,10 @@
-"""Planar geometry shared by the world and the policies: angles and continuous-time disc contact.
+"""Planar geometry shared by the world and the policies: angles, continuous-time disc contact and
+the vehicles' velocity response.
 
 Collision is checked continuously: two discs moving at constant velocity over one step touch if
 their centre distance, minimised over the whole step (not only at its ends), reaches r_i + r_j.
+A vehicle with a velocity time constant moves along a curve in a step; contacts take its chord
+(the step's mean velocity), which is within v·τ·(1 - e^{-Δt/τ}) / 2 of the curve.
 """
 
 from __future__ import annotations
@@ -48,6 +51,20 @@ def first_contact_time(rel_pos: np.ndarray, rel_vel: np.ndarray, contact: np.nda
     hit = (disc >= 0.0) & (vv > 1e-12) & (root >= 0.0) & (root <= duration)
     tau = np.where(hit, root, np.inf)
     return np.where(c <= 0.0, 0.0, tau)
+
+
+def velocity_response(velocity: np.ndarray, setpoint: np.ndarray, tau_s: float,
+                      duration: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and final velocity (..., 2) over ``duration`` s (a number, or an array of shape
+    (..., 1)) of a first-order velocity loop with time constant ``tau_s`` that starts at
+    ``velocity`` and is commanded to ``setpoint``; tau_s = 0 is the ideal vehicle (both are the
+    set-point)."""
+    if tau_s <= 0.0:
+        return setpoint, setpoint
+    duration = np.asarray(duration, dtype=float)
+    decay = np.exp(-duration / tau_s)
+    carried = velocity - setpoint
+    return setpoint + carried * (tau_s * (1.0 - decay) / duration), setpoint + carried * decay
 
 
 def headings(velocity: np.ndarray) -> np.ndarray:

@@ -76,6 +76,8 @@ class UavConfig:
     comfort_margin_m: float
     observed_neighbours: int
     sensing_range_m: float
+    velocity_time_constant_s: float = 0.0
+    """τ of the vehicle's first-order velocity loop; 0 (the paper's kinematics): commands act at once."""
 
 
 @dataclass(frozen=True)
@@ -260,6 +262,8 @@ def _build(raw: dict, source: str) -> Scenario:
         comfort_margin_m=u.number("comfort_margin_m", check=lambda v: v >= 0, rule=">= 0"),
         observed_neighbours=u.integer("observed_neighbours", minimum=1),
         sensing_range_m=u.positive("sensing_range_m"),
+        velocity_time_constant_s=u.number("velocity_time_constant_s", 0.0, check=lambda v: v >= 0,
+                                          rule=">= 0"),
     )
     u.reject_unknown()
     if uav.altitude_m == radio.gbs_height_m:

@@ -35,7 +35,7 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from uav_msgs_py.geometry import first_contact_time, min_distance_in_step
+from uav_msgs_py.geometry import first_contact_time, min_distance_in_step, velocity_response
 from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation
 from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.levels import DISCONNECTED, SinrLevels
@@ -122,6 +122,7 @@ class RltcwPolicy:
     def reset(self, scenario: Scenario, batch: int, agents: int) -> None:
         self.scenario = scenario
         self.dt = scenario.timing.step_s
+        self.tau = scenario.uav.velocity_time_constant_s
         self.check_every = scenario.timing.check_every
         self.actions = ActionSpace.build(np.radians(scenario.uav.max_turn_rate_dps) * self.dt,
                                          self.speeds, self.headings)
@@ -178,7 +179,8 @@ class RltcwPolicy:
 
         The present and the waited-a-step situations are scored in one batched pass."""
         batch = obs.shape[0]
-        waited = replace(obs, velocity=np.zeros_like(obs.velocity),
+        _, hovering = velocity_response(obs.velocity, np.zeros_like(obs.velocity), self.tau, self.dt)
+        waited = replace(obs, velocity=hovering,
                          neighbour_position=obs.neighbour_position + v_hat * self.dt,
                          neighbour_velocity=v_hat)
         both = _stack_observations(obs, waited)
@@ -194,18 +196,22 @@ class RltcwPolicy:
 
     def one_step(self, obs: Observation, v_hat: np.ndarray, to_check: np.ndarray) -> Lookahead:
         """R + γ^Δt V(ŝ') of every candidate, each held for one step; ``to_check`` (B,) is the
-        number of steps to the next connectivity check of each episode row."""
+        number of steps to the next connectivity check of each episode row. A candidate moves the
+        UAV by the scenario's velocity response from its present velocity (τ = 0: the candidate)."""
         cfg = self.reward
         vel, head = self.actions.candidates(obs.heading, obs.max_speed)
         pos = obs.position[..., None, :]
-        nxt = pos + vel * self.dt
+        own = obs.velocity[..., None, :]
+        moved, _ = velocity_response(own, vel, self.tau, self.dt)
+        nxt = pos + moved * self.dt
         radius = obs.radius[..., None]
-        arrival = first_contact_time((obs.position - obs.goal)[..., None, :], vel, radius, self.dt)
+        arrival = first_contact_time((obs.position - obs.goal)[..., None, :], moved, radius, self.dt)
         arrived = np.isfinite(arrival)
-        rel_p = (obs.position[..., None, :] - obs.neighbour_position)[..., None, :, :]
-        rel_v = vel[..., :, None, :] - v_hat[..., None, :, :]
-        reach = (obs.radius[..., None] + obs.neighbour_radius)[..., None, :]
         horizon = max(self.dt, self.collision_horizon_s)
+        held, _ = velocity_response(own, vel, self.tau, horizon)
+        rel_p = (obs.position[..., None, :] - obs.neighbour_position)[..., None, :, :]
+        rel_v = held[..., :, None, :] - v_hat[..., None, :, :]
+        reach = (obs.radius[..., None] + obs.neighbour_radius)[..., None, :]
         gap = min_distance_in_step(rel_p, rel_v, horizon) - reach
         gap = np.where(obs.neighbour_mask[..., None, :], gap, np.inf).min(axis=-1)
         reward = collision_reward(gap, cfg)
@@ -216,7 +222,8 @@ class RltcwPolicy:
         if self.variant in ("rltcw-sp", "rltcw-aw") and scored.any():
             # At a check instant the predicted level is the paper's R_s; before one (optional) the
             # candidate is held until the check and R_s is scored where it would be then.
-            at_check = pos + vel * self.dt * to_check[:, None, None, None]
+            until = self.dt * to_check[:, None, None, None]
+            at_check = pos + velocity_response(own, vel, self.tau, until)[0] * until
             gbs = np.broadcast_to(obs.gbs_position[..., None, :, :],
                                   nxt.shape[:-1] + obs.gbs_position.shape[-2:])
             probs = self.level_probabilities(at_check, gbs)
@@ -259,5 +266,5 @@ def _stack_observations(first: Observation, second: Observation) -> Observation:
                              for name in _LOOKAHEAD_FIELDS})
 
 
-_LOOKAHEAD_FIELDS = ("position", "heading", "goal", "radius", "max_speed", "neighbour_position",
+_LOOKAHEAD_FIELDS = ("position", "velocity", "heading", "goal", "radius", "max_speed", "neighbour_position",
                      "neighbour_radius", "neighbour_mask", "gbs_position")

@@ -405,6 +405,7 @@ def scenario_assumptions(scenario: Scenario) -> dict:
     return {"scenario": scenario.name, "radius_m": scenario.uav.radius_m,
             "max_speed_mps": scenario.uav.max_speed_mps, "step_s": scenario.timing.step_s,
             "max_turn_rate_dps": scenario.uav.max_turn_rate_dps,
+            "velocity_time_constant_s": scenario.uav.velocity_time_constant_s,
             "connectivity_window_s": scenario.timing.connectivity_window_s,
             "sinr_threshold_db": scenario.radio.sinr_threshold_db,
             "altitude_m": scenario.uav.altitude_m, "observed_neighbours": scenario.uav.observed_neighbours,

@@ -8,12 +8,16 @@ simulator and the policy nodes' command lines stay the same), and outcomes (``/w
 latched) judged by the simulator's own rules (``Referee`` over ``BatchedWorld.track``) from each
 UAV's odometry and measured SINR. The flight starts ``settle`` s after every UAV's odometry
 shows it within ``altitude_tolerance`` of the flight altitude and every UAV's ``cmd_vel`` has a
-publisher (its policy node is up); when every UAV has finished the node writes the run record
-(the simulator's format) and exits.
+publisher (its policy node is up), at the next clock instant that is a multiple of the
+connectivity window T_t: there every step instant is one the bridges stamp odometry at (a
+multiple of Δt), and the policies' check phase (their step index, stamp / Δt) is the
+referee's, as both are against the simulator, whose step 0 is t = 0. When every UAV has
+finished the node writes the run record (the simulator's format) and exits.
 """
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -85,6 +89,7 @@ class RefereeNode(Node):
             self.create_subscription(DiagnosticArray, topics.uav_topic(j, topics.SINR),
                                      lambda msg, j=j: self.on_sinr(j, msg), qos.SENSOR_SUB)
         self.ready_s: float | None = None   # when every UAV was first airborne with a policy
+        self.window_s = self.scenario.timing.check_every * self.scenario.timing.step_s
         self.started_wall = time.monotonic()
         self.finished = False
         self.publish_outcomes()
@@ -124,8 +129,10 @@ class RefereeNode(Node):
                 if commanded and np.all(np.abs(self.altitudes - self.altitude) <= self.tolerance):
                     self.ready_s = now
                     self.get_logger().info(f"every UAV airborne with its policy node up at t = {now:.2f} s")
-            elif now >= self.ready_s + self.settle_s:
-                self.start(now)
+            else:
+                start = math.ceil((self.ready_s + self.settle_s) / self.window_s - 1e-9) * self.window_s
+                if now >= start:
+                    self.start(start)
             return
         while self.referee.due(now):
             report = self.referee.judge()
@@ -140,12 +147,13 @@ class RefereeNode(Node):
                 self.finish()
                 return
 
-    def start(self, now: float) -> None:
-        """Step 0: the goals go out (the policy nodes hold until they have one), every UAV at once."""
-        self.referee.begin(now)
+    def start(self, start_s: float) -> None:
+        """Step 0 at ``start_s`` (just past): the goals go out (the policy nodes hold until they
+        have one), every UAV at once."""
+        self.referee.begin(start_s)
         for j, goal in enumerate(self.referee.case.goals):
-            self.goal_pub[j].publish(conversions.goal_msg(now, goal, self.altitude))
-        self.get_logger().info(f"the flight starts at t = {now:.2f} s: goals sent")
+            self.goal_pub[j].publish(conversions.goal_msg(start_s, goal, self.altitude))
+        self.get_logger().info(f"the flight starts at t = {start_s:.2f} s: goals sent")
 
     def publish_outcomes(self) -> None:
         w = self.referee.world

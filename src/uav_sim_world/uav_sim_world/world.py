@@ -5,6 +5,11 @@ This is the engine of evaluation and training, and the ROS simulator node wraps 
 continuously inside the step, move, measure every UAV's SINR (N_m faded draws), check
 connectivity at the check instants (t divisible by n_t) and the stuck limit. A UAV leaves the
 world at its first terminal event: it is no longer moved, observed or measured.
+
+A scenario with a velocity time constant τ (``uav.velocity_time_constant_s``) flies vehicles
+whose velocity follows the clipped command as a first-order loop: a step moves a UAV by its mean
+velocity (contacts along that chord) and leaves it at the loop's final velocity, which its
+odometry reports. τ = 0 is the paper's kinematics.
 """
 
 from __future__ import annotations
@@ -13,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_msgs_py.geometry import first_contact_time, min_distance_in_step
+from uav_msgs_py.geometry import first_contact_time, min_distance_in_step, velocity_response
 from uav_msgs_py.outcomes import Outcome
 from uav_msgs_py.observation import Observation, build_observation
 from uav_msgs_py.scenario import Scenario
@@ -28,7 +33,7 @@ __all__ = ["BatchedWorld", "Outcome", "StepReport"]
 class StepReport:
     """What happened in one step: executed velocities and each UAV's new terminal events."""
 
-    velocity: np.ndarray   # (B, J, 2) executed (after limits); zero for UAVs not flying
+    velocity: np.ndarray   # (B, J, 2) executed (after limits; the step's mean under a lag); zero when not flying
     events: np.ndarray     # (B, J) Outcome reached in this step, FLYING if none
     min_gap: np.ndarray    # (B, J) smallest distance minus r_i + r_j to any UAV or obstacle in the step
 
@@ -50,6 +55,7 @@ class BatchedWorld:
         self.radio = RadioModel(scenario)
         uav, timing = scenario.uav, scenario.timing
         self.dt = timing.step_s
+        self.tau = uav.velocity_time_constant_s
         self.max_turn = np.radians(uav.max_turn_rate_dps) * self.dt
         self.check_every = timing.check_every
         b, j = len(cases), agents.pop()
@@ -113,9 +119,10 @@ class BatchedWorld:
         active = self.active
         velocity, heading = apply_limits(np.asarray(command, dtype=float), self.heading,
                                          self.max_speed, self.max_turn)
-        velocity = np.where(active[..., None], velocity, 0.0)
+        setpoint = np.where(active[..., None], velocity, 0.0)
         self.heading = np.where(active, heading, self.heading)
-        return self._advance(velocity, measured_sinr_db=None)
+        mean, final = velocity_response(self.velocity, setpoint, self.tau, self.dt)
+        return self._advance(mean, measured_sinr_db=None, final_velocity=final)
 
     def track(self, position: np.ndarray, sinr_db: np.ndarray) -> StepReport:
         """Judge one Δt of motion observed from outside (B, J, 2 positions at the step's end, and
@@ -127,9 +134,11 @@ class BatchedWorld:
         self.heading = np.where(moving, np.arctan2(velocity[..., 1], velocity[..., 0]), self.heading)
         return self._advance(velocity, measured_sinr_db=np.asarray(sinr_db, dtype=float))
 
-    def _advance(self, velocity: np.ndarray, measured_sinr_db: np.ndarray | None) -> StepReport:
-        """The step's rules on executed velocities: arrivals and contacts inside the step, the
-        move, the SINR (drawn, or ``measured_sinr_db``), connectivity checks, the stuck limit."""
+    def _advance(self, velocity: np.ndarray, measured_sinr_db: np.ndarray | None,
+                 final_velocity: np.ndarray | None = None) -> StepReport:
+        """The step's rules on executed (mean) velocities: arrivals and contacts inside the step,
+        the move, the SINR (drawn, or ``measured_sinr_db``), connectivity checks, the stuck limit;
+        ``final_velocity`` is each UAV's velocity at the step's end (default: ``velocity``)."""
         active = self.active
         t0 = self.time_s
         arrival = first_contact_time(self.position - self.goal, velocity, self.radius, self.dt)
@@ -142,7 +151,7 @@ class BatchedWorld:
         events[collided] = Outcome.COLLISION
         event_time = np.where(succeeded, arrival, np.where(collided, hit_time, self.dt))
         self.position = self.position + velocity * event_time[..., None]
-        self.velocity = velocity
+        self.velocity = velocity if final_velocity is None else final_velocity
         self.end_time = np.where(succeeded | collided, t0 + event_time, self.end_time)
         self.step_index += 1
         still = active & (events == Outcome.FLYING)
