@@ -163,6 +163,35 @@ def test_bridge_flies_the_emulated_vehicle_where_cmd_vel_says(tmp_path, autopilo
     assert "Traceback" not in bridge_log.read_text()
 
 
+def test_a_stopping_bridge_leaves_the_vehicle_holding(tmp_path):
+    """SIGINT the bridge mid-flight: its last set-point is a hold, so the vehicle stops at once
+    (the emulator's own set-point-loss failsafe is set to 30 s here, far beyond the check)."""
+    domain = Domain()
+    port = free_udp_port()
+    bridge_log, emulator_log = tmp_path / "bridge.log", tmp_path / "emulator.log"
+    args = _bridge_args(port, "px4") + ["-p", "cmd_timeout:=5.0"]
+    bridge = domain.node("uav_mavlink_bridge", "mavlink_bridge", args, bridge_log)
+    emulator = start_emulator(["--url", f"udpout:127.0.0.1:{port}", "--system-id", "2", "--autopilot", "px4",
+                               "--rate-hz", "30", "--origin", "100,50,0", "--setpoint-timeout", "30"],
+                              emulator_log)
+    listener = Listener(domain.id)
+    try:
+        assert listener.wait(lambda: "arm and take-off: done" in bridge_log.read_text(), 40.0), \
+            bridge_log.read_text()[-3000:]
+        listener.spin(2.0, velocity=(3.0, 0.0))
+        assert listener.latest().velocity[0] > 2.0
+        assert stop(bridge) == 0, bridge_log.read_text()[-2000:]
+        time.sleep(1.5)
+    finally:
+        listener.close()
+        stop(bridge)
+        stop(emulator)
+        domain.close()
+    assert "hold set-point sent" in bridge_log.read_text(), bridge_log.read_text()[-2000:]
+    final = re.search(r"stopping: .* speed ([0-9.]+) m/s", emulator_log.read_text())
+    assert final and float(final.group(1)) < 0.3, emulator_log.read_text()[-1500:]
+
+
 @pytest.mark.parametrize("args,needle", [
     (["-r", "__ns:=/uav0", "-p", "connection_url:=bogus://x"], "parameter connection_url: connection URL 'bogus://x' not understood"),
     (["-r", "__ns:=/uav0", "-p", "autopilot:=betaflight"], "parameter autopilot: 'betaflight' unknown"),

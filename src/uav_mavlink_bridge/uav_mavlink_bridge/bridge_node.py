@@ -25,7 +25,7 @@ from pymavlink.dialects.v20 import common as mavlink
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from uav_mavlink_bridge import link, modes, safety, sequence
+from uav_mavlink_bridge import link, modes, safety, sequence, setpoints
 from uav_mavlink_bridge.bridge_core import MIN_TAKEOFF_HEIGHT_M, BridgeConfig, BridgeCore, OdomSample
 from uav_msgs_py import conversions, frames, params, qos, topics
 from uav_msgs_py.node_main import declare_executor, run_nodes
@@ -55,6 +55,10 @@ def _origin(value) -> tuple[float, float, float] | None:
 def _kind(reason: str) -> str:
     """A refusal's kind for the throttled log: its text without the numbers."""
     return re.sub(r"-?[0-9][0-9.]*", "#", reason)
+
+
+EXIT_HOLDS = 3
+"""Hold set-points a stopping bridge sends (UDP may drop one)."""
 
 
 class MavlinkBridgeNode(Node):
@@ -293,8 +297,20 @@ class MavlinkBridgeNode(Node):
             self.odom_pub.publish(odometry_msg(self.ns, t_s, sample, self.origin, self.child_frame))
 
     def destroy_node(self):
+        self.hold_on_exit()
         self.conn.close()
         return super().destroy_node()
+
+    def hold_on_exit(self) -> None:
+        """A stopping bridge leaves the vehicle holding, not flying its last command until the
+        autopilot's set-point-loss failsafe (PX4 COM_OF_LOSS_T) notices the silence."""
+        if self.stream_since is None:
+            return
+        t_ms = int((time.monotonic() - self.t0) * 1000)
+        for _ in range(EXIT_HOLDS):
+            link.send_setpoint(self.conn, self.target_system, t_ms, setpoints.hold_setpoint())
+        self.get_logger().info("stopping: hold set-point sent; the vehicle stays in its mode until "
+                               "the autopilot's set-point-loss failsafe")
 
 
 def odometry_msg(ns: str, t_s: float, s: OdomSample, origin, child_frame: str) -> Odometry:
