@@ -87,7 +87,10 @@ def other_rows(results: Path) -> list[str]:
             ("set_oracle_tilt15", "oracle (privileged) on tilt15, 2 UAVs", None),
             ("set_rltcw-sp_obstacles", "rltcw-sp on obstacles, one UAV", None),
             ("set_oracle_obstacles", "oracle (privileged) on obstacles, one UAV", None),
-            ("swap_rltcw-sp_de", "rltcw-sp on de2, swap cases, 2 UAVs", None)]
+            ("swap_rltcw-sp_de", "rltcw-sp on de2, swap cases, 2 UAVs", None),
+            ("circle_rltcw-sp_8", "rltcw-sp, 8 UAVs on circle cases", None),
+            ("lag_rltcw-sp_2", "rltcw-sp on autopilot (velocity lag τ = 0.3 s), 2 UAVs", None),
+            ("lag_rltcw-sp_5", "rltcw-sp on autopilot (velocity lag τ = 0.3 s), 5 UAVs", None)]
     lines = ["| run | SR | CR | DR | stuck | AMT (s) | AMT paper (s) | min separation (m) |",
              "|---|---|---|---|---|---|---|---|"]
     for name, label, paper in rows:

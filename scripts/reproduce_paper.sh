@@ -65,6 +65,11 @@ cell "set_rltcw-sp_obstacles" --policy rltcw-sp --scenario obstacles --agents 1 
 cell "set_oracle_obstacles" --policy oracle --scenario obstacles --agents 1
 cell "swap_rltcw-sp_de" --policy rltcw-sp --scenario de2 --agents 2 --cases swap \
     --plot "$IMG/traj_rltcw-sp_de2_swap.png" --plot-episodes 3
+# Dense circles (the ROS runs of issue 9 met them), and vehicles with a velocity lag (issue 8).
+cell "circle_rltcw-sp_8" --policy rltcw-sp --scenario paper --agents 8 --cases circle
+for agents in 2 5; do
+    cell "lag_rltcw-sp_${agents}" --policy rltcw-sp --scenario autopilot --agents "$agents"
+done
 
 python scripts/make_results.py --results "$OUT" --episodes "$EPISODES" \
     --command "bash scripts/reproduce_paper.sh --episodes $EPISODES"
