@@ -52,8 +52,10 @@ class Decider:
         self.error: str | None = None
         self.policy: Policy | None = None
         self.variant = HOLD
+        self.built: tuple = (HOLD,)  # what the policy was built from (equal: the same decision)
         try:
             self.policy, self.variant = build_node_policy(variant, model, fleet_size), variant
+            self.built = (variant, model, fleet_size)
         except Exception as exc:  # noqa: BLE001 - any failure to load means: fall back, loudly
             self.error = f"{type(exc).__name__}: {exc}"
             target = fallback if fallback and fallback != HOLD else None
@@ -62,6 +64,7 @@ class Decider:
             if target:
                 try:
                     self.policy, self.variant = build_node_policy(target, None, fleet_size), target
+                    self.built = (target, None, fleet_size)
                 except Exception as exc2:  # noqa: BLE001
                     report(f"fallback variant {target!r} is unavailable too ({exc2}); holding the UAV")
         self.reset()
@@ -73,7 +76,10 @@ class Decider:
     def act(self, obs: Observation) -> np.ndarray:
         if self.policy is None:
             return np.zeros(2)
-        command = np.asarray(self.policy.act(obs), dtype=float)[0, 0]
+        return self.checked(np.asarray(self.policy.act(obs), dtype=float)[0, 0])
+
+    def checked(self, command: np.ndarray) -> np.ndarray:
+        """The command (2,) if finite; raises otherwise."""
         if not np.all(np.isfinite(command)):
             raise FloatingPointError(f"policy {self.variant!r} returned {command!r}")
         return command

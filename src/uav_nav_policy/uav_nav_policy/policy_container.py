@@ -8,9 +8,16 @@ component container, the odometry transport: the container holds one subscriptio
 ``/uav<j>/odom`` topic and hands every validated message to each hosted node (as its own state
 or as a peer's), so N hosted nodes cost N odometry callbacks per step instead of N².
 
+Decisions are batched too (``DecisionBatch``): a hosted node ready to decide a stamp freezes its
+observation and waits until every other hosted node that is still flying is ready for that stamp
+(or has answered it), or at most ``batch_window`` wall seconds, and then they all decide in one
+batched policy call (``batch_decider``); each UAV keeps its own filter and decides on its own
+observation only, with the commands it would get alone. A node's next own odometry, or a restart,
+runs a batch it is in at once.
+
 Parameters given with ``-p`` or ``--params-file`` apply to every hosted node (a params file may
 also target one node by its full name, ``/uav3/policy_node``). The container's own parameters:
-``uavs`` (the UAV indices to host) and ``discovery_period``.
+``uavs`` (the UAV indices to host), ``discovery_period`` and ``batch_window``.
 """
 
 from __future__ import annotations
@@ -25,8 +32,9 @@ from uav_msgs_py import params, qos, topics
 from uav_msgs_py.node_main import declare_executor, run_nodes, uav_odometry_topics
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.validation import Throttle
+from uav_nav_policy.batch_decider import decide_together
 from uav_nav_policy.fleet_view import State
-from uav_nav_policy.policy_node import PolicyNode
+from uav_nav_policy.policy_node import PolicyNode, Ready
 
 
 def _uav_list(value) -> str | None:
@@ -76,6 +84,40 @@ class OdometryHub:
                 node.on_peer_state(j, state)
 
 
+class DecisionBatch:
+    """The hosted nodes' ready decisions, run together once nobody else hosted owes the stamp."""
+
+    def __init__(self, host: Node, window: float):
+        self.nodes: list[PolicyNode] = []
+        self.entries: dict[int, tuple[PolicyNode, Ready]] = {}
+        self.timer = host.create_timer(window, self.flush, clock=Clock(clock_type=ClockType.STEADY_TIME),
+                                       autostart=False)
+
+    def register(self, node: PolicyNode) -> None:
+        self.nodes.append(node)
+
+    def add(self, node: PolicyNode, ready: Ready) -> None:
+        """Hold a node's ready decision; run the batch if no other hosted node owes its stamp."""
+        self.entries[node.own_id] = (node, ready)
+        if self.timer.is_canceled():
+            self.timer.reset()
+        if not any(n.owes(ready.stamp_s) for n in self.nodes if n.own_id not in self.entries):
+            self.flush()
+
+    def release(self, node: PolicyNode) -> None:
+        """Run the batch now if it holds this node's decision."""
+        if node.own_id in self.entries:
+            self.flush()
+
+    def flush(self) -> None:
+        self.timer.cancel()
+        entries, self.entries = list(self.entries.values()), {}
+        if entries:
+            commands = decide_together([n.decider for n, _ in entries], [r.observation for _, r in entries])
+            for (node, ready), command in zip(entries, commands):
+                node.answer(ready, command)
+
+
 def main(argv: list[str] | None = None) -> int:
     def build() -> list[Node]:
         host = Node("policy_container")
@@ -83,9 +125,15 @@ def main(argv: list[str] | None = None) -> int:
                              fatal=True)
         period = params.declare(host, "discovery_period", 0.5, "wall s between ROS graph scans",
                                 params.positive)
+        window = params.declare(host, "batch_window", 0.01, "wall s a ready decision waits for the "
+                                "other hosted nodes' to run batched with them", params.positive)
         declare_executor(host)
         hub = OdometryHub(host, period)
-        nodes: list[Node] = [host] + [PolicyNode(namespace=f"/uav{i}", odometry_hub=hub) for i in ids]
+        batch = DecisionBatch(host, window)
+        nodes: list[Node] = [host] + [PolicyNode(namespace=f"/uav{i}", odometry_hub=hub, batcher=batch)
+                                      for i in ids]
+        for node in nodes[1:]:
+            batch.register(node)
         hub.discover()
         host.get_logger().info(f"hosting {len(ids)} policy nodes: {', '.join(f'uav{i}' for i in ids)}")
         return nodes

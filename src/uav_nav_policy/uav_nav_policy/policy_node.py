@@ -26,6 +26,7 @@ import sys
 import time
 from enum import Enum
 from dataclasses import replace
+from typing import NamedTuple
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
@@ -36,9 +37,11 @@ from rclpy.node import Node
 
 from uav_msgs_py import conversions, frames, params, qos, topics
 from uav_msgs_py.node_main import declare_executor, run_nodes, uav_odometry_topics
+from uav_msgs_py.observation import Observation
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
+from uav_nav_policy.batch_decider import decide_together
 from uav_nav_policy.decider import Decider, node_variants
 from uav_nav_policy.fleet_view import FleetView, State
 from uav_nav_policy.health import NavigationHealth
@@ -54,10 +57,20 @@ class Refused(Enum):
     NO_ORIGIN = "no origin"    # posed in a frame whose latched origin has not arrived yet
 
 
+class Ready(NamedTuple):
+    """A stamp ready to decide: its observation and when its own odometry arrived (monotonic s)."""
+
+    stamp_s: float
+    observation: Observation
+    since: float
+
+
 class PolicyNode(Node):
-    def __init__(self, namespace: str | None = None, odometry_hub=None, **kwargs):
+    def __init__(self, namespace: str | None = None, odometry_hub=None, batcher=None, **kwargs):
         """``odometry_hub`` (a policy_container's): feeds this node every UAV's validated
-        odometry from one shared subscription per topic instead of its own subscriptions."""
+        odometry from one shared subscription per topic instead of its own subscriptions;
+        ``batcher`` (a container's ``DecisionBatch``): runs its ready decisions batched with the
+        other hosted nodes'."""
         super().__init__("policy_node", namespace=namespace, **kwargs)
         self.ns = self.get_namespace().strip("/")
         own = topics.parse_uav_ns(self.ns)
@@ -65,6 +78,7 @@ class PolicyNode(Node):
             raise SystemExit(f"policy_node: must run in a UAV namespace uav<i> "
                              f"(--ros-args -r __ns:=/uav0), not {self.get_namespace()!r}")
         self.own_id = own
+        self.batcher = batcher
         log = self.get_logger()
         self.throttle = Throttle(log.warning)
         declare_executor(self)
@@ -371,6 +385,24 @@ class PolicyNode(Node):
         self.decide()
 
     def decide(self) -> None:
+        """Decide the pending stamp now, or hand it to the container's batch (``batcher``)."""
+        ready = self.take_pending()
+        if ready is None:
+            return
+        if self.batcher is not None:
+            self.batcher.add(self, ready)
+        else:
+            self.answer(ready, decide_together([self.decider], [ready.observation])[0])
+
+    def owes(self, stamp_s: float) -> bool:
+        """Whether this node may still become ready to decide ``stamp_s``: flying, commanding, with a
+        goal, and not yet answered that stamp."""
+        return (self.own_outcome == "flying" and not self.odom_lost and self.own_wall is not None
+                and self.view.goal is not None
+                and (self.last is None or self.last[0] < stamp_s - STAMP_EPS))
+
+    def take_pending(self) -> Ready | None:
+        """The pending stamp's observation, frozen now; None (a hold sent) if it cannot be built."""
         t, self.pending = self.pending, None
         self.waiting = set()
         self.deadline.cancel()
@@ -379,7 +411,7 @@ class PolicyNode(Node):
         except Exception as exc:  # noqa: BLE001 - nothing the node was told may kill it
             self.throttle.report("observation", f"cannot build the observation ({exc!r}): holding")
             self.last = (t, self.publish(t, (0.0, 0.0)))
-            return
+            return None
         if math.isnan(float(obs.sinr_db[0, 0])):
             if not self.sinr_fallback:
                 self.get_logger().warning(f"no SINR measurement on {self.sinr_topic} for t = {t:.2f} s: "
@@ -388,13 +420,16 @@ class PolicyNode(Node):
         elif self.sinr_fallback:
             self.get_logger().info(f"SINR measurements on {self.sinr_topic} are back")
             self.sinr_fallback = False
-        try:
-            command = self.decider.act(obs)
-        except Exception as exc:  # noqa: BLE001 - a failing policy must not kill the node
-            self.throttle.report("policy", f"policy {self.decider.variant} failed ({exc}): holding")
+        return Ready(t, obs, self.pending_wall)
+
+    def answer(self, ready: Ready, command: np.ndarray | Exception) -> None:
+        """Publish the command for a taken stamp; a policy that failed (``command`` its
+        exception) makes it a hold."""
+        if isinstance(command, Exception):
+            self.throttle.report("policy", f"policy {self.decider.variant} failed ({command}): holding")
             command = np.zeros(2)
-        self.last = (t, self.publish(t, command))
-        self.health.decided(time.monotonic() - self.pending_wall)
+        self.last = (ready.stamp_s, self.publish(ready.stamp_s, command))
+        self.health.decided(time.monotonic() - ready.since)
 
     def check_odometry(self) -> None:
         """Wall-clock watchdog (the sim clock stops with the simulator): own odometry silent for
@@ -417,6 +452,8 @@ class PolicyNode(Node):
             self.now_s(), f"{self.ns}/navigation", self.ns, report.level, report.message, report.values))
 
     def restart(self) -> None:
+        if self.batcher is not None:
+            self.batcher.release(self)
         self.view.reset()
         self.decider.reset()
         self.pending, self.last = None, None

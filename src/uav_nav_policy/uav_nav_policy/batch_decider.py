@@ -1,0 +1,91 @@
+"""Several UAVs' decisions in one batched policy call, as a policy container makes them (no rclpy).
+
+The learned policies run (B episodes, J UAVs) rows at once. ``decide_together`` stacks the (1, 1)
+observations of UAVs that run the same policy at the same step along B and runs them through one
+of their policies with each UAV's own velocity-filter row swapped in (``StackedTrackers``: its
+filterpy tracks, updated together), so each UAV still decides on its own observation with its own
+filter: the commands deciding alone would give, computed in one call. Other policies (orca, straight, a hold) decide one by one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import fields, replace
+from typing import Sequence
+
+import numpy as np
+
+from uav_msgs_py.observation import Observation
+from uav_nav_policy.decider import Decider
+from uav_nav_policy.rltcw import RltcwPolicy, TrackerFilter
+from uav_nav_policy.tracker_batch import StackedTrackers
+from uav_nav_policy.velocity_filter import NeighbourTracker
+
+SHARED_FIELDS = ("step", "time_s")
+"""Observation fields that are one scalar for all rows."""
+
+
+def filter_row(decider: Decider) -> NeighbourTracker | None:
+    """The decider's one filterpy tracker if its policy can be batched, else None."""
+    policy = decider.policy
+    if not isinstance(policy, RltcwPolicy) or policy.epsilon > 0:
+        return None
+    rows = getattr(policy, "filter", None)
+    if isinstance(rows, TrackerFilter) and len(rows.trackers) == 1 and len(rows.trackers[0]) == 1:
+        return rows.trackers[0][0]
+    return None
+
+
+def stack(observations: Sequence[Observation]) -> Observation:
+    """One observation whose episode rows are the given ones' (all of the same step)."""
+    return replace(observations[0], **{
+        f.name: np.concatenate([getattr(o, f.name) for o in observations])
+        for f in fields(Observation) if f.name not in SHARED_FIELDS})
+
+
+def _alone(decider: Decider, obs: Observation) -> np.ndarray | Exception:
+    try:
+        return decider.act(obs)
+    except Exception as exc:  # noqa: BLE001 - handed to the caller, which holds its UAV
+        return exc
+
+
+def _batched(deciders: Sequence[Decider], observations: Sequence[Observation]) -> list:
+    """Commands (or exceptions) of several batchable deciders from one call of the first's policy."""
+    engine = deciders[0].policy
+    own = engine.filter
+    engine.filter = StackedTrackers([filter_row(d) for d in deciders], engine.filter_config)
+    try:
+        commands = np.asarray(engine.act(stack(observations)), dtype=float)[:, 0]
+    except Exception as exc:  # noqa: BLE001 - every UAV of the call holds, as alone it would
+        return [exc] * len(deciders)
+    finally:
+        engine.filter = own
+    out: list = []
+    for decider, command in zip(deciders, commands):
+        try:
+            out.append(decider.checked(command))
+        except FloatingPointError as exc:
+            out.append(exc)
+    return out
+
+
+def decide_together(deciders: Sequence[Decider], observations: Sequence[Observation]) -> list:
+    """Each decider's command (2,) for its own (1, 1) observation, or the exception it raised."""
+    out: list = [None] * len(deciders)
+    groups: dict[tuple, list[int]] = {}
+    for i, (decider, obs) in enumerate(zip(deciders, observations)):
+        if filter_row(decider) is None or obs.shape != (1, 1):
+            out[i] = _alone(decider, obs)
+            continue
+        key = (decider.built, decider.scenario.name, decider.scenario.uav, decider.scenario.timing,
+               decider.scenario.radio, obs.step, obs.time_s, obs.neighbour_id.shape,
+               obs.gbs_position.shape)
+        groups.setdefault(key, []).append(i)
+    for members in groups.values():
+        if len(members) == 1:
+            out[members[0]] = _alone(deciders[members[0]], observations[members[0]])
+            continue
+        commands = _batched([deciders[i] for i in members], [observations[i] for i in members])
+        for i, command in zip(members, commands):
+            out[i] = command
+    return out
