@@ -152,8 +152,9 @@ class FleetView:
         own, uav = self.own, self.scenario.uav
         t = own.stamp_s
         peers = self.observed_peers(t)
-        xy = np.array([p.position + p.velocity * (t - p.stamp_s) for _, p in peers]).reshape(1, 1, -1, 2)
+        age = t - np.array([p.stamp_s for _, p in peers])
         vel = np.array([p.velocity for _, p in peers]).reshape(1, 1, -1, 2)
+        xy = np.array([p.position for _, p in peers]).reshape(1, 1, -1, 2) + vel * age[:, None]
         ids = np.array([j for j, _ in peers], dtype=np.int64).reshape(1, 1, -1)
         one = np.ones((1, 1))
         return build_observation(
