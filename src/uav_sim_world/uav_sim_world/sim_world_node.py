@@ -25,6 +25,7 @@ ignored, so the UAV keeps its last valid command until that times out and then h
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -47,7 +48,11 @@ from uav_msgs_py.outcomes import Outcome
 
 
 RECORD_EVERY_STEPS = 100
-"""The run record is also written at the start, every this many steps and at every terminal event."""
+"""The run record is also written at the start, every this many steps and after terminal events."""
+RECORD_EVENT_GAP_S = 1.0
+"""Terminal events write the record at most once per this many wall seconds, after the step's
+odometry is out: each write serialises the whole flight (about 90 ms at 64 UAVs and 200 steps),
+and writing at every event stalled the simulator step after step as a large fleet finished."""
 
 
 class SimWorldNode(Node):
@@ -137,6 +142,8 @@ class SimWorldNode(Node):
         self.answered = np.full(uavs, -1, dtype=np.int64)  # last step each UAV answered
         self.cycles = np.zeros(uavs, dtype=np.int64)
         self.started_wall = None
+        self.record_due = False            # a terminal event not yet in the record on disk
+        self.record_wall = -math.inf       # when the record was last written (monotonic s)
         self.finished = False
 
         wall = Clock(clock_type=ClockType.STEADY_TIME)
@@ -232,9 +239,11 @@ class SimWorldNode(Node):
         if self.session.done:
             self.finish()
             return
-        if self.session.step_index % RECORD_EVERY_STEPS == 0 or np.any(report.events[0] != Outcome.FLYING):
-            self.write_record()  # what is known so far survives a simulator that dies
         self.publish_step()
+        self.record_due |= bool(np.any(report.events[0] != Outcome.FLYING))
+        if self.session.step_index % RECORD_EVERY_STEPS == 0 or (
+                self.record_due and time.monotonic() - self.record_wall >= RECORD_EVENT_GAP_S):
+            self.write_record()  # what is known so far survives a simulator that dies
 
     def publish_step(self) -> None:
         self.step_wall = time.monotonic()
@@ -305,6 +314,7 @@ class SimWorldNode(Node):
         if self.loop:
             record["episodes"] = self.episodes
         write_record(self.record_path, record)
+        self.record_due, self.record_wall = False, time.monotonic()
         if self.finished or self.loop:
             self.get_logger().info(f"run record written to {self.record_path}")
 
