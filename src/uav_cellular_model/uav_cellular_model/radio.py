@@ -192,6 +192,8 @@ class RadioModel:
         self.threshold = scenario.radio.sinr_threshold_linear
         draws = scenario.radio.measurements * len(self.gbs_xy)
         self.words_per_uav = -(-draws * FADING_BITS // 64)
+        self._stream: FadingStream | None = None  # measure_uav's, for the seed it was last asked
+        self._stream_seed: int | None = None
 
     def power(self, positions: np.ndarray) -> np.ndarray:
         """Mean received power (..., K_on) from every active GBS."""
@@ -239,7 +241,9 @@ class RadioModel:
 
     def measure_uav(self, position: np.ndarray, seed: int, step: int, index: int) -> tuple[float, int]:
         """UAV ``index``'s entry of ``measure_episodes`` for one episode, from its own position only."""
-        words = FadingStream(seed, self.words_per_uav).words(step, index)
+        if seed != self._stream_seed:  # one stream per seed, not per call (its set-up dominated)
+            self._stream, self._stream_seed = FadingStream(seed, self.words_per_uav), seed
+        words = self._stream.words(step, index)
         power = self.power(np.asarray(position, dtype=float)[None])
         sinr, serving = self._faded_mean(power, words, self.radio.measurements)
         return float(sinr[0]), int(serving[0])
