@@ -106,19 +106,20 @@ class FleetView:
         range by now (its edge distance minus v_max times its age). Departed and silent peers
         are not waited for.
         """
-        own = self.own
         waiting: set[int | str] = set()
+        behind: list[tuple[int, State]] = []  # heard from, older than the stamp, recent
         for j in self.known - self.departed - self.silent:
             peer = self.peers.get(j)
             if peer is None:
                 waiting.add(j)
-                continue
-            age = stamp_s - peer.stamp_s
-            if age <= 1e-9 or age > self.peer_timeout_s:
-                continue
-            edge = float(np.hypot(*(peer.position - own.position))) - self.radius
-            if edge - self.max_speed * age <= self.sensing_range_m + REACH_SLACK_M:
-                waiting.add(j)
+            elif 1e-9 < stamp_s - peer.stamp_s <= self.peer_timeout_s:
+                behind.append((j, peer))
+        if behind:  # the reach test for all of them at once
+            age = stamp_s - np.array([p.stamp_s for _, p in behind])
+            gap = np.array([p.position for _, p in behind]) - self.own.position
+            edge = np.hypot(gap[:, 0], gap[:, 1]) - self.radius
+            near = edge - self.max_speed * age <= self.sensing_range_m + REACH_SLACK_M
+            waiting.update(j for (j, _), close in zip(behind, near) if close)
         if self.sinr_expected and not self.sinr_silent and (self.sinr is None
                                                              or self.sinr[0] < stamp_s - 1e-9):
             waiting.add("sinr")
