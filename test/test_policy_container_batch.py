@@ -1,17 +1,24 @@
-"""A container's batched decisions give the commands each UAV's policy gives alone (no ROS).
+"""A container's batched decisions give the commands each UAV's policy gives alone.
 
-Two fleets of per-UAV ``Decider``s fly the same world: one decides every UAV alone, the other
-decides all flying UAVs of a step in one ``decide_together`` call; every command must agree.
+Two fleets of per-UAV ``Decider``s fly the same world (no ROS): one decides every UAV alone, the
+other decides all flying UAVs of a step in one ``decide_together`` call; every command must agree.
+The container's flush rule is checked in-process (rclpy nodes, no spin, commands captured).
 """
 
 import numpy as np
 import pytest
+import rclpy
+from rclpy.node import Node
 
+from ros_support import Domain
+from uav_msgs_py import conversions, topics
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.scenario import load_scenario
 from uav_nav_policy import rltcw
 from uav_nav_policy.batch_decider import decide_together, filter_row
 from uav_nav_policy.decider import Decider
+from uav_nav_policy.policy_container import DecisionBatch, OdometryHub
+from uav_nav_policy.policy_node import PolicyNode
 from uav_sim_world.cases import CaseGenerator
 from uav_sim_world.world import BatchedWorld
 
@@ -70,3 +77,65 @@ def test_a_bad_row_does_not_change_the_others():
     for j in (0, 2):
         alone = Decider("rltcw-sp", None, sc, fallback="", fleet_size=3).act(rows[j])
         np.testing.assert_allclose(out[j], alone, rtol=0, atol=1e-9)
+
+
+def test_container_runs_one_batch_once_no_hosted_node_owes_the_stamp():
+    """In-process container (no spin, commands captured): the batch runs when the last flying
+    hosted node is ready, with one policy call, and a node's next own odometry releases it."""
+    sc = load_scenario("paper")
+    agents, hosted = 4, 3
+    world = BatchedWorld(sc, [CaseGenerator(sc).make("circle", agents, 2_000_000)])
+    domain = Domain()
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain.id,
+               args=["--ros-args", "-p", "variant:=rltcw-sp", "-p", f"fleet_size:={agents}"])
+    try:
+        host = Node("policy_container", context=context)
+        hub, batch = OdometryHub(host, 10.0), DecisionBatch(host, 10.0)
+        nodes = [PolicyNode(namespace=f"/uav{i}", odometry_hub=hub, batcher=batch, context=context)
+                 for i in range(hosted)]
+        sent: dict[int, list] = {}
+        alone = [Decider("rltcw-sp", None, sc, fallback="", fleet_size=agents) for _ in range(hosted)]
+        for node in nodes:
+            batch.register(node)
+            node.view.goal = world.goal[0, node.own_id].copy()
+            node.now_s = lambda: world.time_s
+            node.cmd_pub.publish = sent.setdefault(node.own_id, []).append
+            for k in range(agents):
+                node.view.add_known(k)
+        calls = []
+        for node in nodes:
+            act = node.decider.act
+            node.decider.act = lambda obs, act=act: calls.append("alone") or act(obs)
+
+        def odometry(j: int):
+            return conversions.odometry_msg(topics.uav_ns(j), world.time_s, world.position[0, j],
+                                            sc.uav.altitude_m, float(world.heading[0, j]),
+                                            world.velocity[0, j], 0.0, None, None)
+
+        for step in range(3):
+            obs = world.observe()
+            for j in range(agents):  # own odometry first, the last peer (not hosted) last
+                hub.on_odom(j, odometry(j))
+                if j < agents - 1:
+                    assert not any(len(sent.get(i, [])) > step for i in range(hosted))
+            assert all(len(sent[i]) == step + 1 for i in range(hosted)), "one batch, all answered"
+            assert not batch.entries and calls == []  # batched, not one by one
+            command = np.zeros((1, agents, 2))
+            for i in range(hosted):
+                msg = sent[i][-1]
+                mine = np.array([msg.twist.linear.x, msg.twist.linear.y])
+                command[0, i] = alone[i].act(own_row(obs, i))
+                np.testing.assert_allclose(mine, command[0, i], rtol=0, atol=1e-9)
+            world.step(command)
+        # uav2's own odometry of the next stamp never comes: uav0, ready, waits for it (uav1
+        # waits for uav2 as a peer) until uav0's own next odometry runs the batch
+        for j in (0, 1, 3):
+            hub.on_odom(j, odometry(j))
+        assert len(sent[0]) == 3 and 0 in batch.entries
+        world.step(np.zeros((1, agents, 2)))
+        hub.on_odom(0, odometry(0))
+        assert len(sent[0]) == 4 and 0 not in batch.entries and len(sent[1]) == 3
+    finally:
+        rclpy.try_shutdown(context=context)
+        domain.close()

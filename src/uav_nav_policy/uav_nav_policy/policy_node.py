@@ -254,6 +254,8 @@ class PolicyNode(Node):
     def on_own_state(self, state: State | Refused) -> None:
         """A validated own odometry starts a decision; a bad one (already reported) commands a
         hold; one whose frame's origin is still on its way is only skipped (nothing is wrong)."""
+        if self.batcher is not None:
+            self.batcher.release(self)  # a batched decision never outlives the next own odometry
         if state is Refused.NO_ORIGIN:
             return
         if state is Refused.BAD:
