@@ -17,7 +17,7 @@ from uav_msgs_py.scenario import load_scenario
 from uav_nav_policy import rltcw
 from uav_nav_policy.batch_decider import decide_together, filter_row
 from uav_nav_policy.decider import Decider
-from uav_nav_policy.policy_container import DecisionBatch, OdometryHub
+from uav_nav_policy.policy_container import DecisionBatch, InputHub
 from uav_nav_policy.policy_node import PolicyNode
 from uav_sim_world.cases import CaseGenerator
 from uav_sim_world.world import BatchedWorld
@@ -91,8 +91,8 @@ def test_container_runs_one_batch_once_no_hosted_node_owes_the_stamp():
                args=["--ros-args", "-p", "variant:=rltcw-sp", "-p", f"fleet_size:={agents}"])
     try:
         host = Node("policy_container", context=context)
-        hub, batch = OdometryHub(host, 10.0), DecisionBatch(host, 10.0)
-        nodes = [PolicyNode(namespace=f"/uav{i}", odometry_hub=hub, batcher=batch, context=context)
+        hub, batch = InputHub(host, 10.0), DecisionBatch(host, 10.0)
+        nodes = [PolicyNode(namespace=f"/uav{i}", input_hub=hub, batcher=batch, context=context)
                  for i in range(hosted)]
         sent: dict[int, list] = {}
         alone = [Decider("rltcw-sp", None, sc, fallback="", fleet_size=agents) for _ in range(hosted)]
@@ -136,6 +136,38 @@ def test_container_runs_one_batch_once_no_hosted_node_owes_the_stamp():
         world.step(np.zeros((1, agents, 2)))
         hub.on_odom(0, odometry(0))
         assert len(sent[0]) == 4 and 0 not in batch.entries and len(sent[1]) == 3
+    finally:
+        rclpy.try_shutdown(context=context)
+        domain.close()
+
+
+def test_container_parses_the_outcomes_table_once_for_every_hosted_node(monkeypatch):
+    """One /world/outcomes subscription per container, parsed once: every hosted node learns
+    from it who departed and its own outcome."""
+    sc = load_scenario("paper")
+    domain = Domain()
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain.id, args=["--ros-args", "-p", "variant:=orca"])
+    try:
+        host = Node("policy_container", context=context)
+        hub = InputHub(host, 10.0)
+        nodes = [PolicyNode(namespace=f"/uav{i}", input_hub=hub, context=context) for i in range(3)]
+        for node in nodes:
+            node.now_s = lambda: 5.0
+            for k in range(4):
+                node.view.add_known(k)
+        subscribed = [sub.topic_name for node in nodes for sub in node.subscriptions]
+        assert topics.OUTCOMES not in subscribed
+        rows = [conversions.OutcomeRow(j, outcome, 4.0 if outcome != "flying" else float("nan"), 20.0)
+                for j, outcome in enumerate(["flying", "success", "flying", "collision"])]
+        parsed = []
+        real = conversions.outcomes_from_msg
+        monkeypatch.setattr(conversions, "outcomes_from_msg", lambda msg: parsed.append(1) or real(msg))
+        hub.on_outcomes(conversions.outcomes_msg(5.0, rows))
+        assert len(parsed) == 1
+        assert [node.own_outcome for node in nodes] == ["flying", "success", "flying"]
+        for node in nodes:
+            assert node.view.departed >= {1, 3} - {node.own_id}
     finally:
         rclpy.try_shutdown(context=context)
         domain.close()

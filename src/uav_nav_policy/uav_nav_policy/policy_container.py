@@ -2,11 +2,12 @@
 
 Hosts one ``PolicyNode`` per listed UAV in one process, as a ROS component container does: each
 is its own node (``/uav<i>/policy_node``) with its own namespace, parameters, publishers,
-subscriptions (goal, SINR, GBSs, outcomes) and decision state. What they share is the process
-(one import of numpy / torch / rclpy, one executor) and, like intra-process communication in a
-component container, the odometry transport: the container holds one subscription per
+subscriptions (goal, SINR, GBSs) and decision state. What they share is the process (one import
+of numpy / torch / rclpy, one executor) and, like intra-process communication in a component
+container, the fleet-wide inputs (``InputHub``): the container holds one subscription per
 ``/uav<j>/odom`` topic and hands every validated message to each hosted node (as its own state
-or as a peer's), so N hosted nodes cost N odometry callbacks per step instead of N².
+or as a peer's), so N hosted nodes cost N odometry callbacks per step instead of N², and one
+``/world/outcomes`` subscription whose table is parsed once for all of them.
 
 Decisions are batched too (``DecisionBatch``): a hosted node ready to decide a stamp freezes its
 observation and waits until every other hosted node that is still flying is ready for that stamp
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import sys
 
+from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -31,10 +33,10 @@ from rclpy.node import Node
 from uav_msgs_py import params, qos, topics
 from uav_msgs_py.node_main import declare_executor, run_nodes, uav_odometry_topics
 from uav_msgs_py.origins import OdomOrigins
-from uav_msgs_py.validation import Throttle
+from uav_msgs_py.validation import BadMessage, Throttle
 from uav_nav_policy.batch_decider import decide_together
 from uav_nav_policy.fleet_view import State
-from uav_nav_policy.policy_node import PolicyNode, Ready
+from uav_nav_policy.policy_node import PolicyNode, Ready, read_outcomes
 
 
 def _uav_list(value) -> str | None:
@@ -44,15 +46,18 @@ def _uav_list(value) -> str | None:
     return None if len(set(ids)) == len(ids) else "lists a UAV twice"
 
 
-class OdometryHub:
-    """One subscription per UAV odometry topic in the process, fanned out to the hosted nodes."""
+class InputHub:
+    """One subscription per UAV odometry topic, and one to the outcomes table, in the process,
+    fanned out to the hosted nodes."""
 
     def __init__(self, host: Node, discovery_period: float):
         self.host = host
         self.nodes: dict[int, PolicyNode] = {}
         self.subs: dict[int, object] = {}
-        self.origins = OdomOrigins(host, Throttle(host.get_logger().warning))
+        self.throttle = Throttle(host.get_logger().warning)
+        self.origins = OdomOrigins(host, self.throttle)
         host.create_timer(discovery_period, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        host.create_subscription(DiagnosticArray, topics.OUTCOMES, self.on_outcomes, qos.LATCHED)
 
     def register(self, node: PolicyNode) -> None:
         self.nodes[node.own_id] = node
@@ -71,6 +76,16 @@ class OdometryHub:
                 node.view.add_known(j)
         for node in self.nodes.values():
             node.refresh_sinr_source()
+
+    def on_outcomes(self, msg: DiagnosticArray) -> None:
+        """Parse the table once; every hosted node applies it (each keeps its own newest stamp)."""
+        try:
+            stamp, rows = read_outcomes(msg)
+        except BadMessage as exc:
+            self.throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: {exc}")
+            return
+        for node in self.nodes.values():
+            node.on_outcome_table(stamp, rows)
 
     def on_odom(self, j: int, msg: Odometry) -> None:
         """Validate once (with UAV j's node if hosted here, else any), hand to every node."""
@@ -128,9 +143,9 @@ def main(argv: list[str] | None = None) -> int:
         window = params.declare(host, "batch_window", 0.01, "wall s a ready decision waits for the "
                                 "other hosted nodes' to run batched with them", params.positive)
         declare_executor(host)
-        hub = OdometryHub(host, period)
+        hub = InputHub(host, period)
         batch = DecisionBatch(host, window)
-        nodes: list[Node] = [host] + [PolicyNode(namespace=f"/uav{i}", odometry_hub=hub, batcher=batch)
+        nodes: list[Node] = [host] + [PolicyNode(namespace=f"/uav{i}", input_hub=hub, batcher=batch)
                                       for i in ids]
         for node in nodes[1:]:
             batch.register(node)

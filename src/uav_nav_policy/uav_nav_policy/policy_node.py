@@ -65,10 +65,18 @@ class Ready(NamedTuple):
     since: float
 
 
+def read_outcomes(msg: DiagnosticArray) -> tuple[float, dict]:
+    """The stamp and rows of a ``/world/outcomes`` table; raises BadMessage if it has none."""
+    rows = conversions.outcomes_from_msg(msg)
+    if not rows:
+        raise BadMessage("outcomes: empty table")
+    return conversions.from_stamp(msg.header.stamp), rows
+
+
 class PolicyNode(Node):
-    def __init__(self, namespace: str | None = None, odometry_hub=None, batcher=None, **kwargs):
-        """``odometry_hub`` (a policy_container's): feeds this node every UAV's validated
-        odometry from one shared subscription per topic instead of its own subscriptions;
+    def __init__(self, namespace: str | None = None, input_hub=None, batcher=None, **kwargs):
+        """``input_hub`` (a policy_container's): feeds this node every UAV's validated
+        odometry and the outcomes table from one shared subscription per topic instead of its own;
         ``batcher`` (a container's ``DecisionBatch``): runs its ready decisions batched with the
         other hosted nodes'."""
         super().__init__("policy_node", namespace=namespace, **kwargs)
@@ -167,20 +175,21 @@ class PolicyNode(Node):
                                  qos.LATCHED)
         self.create_subscription(DiagnosticArray, self.sinr_topic, self.on_sinr, qos.SENSOR_SUB)
         self.create_subscription(PoseArray, topics.GBS, self.on_gbs, qos.LATCHED)
-        self.create_subscription(DiagnosticArray, topics.OUTCOMES, self.on_outcomes, qos.LATCHED)
+        if input_hub is None:
+            self.create_subscription(DiagnosticArray, topics.OUTCOMES, self.on_outcomes, qos.LATCHED)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.COMMAND)
         self.peer_subs: dict[int, object] = {}
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.deadline = self.create_timer(sync_timeout, self.on_deadline, clock=wall, autostart=False)
-        self.origins = OdomOrigins(self, self.throttle) if odometry_hub is None else odometry_hub.origins
-        if odometry_hub is None:
+        self.origins = OdomOrigins(self, self.throttle) if input_hub is None else input_hub.origins
+        if input_hub is None:
             self.origins.watch(own)
             self.create_subscription(Odometry, topics.uav_topic(own, topics.ODOM), self.on_own_odom,
                                      qos.SENSOR_SUB)
             self.create_timer(discovery_period, self.discover, clock=wall)
             self.discover()
         else:
-            odometry_hub.register(self)
+            input_hub.register(self)
         self.create_timer(diagnostics_period, self.publish_health, clock=wall)
         self.create_timer(self.odom_timeout / 4, self.check_odometry, clock=wall)
         if self.learner is not None:
@@ -334,16 +343,18 @@ class PolicyNode(Node):
 
     def on_outcomes(self, msg: DiagnosticArray) -> None:
         try:
-            rows = conversions.outcomes_from_msg(msg)
-            stamp = conversions.from_stamp(msg.header.stamp)
-            if not rows:
-                raise BadMessage("outcomes: empty table")
-            if stamp < self.outcomes_stamp <= self.now_s() + STAMP_EPS:
-                # an older table re-sent or reordered (after a clock restart, a new run's is kept)
-                raise BadMessage(f"outcomes: table of {stamp:.3f} s is older than the one held "
-                                 f"({self.outcomes_stamp:.3f} s)")
+            stamp, rows = read_outcomes(msg)
         except BadMessage as exc:
             self.throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: {exc}")
+            return
+        self.on_outcome_table(stamp, rows)
+
+    def on_outcome_table(self, stamp: float, rows: dict) -> None:
+        """A parsed ``/world/outcomes`` table: departed peers, the own outcome, a pending decision."""
+        if stamp < self.outcomes_stamp <= self.now_s() + STAMP_EPS:
+            # an older table re-sent or reordered (after a clock restart, a new run's is kept)
+            self.throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: outcomes: table of "
+                                 f"{stamp:.3f} s is older than the one held ({self.outcomes_stamp:.3f} s)")
             return
         self.outcomes_stamp = stamp
         self.view.set_departed(j for j, row in rows.items() if row.outcome != "flying")
