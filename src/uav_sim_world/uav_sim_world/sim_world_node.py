@@ -51,7 +51,7 @@ RECORD_EVERY_STEPS = 100
 """The run record is also written at the start, every this many steps and after terminal events."""
 RECORD_EVENT_GAP_S = 1.0
 """Terminal events write the record at most once per this many wall seconds, after the step's
-odometry is out: each write serialises the whole flight (about 90 ms at 64 UAVs and 200 steps),
+odometry is out: each write serialises the whole flight (about 30 ms at 64 UAVs and 200 steps),
 and writing at every event stalled the simulator step after step as a large fleet finished."""
 
 
