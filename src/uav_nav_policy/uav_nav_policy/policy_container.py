@@ -55,6 +55,7 @@ class InputHub:
         self.nodes: dict[int, PolicyNode] = {}
         self.subs: dict[int, object] = {}
         self.throttle = Throttle(host.get_logger().warning)
+        host.throttle = self.throttle  # run_nodes logs each node's refusal counts at exit
         self.origins = OdomOrigins(host, self.throttle)
         host.create_timer(discovery_period, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
         host.create_subscription(DiagnosticArray, topics.OUTCOMES, self.on_outcomes, qos.LATCHED)
