@@ -19,7 +19,8 @@ then SIGTERM, then SIGKILL). A policy or cellular node that dies is restarted (`
 by default, at most ``--max-restarts`` times per node); its UAV holds meanwhile through the
 simulator's command timeout. The per-UAV outcome table with SR, CR, DR and AMT is printed, with
 the restarts. Exit status: 0 on a completed run, 1 if a node failed (exited early without a
-restart left, or non-zero when stopped), 124 on timeout, 130 on Ctrl-C, 2 on bad arguments.
+restart left, or non-zero when stopped, other than a node still starting, which SIGINT
+ends), 124 on timeout, 130 on Ctrl-C, 2 on bad arguments.
 """
 
 from __future__ import annotations
@@ -370,6 +371,11 @@ def run(args: argparse.Namespace, on_started=None) -> int:
             # now and then inside rclpy's destroy_node, stack in its log): say so, do not fail.
             print(f"launch_sim: warning: {c.name} did not stop when asked and was killed after the "
                   f"flight; see the stacks in {c.log}", file=sys.stderr)
+        elif c.rc == -signal.SIGINT and status == 0:
+            # Python ends of an unhandled SIGINT by re-raising it: the node was still importing or
+            # starting (a restart just before the flight ended), before rclpy handles the signal.
+            print(f"launch_sim: {c.name} was stopped while it was still starting; see {c.log}",
+                  file=sys.stderr)
         elif c.rc not in (0, None) and status == 0:
             print(f"launch_sim: {c.name} exited with {c.rc} when stopped; see {c.log}", file=sys.stderr)
             status = 1

@@ -33,7 +33,7 @@ from rclpy.node import Node
 from uav_msgs_py import params, qos, topics
 from uav_msgs_py.node_main import declare_executor, run_nodes, uav_odometry_topics
 from uav_msgs_py.origins import OdomOrigins
-from uav_msgs_py.validation import BadMessage, Throttle
+from uav_msgs_py.validation import Throttle
 from uav_nav_policy.batch_decider import decide_together
 from uav_nav_policy.fleet_view import State
 from uav_nav_policy.policy_node import PolicyNode, Ready, read_outcomes
@@ -80,13 +80,11 @@ class InputHub:
 
     def on_outcomes(self, msg: DiagnosticArray) -> None:
         """Parse the table once; every hosted node applies it (each keeps its own newest stamp)."""
-        try:
-            stamp, rows = read_outcomes(msg)
-        except BadMessage as exc:
-            self.throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: {exc}")
+        table = read_outcomes(msg, self.throttle)
+        if table is None:
             return
         for node in self.nodes.values():
-            node.on_outcome_table(stamp, rows)
+            node.on_outcome_table(*table)
 
     def on_odom(self, j: int, msg: Odometry) -> None:
         """Validate once (with UAV j's node if hosted here, else any), hand to every node."""

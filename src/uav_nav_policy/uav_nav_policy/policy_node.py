@@ -65,11 +65,15 @@ class Ready(NamedTuple):
     since: float
 
 
-def read_outcomes(msg: DiagnosticArray) -> tuple[float, dict]:
-    """The stamp and rows of a ``/world/outcomes`` table; raises BadMessage if it has none."""
-    rows = conversions.outcomes_from_msg(msg)
-    if not rows:
-        raise BadMessage("outcomes: empty table")
+def read_outcomes(msg: DiagnosticArray, throttle: Throttle) -> tuple[float, dict] | None:
+    """The stamp and rows of a ``/world/outcomes`` table; None (reported) if it has none."""
+    try:
+        rows = conversions.outcomes_from_msg(msg)
+        if not rows:
+            raise BadMessage("outcomes: empty table")
+    except BadMessage as exc:
+        throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: {exc}")
+        return None
     return conversions.from_stamp(msg.header.stamp), rows
 
 
@@ -342,12 +346,9 @@ class PolicyNode(Node):
         self.view.gbs_from_topic = True
 
     def on_outcomes(self, msg: DiagnosticArray) -> None:
-        try:
-            stamp, rows = read_outcomes(msg)
-        except BadMessage as exc:
-            self.throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: {exc}")
-            return
-        self.on_outcome_table(stamp, rows)
+        table = read_outcomes(msg, self.throttle)
+        if table is not None:
+            self.on_outcome_table(*table)
 
     def on_outcome_table(self, stamp: float, rows: dict) -> None:
         """A parsed ``/world/outcomes`` table: departed peers, the own outcome, a pending decision."""
