@@ -9,7 +9,8 @@ observed as non-moving agents with ids from ``OBSTACLE_ID_BASE`` on.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
+from typing import Iterable, Sequence
 
 import numpy as np
 
@@ -44,6 +45,17 @@ class Observation:
     @property
     def shape(self) -> tuple[int, int]:
         return self.position.shape[:2]
+
+
+ROW_FIELDS = tuple(f.name for f in fields(Observation) if f.name not in ("step", "time_s"))
+"""The fields with episode rows (axis 0); ``step`` and ``time_s`` are one scalar for all rows."""
+
+
+def stack_rows(observations: Sequence[Observation], names: Iterable[str] = ROW_FIELDS) -> Observation:
+    """The first observation with the ``names`` fields' episode rows of all of them, in order
+    (a caller that reads only some fields stacks only those; the others keep the first's)."""
+    return replace(observations[0], **{name: np.concatenate([getattr(o, name) for o in observations])
+                                       for name in names})
 
 
 def select_neighbours(own_xy: np.ndarray, other_xy: np.ndarray, other_vel: np.ndarray,

@@ -9,19 +9,15 @@ filter: the commands deciding alone would give, computed in one call. Other poli
 
 from __future__ import annotations
 
-from dataclasses import fields, replace
 from typing import Sequence
 
 import numpy as np
 
-from uav_msgs_py.observation import Observation
+from uav_msgs_py.observation import Observation, stack_rows
 from uav_nav_policy.decider import Decider
 from uav_nav_policy.rltcw import RltcwPolicy, TrackerFilter
 from uav_nav_policy.tracker_batch import StackedTrackers
 from uav_nav_policy.velocity_filter import NeighbourTracker
-
-SHARED_FIELDS = ("step", "time_s")
-"""Observation fields that are one scalar for all rows."""
 
 
 def filter_row(decider: Decider) -> NeighbourTracker | None:
@@ -33,13 +29,6 @@ def filter_row(decider: Decider) -> NeighbourTracker | None:
     if isinstance(rows, TrackerFilter) and len(rows.trackers) == 1 and len(rows.trackers[0]) == 1:
         return rows.trackers[0][0]
     return None
-
-
-def stack(observations: Sequence[Observation]) -> Observation:
-    """One observation whose episode rows are the given ones' (all of the same step)."""
-    return replace(observations[0], **{
-        f.name: np.concatenate([getattr(o, f.name) for o in observations])
-        for f in fields(Observation) if f.name not in SHARED_FIELDS})
 
 
 def _alone(decider: Decider, obs: Observation) -> np.ndarray | Exception:
@@ -55,7 +44,7 @@ def _batched(deciders: Sequence[Decider], observations: Sequence[Observation]) -
     own = engine.filter
     engine.filter = StackedTrackers([filter_row(d) for d in deciders], engine.filter_config)
     try:
-        commands = np.asarray(engine.act(stack(observations)), dtype=float)[:, 0]
+        commands = np.asarray(engine.act(stack_rows(observations)), dtype=float)[:, 0]
     except Exception as exc:  # noqa: BLE001 - every UAV of the call holds, as alone it would
         return [exc] * len(deciders)
     finally:

@@ -36,7 +36,7 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from uav_msgs_py.geometry import first_contact_time, min_distance_in_step, velocity_response
-from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation
+from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation, stack_rows
 from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.levels import DISCONNECTED, SinrLevels
 from uav_cellular_model.radio import received_power, serving_sinr
@@ -183,7 +183,7 @@ class RltcwPolicy:
         waited = replace(obs, velocity=hovering,
                          neighbour_position=obs.neighbour_position + v_hat * self.dt,
                          neighbour_velocity=v_hat)
-        both = _stack_observations(obs, waited)
+        both = stack_rows((obs, waited), _LOOKAHEAD_FIELDS)
         step = np.repeat([obs.step, obs.step + 1], batch)
         to_check = self.check_every - step % self.check_every
         look = self.one_step(both, np.concatenate([v_hat, v_hat]), to_check)
@@ -259,12 +259,6 @@ class RltcwPolicy:
                               self.model.layout)
 
 
-def _stack_observations(first: Observation, second: Observation) -> Observation:
-    """One observation whose episode rows are ``first``'s, then ``second``'s (the fields
-    ``one_step`` reads; the others keep ``first``'s rows)."""
-    return replace(first, **{name: np.concatenate([getattr(first, name), getattr(second, name)])
-                             for name in _LOOKAHEAD_FIELDS})
-
-
-_LOOKAHEAD_FIELDS = ("position", "velocity", "heading", "goal", "radius", "max_speed", "neighbour_position",
-                     "neighbour_radius", "neighbour_mask", "gbs_position")
+_LOOKAHEAD_FIELDS = ("position", "velocity", "heading", "goal", "radius", "max_speed",
+                     "neighbour_position", "neighbour_radius", "neighbour_mask", "gbs_position")
+"""The observation fields ``one_step`` reads: the only ones the lookahead stacks."""

@@ -56,8 +56,9 @@ class StackedTrackers:
         p = np.stack([kf.P for kf in kept])
         moved = steps > 0
         if moved.any():
-            f = np.stack([_motion_model(float(dt), self.cfg.accel_std)[0] for dt in steps[moved]])
-            q = np.stack([_motion_model(float(dt), self.cfg.accel_std)[1] for dt in steps[moved]])
+            models = [_motion_model(float(dt), self.cfg.accel_std) for dt in steps[moved]]
+            f = np.stack([fq[0] for fq in models])
+            q = np.stack([fq[1] for fq in models])
             x[moved] = (f @ x[moved][..., None])[..., 0]
             p[moved] = (f @ p[moved]) @ f.transpose(0, 2, 1) + q
         z = np.concatenate([position[b, 0, s], velocity[b, 0, s]], axis=-1)
