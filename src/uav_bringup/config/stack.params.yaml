@@ -21,6 +21,7 @@
     lockstep_timeout: 5.0      # wall s a lockstep step waits for commands
     resend_period: 0.2         # wall s between odometry re-sends while a lockstep step waits
     startup_timeout: 60.0      # wall s to wait for the policy nodes before step 0
+    startup_settle: 1.0        # wall s from the fleet being ready to step 0 (latched goals arrive)
     expect_subscribers: -1     # subscribers per odometry topic to wait for (-1: uavs)
     disconnection_ends_flight: true
     odom_frame: map            # map | odom (each UAV's <ns>/odom, starting where it starts)

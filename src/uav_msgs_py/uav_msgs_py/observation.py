@@ -58,6 +58,12 @@ def stack_rows(observations: Sequence[Observation], names: Iterable[str] = ROW_F
                                        for name in names})
 
 
+def split_rows(obs: Observation) -> list[Observation]:
+    """The episode rows of an observation, each its own (1, J) observation (views, not copies)."""
+    return [replace(obs, **{name: getattr(obs, name)[r:r + 1] for name in ROW_FIELDS})
+            for r in range(obs.shape[0])]
+
+
 def select_neighbours(own_xy: np.ndarray, other_xy: np.ndarray, other_vel: np.ndarray,
                       other_radius: np.ndarray, other_id: np.ndarray, other_valid: np.ndarray,
                       count: int, sensing_range_m: float):

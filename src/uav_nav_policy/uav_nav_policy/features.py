@@ -73,14 +73,13 @@ def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray | 
     Bearings are relative to ``reference`` (..., ) radians, or to the nearest GBS's bearing when
     None; GBSs are re-sorted by distance here.
     """
-    diff = gbs_xy - position[..., None, :]
-    dx, dy = diff[..., 0], diff[..., 1]
+    dx = gbs_xy[..., 0] - position[..., None, 0]
+    dy = gbs_xy[..., 1] - position[..., None, 1]
     horizontal = np.hypot(dx, dy)
     order = np.argsort(horizontal, axis=-1, kind="stable")
     count = gbs_xy.shape[-2]
     flat = order + count * np.arange(order.size // max(count, 1)).reshape(order.shape[:-1] + (1,))
-    horizontal, dx, dy = (a.reshape(-1)[flat] for a in (horizontal, np.ascontiguousarray(dx),
-                                                         np.ascontiguousarray(dy)))
+    horizontal, dx, dy = (a.reshape(-1)[flat] for a in (horizontal, dx, dy))
     dh = layout.altitude_m - layout.gbs_height_m
     distance = np.sqrt(horizontal ** 2 + dh ** 2)
     absolute = np.arctan2(dy, dx)

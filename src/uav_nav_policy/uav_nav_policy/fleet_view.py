@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uav_msgs_py.observation import Observation, build_observation
+from uav_msgs_py.observation import Observation, build_observation, stack_rows
 from uav_msgs_py.scenario import Scenario
 
 REACH_SLACK_M = 1.0
@@ -148,20 +148,63 @@ class FleetView:
         return [(j, p) for j, p in sorted(self.peers.items())
                 if j not in self.departed and -lead <= stamp_s - p.stamp_s <= self.neighbour_timeout_s]
 
-    def observation(self) -> Observation:
-        """The (1, 1) observation at the own state's stamp; needs ``own`` and ``goal``."""
-        own, uav = self.own, self.scenario.uav
+    def snapshot(self) -> "ViewSnapshot":
+        """What the observation at the own state's stamp is built from, frozen now (later
+        messages do not change it); needs ``own`` and ``goal``."""
+        own = self.own
         t = own.stamp_s
         peers = self.observed_peers(t)
         age = t - np.array([p.stamp_s for _, p in peers])
-        vel = np.array([p.velocity for _, p in peers]).reshape(1, 1, -1, 2)
-        xy = np.array([p.position for _, p in peers]).reshape(1, 1, -1, 2) + vel * age[:, None]
-        ids = np.array([j for j, _ in peers], dtype=np.int64).reshape(1, 1, -1)
-        one = np.ones((1, 1))
-        return build_observation(
-            int(round(t / self.dt)), t, own.position[None, None].copy(), own.velocity[None, None].copy(),
-            np.full((1, 1), own.yaw), self.goal[None, None].copy(), one * self.radius,
-            one * self.max_speed, np.ones((1, 1), dtype=bool), xy, vel,
-            np.full(ids.shape, self.radius), ids, np.ones(ids.shape, dtype=bool),
-            self.scenario.obstacles, self.gbs_xy, uav.observed_neighbours, self.sensing_range_m,
-            self.scenario.radio.observed_gbs, np.full((1, 1), self.sinr_for(t)))
+        vel = np.array([p.velocity for _, p in peers]).reshape(-1, 2)
+        xy = np.array([p.position for _, p in peers]).reshape(-1, 2) + vel * age[:, None]
+        return ViewSnapshot(own, self.goal.copy(), np.array([j for j, _ in peers], dtype=np.int64),
+                            xy, vel, self.sinr_for(t), self.gbs_xy)
+
+    def observation(self) -> Observation:
+        """The (1, 1) observation at the own state's stamp; needs ``own`` and ``goal``."""
+        return observe_together(self.scenario, self.sensing_range_m, [self.snapshot()])
+
+
+@dataclass(frozen=True)
+class ViewSnapshot:
+    """One UAV's frozen inputs to its observation: own state, goal, the observed peers (ids,
+    positions extrapolated to the own stamp, velocities), SINR and GBSs."""
+
+    own: State
+    goal: np.ndarray
+    peer_id: np.ndarray   # (P,)
+    peer_xy: np.ndarray   # (P, 2)
+    peer_vel: np.ndarray  # (P, 2)
+    sinr_db: float
+    gbs_xy: np.ndarray
+
+
+def observe_together(scenario: Scenario, sensing_range_m: float,
+                     snapshots: list[ViewSnapshot]) -> Observation:
+    """The (R, 1) observations of R UAVs' snapshots of one stamp in one ``build_observation``
+    call: row r is bit for bit what snapshot r alone gives (peers padded and masked; a container
+    builds its hosted UAVs' observations at once this way)."""
+    first = snapshots[0]
+    if not all(s.gbs_xy is first.gbs_xy or np.array_equal(s.gbs_xy, first.gbs_xy) for s in snapshots):
+        return stack_rows([observe_together(scenario, sensing_range_m, [s]) for s in snapshots])
+    uav = scenario.uav
+    rows = len(snapshots)
+    width = max(len(s.peer_id) for s in snapshots)
+    xy, vel = np.zeros((rows, 1, width, 2)), np.zeros((rows, 1, width, 2))
+    ids = np.full((rows, 1, width), -1, dtype=np.int64)
+    valid = np.zeros((rows, 1, width), dtype=bool)
+    for r, s in enumerate(snapshots):
+        n = len(s.peer_id)
+        xy[r, 0, :n], vel[r, 0, :n], ids[r, 0, :n], valid[r, 0, :n] = s.peer_xy, s.peer_vel, s.peer_id, True
+    radius, speed = uav.radius_m, uav.max_speed_mps
+    t = first.own.stamp_s
+    ones = np.ones((rows, 1))
+    return build_observation(
+        int(round(t / scenario.timing.step_s)), t,
+        np.array([s.own.position for s in snapshots])[:, None],
+        np.array([s.own.velocity for s in snapshots])[:, None],
+        np.array([[s.own.yaw] for s in snapshots]), np.array([s.goal for s in snapshots])[:, None],
+        ones * radius, ones * speed, np.ones((rows, 1), dtype=bool), xy, vel,
+        np.full(ids.shape, radius), ids, valid, scenario.obstacles, first.gbs_xy,
+        uav.observed_neighbours, sensing_range_m, scenario.radio.observed_gbs,
+        np.array([[s.sinr_db] for s in snapshots]))

@@ -14,7 +14,8 @@ observation and waits until every other hosted node that is still flying is read
 (or has answered it), or at most ``batch_window`` wall seconds, and then they all decide in one
 batched policy call (``batch_decider``); each UAV keeps its own filter and decides on its own
 observation only, with the commands it would get alone. A node's next own odometry, or a restart,
-runs a batch it is in at once.
+runs a batch it is in at once. The container warms the batched call up once at start-up, and
+spreads its nodes' once-a-period ``/diagnostics`` reports over the period.
 
 Parameters given with ``-p`` or ``--params-file`` apply to every hosted node (a params file may
 also target one node by its full name, ``/uav3/policy_node``). The container's own parameters:
@@ -32,6 +33,7 @@ from rclpy.node import Node
 
 from uav_msgs_py import params, qos, topics
 from uav_msgs_py.node_main import declare_executor, run_nodes, uav_odometry_topics
+from uav_msgs_py.observation import Observation, split_rows
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.validation import Throttle
 from uav_nav_policy.batch_decider import decide_together
@@ -124,12 +126,52 @@ class DecisionBatch:
             self.flush()
 
     def flush(self) -> None:
+        """Build the held decisions' observations together (one call per observation setting)
+        and decide them in one batched call."""
         self.timer.cancel()
         entries, self.entries = list(self.entries.values()), {}
-        if entries:
-            commands = decide_together([n.decider for n, _ in entries], [r.observation for _, r in entries])
-            for (node, ready), command in zip(entries, commands):
-                node.answer(ready, command)
+        if not entries:
+            return
+        groups: dict[tuple, list[int]] = {}
+        for i, (node, _) in enumerate(entries):
+            groups.setdefault(node.observation_key(), []).append(i)
+        observations: list[Observation | None] = [None] * len(entries)
+        for members in groups.values():
+            for i, obs in zip(members, observe_rows([entries[i] for i in members])):
+                observations[i] = obs
+        kept = [(entry, obs) for entry, obs in zip(entries, observations) if obs is not None]
+        commands = decide_together([node.decider for (node, _), _ in kept], [obs for _, obs in kept])
+        for ((node, ready), _), command in zip(kept, commands):
+            node.answer(ready, command)
+
+
+def observe_rows(entries: list[tuple[PolicyNode, Ready]]) -> list[Observation | None]:
+    """Each entry's (1, 1) observation, built in one call; if that fails, one by one, and an
+    entry whose own fails gets None (its node holds)."""
+    try:
+        return list(split_rows(entries[0][0].observe([ready.snapshot for _, ready in entries])))
+    except Exception:  # noqa: BLE001 - find the rows that fail alone
+        pass
+    out: list[Observation | None] = []
+    for node, ready in entries:
+        try:
+            out.append(node.observe([ready.snapshot]))
+        except Exception as exc:  # noqa: BLE001 - nothing the node was told may kill it
+            node.cannot_observe(ready, exc)
+            out.append(None)
+    return out
+
+
+def warm_up_together(nodes: list[PolicyNode]) -> None:
+    """One throw-away batched decision of every hosted node, then a reset: the first batched
+    call of a container's size is slower than the others and would make step 0 late."""
+    try:
+        stacked = nodes[0].observe([node.warm_up_snapshot() for node in nodes])
+        decide_together([node.decider for node in nodes], split_rows(stacked))
+    except Exception as exc:  # noqa: BLE001 - only a slower first step is at stake
+        nodes[0].get_logger().warning(f"batched warm-up decision failed: {exc}")
+    for node in nodes:
+        node.decider.reset()
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -146,8 +188,10 @@ def main(argv: list[str] | None = None) -> int:
         batch = DecisionBatch(host, window)
         nodes: list[Node] = [host] + [PolicyNode(namespace=f"/uav{i}", input_hub=hub, batcher=batch)
                                       for i in ids]
-        for node in nodes[1:]:
+        for k, node in enumerate(nodes[1:]):
             batch.register(node)
+            node.start_health_reports(node.diagnostics_period * (k + 1) / len(ids))
+        warm_up_together(nodes[1:])
         hub.discover()
         host.get_logger().info(f"hosting {len(ids)} policy nodes: {', '.join(f'uav{i}' for i in ids)}")
         return nodes

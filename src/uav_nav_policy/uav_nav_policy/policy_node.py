@@ -43,7 +43,7 @@ from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
 from uav_nav_policy.batch_decider import decide_together
 from uav_nav_policy.decider import Decider, node_variants
-from uav_nav_policy.fleet_view import FleetView, State
+from uav_nav_policy.fleet_view import FleetView, State, ViewSnapshot, observe_together
 from uav_nav_policy.health import NavigationHealth
 
 DEFAULT_VARIANT = "rltcw-sp"
@@ -58,10 +58,11 @@ class Refused(Enum):
 
 
 class Ready(NamedTuple):
-    """A stamp ready to decide: its observation and when its own odometry arrived (monotonic s)."""
+    """A stamp ready to decide: what its observation is built from, frozen when it became ready,
+    and when its own odometry arrived (monotonic s)."""
 
     stamp_s: float
-    observation: Observation
+    snapshot: ViewSnapshot
     since: float
 
 
@@ -167,6 +168,7 @@ class PolicyNode(Node):
         self.waiting: set[int | str] = set()   # what the pending decision still waits for
         self.last: tuple[float, TwistStamped] | None = None  # last decision (stamp, command)
         self.sinr_fallback = False
+        self.first_stamp: float | None = None  # the mission's first decided stamp
         self.learner = None
         self.unlabelled = None  # a SINR reading waiting for the own position of its stamp
         if self.online_learning:
@@ -194,7 +196,9 @@ class PolicyNode(Node):
             self.discover()
         else:
             input_hub.register(self)
-        self.create_timer(diagnostics_period, self.publish_health, clock=wall)
+        self.diagnostics_period = diagnostics_period
+        if input_hub is None:  # a container staggers its hosted nodes' reports instead
+            self.start_health_reports(0.0)
         self.create_timer(self.odom_timeout / 4, self.check_odometry, clock=wall)
         if self.learner is not None:
             self.create_timer(10.0, lambda: self.get_logger().info(self.learning_status()), clock=wall)
@@ -207,15 +211,23 @@ class PolicyNode(Node):
     def warm_up(self) -> None:
         """One throw-away decision at start-up, then a reset: the first call into torch (or RVO2)
         is far slower than the others and would make the first real command late."""
-        area = self.scenario.area
-        view = FleetView(self.own_id, self.scenario, self.view.sensing_range_m)
-        view.goal = np.array([area.x_max, area.y_max])
-        view.set_own(State(0.0, np.array([area.x_min, area.y_min]), np.zeros(2), 0.0))
         try:
-            self.decider.act(view.observation())
+            self.decider.act(self.observe([self.warm_up_snapshot()]))
         except Exception as exc:  # noqa: BLE001 - reported again, throttled, when it recurs
             self.get_logger().warning(f"warm-up decision failed: {exc}")
         self.decider.reset()
+
+    def warm_up_snapshot(self) -> ViewSnapshot:
+        """A made-up situation to warm up on: this UAV in a corner of the area, its goal in the
+        opposite one, two peers close by (their filter tracks run too)."""
+        area = self.scenario.area
+        view = FleetView(self.own_id, self.scenario, self.view.sensing_range_m)
+        view.goal = np.array([area.x_max, area.y_max])
+        start = np.array([area.x_min, area.y_min])
+        view.set_own(State(0.0, start, np.zeros(2), 0.0))
+        for j, offset in ((self.own_id + 1, (5.0, 0.0)), (self.own_id + 2, (0.0, 8.0))):
+            view.set_peer(j, State(0.0, start + offset, np.zeros(2), 0.0))
+        return view.snapshot()
 
     def now_s(self) -> float:
         return self.get_clock().now().nanoseconds / 1e9
@@ -405,8 +417,26 @@ class PolicyNode(Node):
             return
         if self.batcher is not None:
             self.batcher.add(self, ready)
-        else:
-            self.answer(ready, decide_together([self.decider], [ready.observation])[0])
+            return
+        try:
+            obs = self.observe([ready.snapshot])
+        except Exception as exc:  # noqa: BLE001 - nothing the node was told may kill it
+            self.cannot_observe(ready, exc)
+            return
+        self.answer(ready, decide_together([self.decider], [obs])[0])
+
+    def observe(self, snapshots: list[ViewSnapshot]) -> Observation:
+        """The (R, 1) observations of these snapshots (this node's scenario and sensing range)."""
+        return observe_together(self.scenario, self.view.sensing_range_m, snapshots)
+
+    def observation_key(self) -> tuple:
+        """Nodes with equal keys build observations alike (``observe`` of one serves them all)."""
+        sc = self.scenario
+        return sc.name, sc.uav, sc.timing, sc.radio.observed_gbs, self.view.sensing_range_m
+
+    def cannot_observe(self, ready: Ready, exc: Exception) -> None:
+        self.throttle.report("observation", f"cannot build the observation ({exc!r}): holding")
+        self.last = (ready.stamp_s, self.publish(ready.stamp_s, (0.0, 0.0)))
 
     def owes(self, stamp_s: float) -> bool:
         """Whether this node may still become ready to decide ``stamp_s``: flying, commanding, with a
@@ -416,25 +446,30 @@ class PolicyNode(Node):
                 and (self.last is None or self.last[0] < stamp_s - STAMP_EPS))
 
     def take_pending(self) -> Ready | None:
-        """The pending stamp's observation, frozen now; None (a hold sent) if it cannot be built."""
+        """The pending stamp's observation inputs, frozen now; None (a hold sent) if they cannot
+        be taken."""
         t, self.pending = self.pending, None
         self.waiting = set()
         self.deadline.cancel()
         try:
-            obs = self.view.observation()
+            snapshot = self.view.snapshot()
         except Exception as exc:  # noqa: BLE001 - nothing the node was told may kill it
-            self.throttle.report("observation", f"cannot build the observation ({exc!r}): holding")
-            self.last = (t, self.publish(t, (0.0, 0.0)))
+            self.cannot_observe(Ready(t, None, self.pending_wall), exc)
             return None
-        if math.isnan(float(obs.sinr_db[0, 0])):
-            if not self.sinr_fallback:
+        if self.first_stamp is None:
+            self.first_stamp = t
+        if math.isnan(snapshot.sinr_db):
+            # said once per outage; at start-up only if none came within sinr_timeout (the first
+            # measurement is on its way while the first decisions are made: no line per node)
+            starting = self.view.sinr is None and t - self.first_stamp <= self.view.sinr_timeout_s
+            if not self.sinr_fallback and not starting:
                 self.get_logger().warning(f"no SINR measurement on {self.sinr_topic} for t = {t:.2f} s: "
                                           "falling back to the SINR prediction")
                 self.sinr_fallback = True
         elif self.sinr_fallback:
             self.get_logger().info(f"SINR measurements on {self.sinr_topic} are back")
             self.sinr_fallback = False
-        return Ready(t, obs, self.pending_wall)
+        return Ready(t, snapshot, self.pending_wall)
 
     def answer(self, ready: Ready, command: np.ndarray | Exception) -> None:
         """Publish the command for a taken stamp; a policy that failed (``command`` its
@@ -459,6 +494,21 @@ class PolicyNode(Node):
                                     "simulator or flight controller is gone; not commanding until "
                                     "it returns")
 
+    def start_health_reports(self, delay_s: float) -> None:
+        """Report on /diagnostics every ``diagnostics_period`` wall s, the first in ``delay_s``
+        (a container spreads its nodes' reports over the period instead of all at once)."""
+        wall = Clock(clock_type=ClockType.STEADY_TIME)
+        if delay_s <= 0.0:
+            self.create_timer(self.diagnostics_period, self.publish_health, clock=wall)
+            return
+
+        def begin() -> None:
+            self.destroy_timer(once)
+            self.publish_health()
+            self.create_timer(self.diagnostics_period, self.publish_health, clock=wall)
+
+        once = self.create_timer(delay_s, begin, clock=wall)
+
     def publish_health(self) -> None:
         """This UAV's navigation status on /diagnostics (link, outcome, peers, decision latency)."""
         report = self.health.report(self.now_s(), self.own_outcome, self.decider.variant, self.sinr_fallback)
@@ -470,7 +520,7 @@ class PolicyNode(Node):
             self.batcher.release(self)
         self.view.reset()
         self.decider.reset()
-        self.pending, self.last = None, None
+        self.pending, self.last, self.first_stamp = None, None, None
         self.waiting = set()
         self.deadline.cancel()
 

@@ -8,6 +8,7 @@ updated for ``timeout_s`` is dropped and restarted from the next observation.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -58,6 +59,17 @@ def _motion_model(dt: float, accel_std: float) -> tuple[np.ndarray, np.ndarray]:
     return f, q
 
 
+@lru_cache(maxsize=8)
+def _prototype(cfg: FilterConfig) -> KalmanFilter:
+    """The filter every track of ``cfg`` starts as (H, R and the initial P; each track gets its
+    own x and a copy of P)."""
+    kf = KalmanFilter(dim_x=4, dim_z=4)
+    kf.P = initial_covariance(cfg)
+    kf.H = np.eye(4)
+    kf.R = measurement_noise(cfg)
+    return kf
+
+
 class NeighbourTracker:
     """One filterpy Kalman filter per neighbour id, for one UAV (used by the policy node)."""
 
@@ -66,11 +78,13 @@ class NeighbourTracker:
         self.tracks: dict[int | str, tuple[KalmanFilter, float]] = {}
 
     def _new(self, position: np.ndarray, velocity: np.ndarray) -> KalmanFilter:
-        kf = KalmanFilter(dim_x=4, dim_z=4)
+        """A track started at this observation: a shallow copy of the configuration's filter
+        (a new KalmanFilter costs tens of microseconds; filterpy assigns new arrays, never
+        writes into the shared ones) with its own state."""
+        proto = _prototype(self.cfg)
+        kf = copy.copy(proto)
         kf.x = np.concatenate([position, velocity]).astype(float)
-        kf.P = initial_covariance(self.cfg)
-        kf.H = np.eye(4)
-        kf.R = measurement_noise(self.cfg)
+        kf.P = proto.P.copy()
         return kf
 
     def update(self, key: int | str, position: np.ndarray, velocity: np.ndarray, stamp_s: float) -> np.ndarray:

@@ -16,7 +16,9 @@ every UAV's state); it applies ``/uav<i>/cmd_vel`` under the kinematic limits.
 
 Before the first step the node waits (up to ``startup_timeout``) until every UAV has a command
 publisher and every odometry topic has ``expect_subscribers`` subscribers (default ``uavs``:
-one policy node per UAV, each listening to every UAV). When every UAV has finished, it writes
+one policy node per UAV, each listening to every UAV), and then ``startup_settle`` s more, so
+that the latched goals reach every policy before step 0 (a subscription is in the graph before
+its latched data has arrived). When every UAV has finished, it writes
 the run record to ``record`` (if set) and exits (``exit_when_done``).
 
 Bad commands (NaN/inf, unknown frame, stamps from the future) are logged (throttled) and
@@ -84,6 +86,9 @@ class SimWorldNode(Node):
         self.startup_timeout = params.declare(self, "startup_timeout", 60.0,
                                               "wall s to wait for the policy nodes before step 0",
                                               params.non_negative)
+        self.startup_settle = params.declare(self, "startup_settle", 1.0,
+                                             "wall s between the fleet being ready and step 0 "
+                                             "(latched goals reach the policies)", params.non_negative)
         self.expect_subscribers = params.declare(self, "expect_subscribers", -1,
                                                  "subscribers per odometry topic to wait for "
                                                  "before step 0 (-1: uavs)")
@@ -142,6 +147,7 @@ class SimWorldNode(Node):
         self.answered = np.full(uavs, -1, dtype=np.int64)  # last step each UAV answered
         self.cycles = np.zeros(uavs, dtype=np.int64)
         self.started_wall = None
+        self.ready_wall: float | None = None  # when the fleet was first seen ready (monotonic s)
         self.record_due = False            # a terminal event not yet in the record on disk
         self.record_wall = -math.inf       # when the record was last written (monotonic s)
         self.finished = False
@@ -204,8 +210,12 @@ class SimWorldNode(Node):
         now = time.monotonic()
         if self.started_wall is None:
             if self.fleet_ready():
-                self.start()
-            elif now - self.t_wait_start > self.startup_timeout:
+                self.ready_wall = now if self.ready_wall is None else self.ready_wall
+                if now - self.ready_wall >= self.startup_settle:
+                    self.start()
+                return
+            self.ready_wall = None
+            if now - self.t_wait_start > self.startup_timeout:
                 self.get_logger().warning(
                     f"startup: not every UAV has a policy after {self.startup_timeout:g} s; starting")
                 self.start()
