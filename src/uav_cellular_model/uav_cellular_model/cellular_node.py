@@ -117,9 +117,10 @@ class CellularNode(Node):
                                                      qos.SENSOR_PUB)
             self.origins.watch(j)
             self.create_subscription(Odometry, topic, lambda msg, j=j: self.on_odom(j, msg),
-                                     qos.SENSOR_SUB)
+                                     qos.SENSOR_SUB, raw=True)
 
-    def on_odom(self, j: int, msg: Odometry) -> None:
+    def on_odom(self, j: int, msg: bytes) -> None:
+        """Serialized odometry (a raw subscription: rclpy's message objects cost more than the measurement)."""
         ns = topics.uav_ns(j)
         try:
             state = conversions.odometry_to_state(msg, ns, self.origins.table)

@@ -33,7 +33,7 @@ from geometry_msgs.msg import Pose, PoseArray, PoseStamped, TransformStamped, Tw
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rosgraph_msgs.msg import Clock
 
-from uav_msgs_py import frames
+from uav_msgs_py import cdr, frames
 from uav_msgs_py.outcomes import OUTCOME_NAMES
 from uav_msgs_py.topics import parse_uav_ns, uav_ns
 from uav_msgs_py.validation import (MAX_COORDINATE_M, MAX_SINR_DB, MAX_SPEED_MPS, BadMessage,
@@ -107,75 +107,122 @@ MAX_QUATERNION = 1e3
 normalises, but squares of huge ones overflow)."""
 
 
-def odometry_msg(namespace: str, t_s: float, position, altitude: float, yaw: float,
-                 world_velocity, yaw_rate: float = 0.0, origin=None,
-                 child_frame: str | None = None) -> Odometry:
-    """Odometry of one UAV: pose in ``map`` (or in ``<ns>/odom`` relative to ``origin``, the
-    (x, y, z) of that frame's origin in ``map``), twist in the child frame (body FLU; default
-    ``<ns>/base_link``)."""
-    msg = Odometry()
-    msg.header.stamp = to_stamp(t_s)
-    msg.header.frame_id = frames.MAP_FRAME if origin is None else frames.odom_frame(namespace)
-    msg.child_frame_id = child_frame or frames.base_link(namespace)
+def odometry_fields(namespace: str, t_s: float, position, altitude: float, yaw: float,
+                    world_velocity, yaw_rate: float = 0.0, origin=None,
+                    child_frame: str | None = None) -> cdr.OdometryFields:
+    """What the odometry of one UAV carries: pose in ``map`` (or in ``<ns>/odom`` relative to
+    ``origin``, the (x, y, z) of that frame's origin in ``map``), twist in the child frame (body
+    FLU; default ``<ns>/base_link``); covariances ``POSE_VARIANCE`` / ``TWIST_VARIANCE``."""
+    stamp = to_stamp(t_s)
     ox, oy, oz = (0.0, 0.0, 0.0) if origin is None else map(float, origin)
-    p = msg.pose.pose.position
-    p.x, p.y, p.z = float(position[0]) - ox, float(position[1]) - oy, float(altitude) - oz
+    vx, vy = frames.rotate(float(world_velocity[0]), float(world_velocity[1]), -yaw)
+    return cdr.OdometryFields(
+        stamp.sec, stamp.nanosec, frames.MAP_FRAME if origin is None else frames.odom_frame(namespace),
+        child_frame or frames.base_link(namespace),
+        (float(position[0]) - ox, float(position[1]) - oy, float(altitude) - oz),
+        frames.yaw_to_quaternion(yaw), (vx, vy, 0.0), (0.0, 0.0, float(yaw_rate)))
+
+
+def odometry_msg(*args, **kwargs) -> Odometry:
+    """The Odometry message of ``odometry_fields(*args, **kwargs)``."""
+    f = odometry_fields(*args, **kwargs)
+    msg = Odometry()
+    msg.header.stamp = Time(sec=f.sec, nanosec=f.nanosec)
+    msg.header.frame_id, msg.child_frame_id = f.frame_id, f.child_frame_id
+    p, q, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
+    p.x, p.y, p.z = f.position
+    q.x, q.y, q.z, q.w = f.orientation
+    t.linear.x, t.linear.y, t.linear.z = f.linear
+    t.angular.x, t.angular.y, t.angular.z = f.angular
     msg.pose.covariance = _POSE_COVARIANCE
     msg.twist.covariance = _TWIST_COVARIANCE
-    q = msg.pose.pose.orientation
-    q.x, q.y, q.z, q.w = frames.yaw_to_quaternion(yaw)
-    msg.twist.twist.linear.x, msg.twist.twist.linear.y = frames.rotate(
-        float(world_velocity[0]), float(world_velocity[1]), -yaw)
-    msg.twist.twist.angular.z = float(yaw_rate)
     return msg
 
 
-def odometry_to_state(msg: Odometry, namespace: str | None = None, origins=None) -> OdomState:
-    """Validated state of an Odometry message in ``map`` coordinates; raises BadMessage for
-    anything untrustworthy.
+def odometry_bytes(*args, **kwargs) -> bytes:
+    """``odometry_msg(*args, **kwargs)`` serialized (CDR), built without the message object: a
+    publisher sends the bytes as they are (the simulator publishes every UAV's each step)."""
+    return cdr.odometry_bytes(odometry_fields(*args, **kwargs), _POSE_COVARIANCE, _TWIST_COVARIANCE)
+
+
+def odometry_to_state(msg: Odometry | bytes, namespace: str | None = None, origins=None) -> OdomState:
+    """Validated state of an Odometry message (or its serialized bytes, as a raw subscription
+    hands them over: read by ``cdr`` without building the message) in ``map`` coordinates;
+    raises BadMessage for anything untrustworthy.
 
     ``namespace`` (if given) is the UAV the topic belongs to: its pose frame must then be ``map``
     or that UAV's ``odom``, its child frame that UAV's ``base_link`` (a bare ``base_link``, or the
     pose frame for a twist in it). ``origins`` maps ``<ns>/odom`` frame ids to their (x, y, z)
     origin in ``map`` (from ``/<ns>/odom_origin``); a pose in a frame without one is refused.
     """
+    if isinstance(msg, (bytes, bytearray, memoryview)):
+        msg = _raw_fields(bytes(msg), cdr.odometry_fields, Odometry)
+    fields = msg if isinstance(msg, cdr.OdometryFields) else _odometry_fields_of(msg)
+    return _odometry_state(fields, namespace, origins)
+
+
+def _raw_fields(data: bytes, read, message_type):
+    """``read``'s fields of serialized bytes; the deserialised message where ``cdr`` does not
+    read the encapsulation (rclpy does); BadMessage if the bytes do not hold a message."""
+    try:
+        return read(data)
+    except cdr.Malformed as exc:
+        raise BadMessage(f"{message_type.__name__}: malformed message ({exc})") from None
+    except cdr.Unsupported:
+        from rclpy.serialization import deserialize_message
+
+        try:
+            return deserialize_message(data, message_type)
+        except Exception as exc:  # noqa: BLE001 - whatever rclpy raises for bad bytes
+            raise BadMessage(f"{message_type.__name__}: cannot deserialise ({exc})") from None
+
+
+def _odometry_fields_of(msg: Odometry) -> cdr.OdometryFields:
+    h, p, q = msg.header, msg.pose.pose.position, msg.pose.pose.orientation
+    lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+    return cdr.OdometryFields(h.stamp.sec, h.stamp.nanosec, h.frame_id, msg.child_frame_id,
+                              (p.x, p.y, p.z), (q.x, q.y, q.z, q.w), (lin.x, lin.y, lin.z),
+                              (ang.x, ang.y, ang.z))
+
+
+def _odometry_state(fields: cdr.OdometryFields, namespace: str | None, origins) -> OdomState:
     own = None if namespace is None else parse_uav_ns(namespace)
-    pose_frame = frames.normalise(msg.header.frame_id)
+    pose_frame = frames.normalise(fields.frame_id)
     if pose_frame == frames.MAP_FRAME:
         offset = (0.0, 0.0, 0.0)
     else:
         index = frames.frame_uav_index(pose_frame, frames.ODOM)
         if index is None or (own is not None and index != own):
-            raise BadMessage(f"odometry: unknown pose frame {msg.header.frame_id!r} (expected 'map'"
+            raise BadMessage(f"odometry: unknown pose frame {fields.frame_id!r} (expected 'map'"
                              + (f" or {frames.odom_frame(namespace)!r})" if namespace else ")"))
         offset = (origins or {}).get(pose_frame)
         if offset is None:
             raise UnknownOrigin(f"odometry: no origin known for frame {pose_frame!r} yet "
                              f"(latched on /{pose_frame}_origin)")
-    child = frames.normalise(msg.child_frame_id)
+    child = frames.normalise(fields.child_frame_id)
     index = frames.frame_uav_index(child)
     if child in (frames.MAP_FRAME, pose_frame):
         body = False
     elif child == frames.BASE_LINK or (index is not None and (own is None or index == own)):
         body = True
     else:
-        raise BadMessage(f"odometry: unknown child frame {msg.child_frame_id!r}"
+        raise BadMessage(f"odometry: unknown child frame {fields.child_frame_id!r}"
                          + (f" (expected {frames.base_link(namespace)!r})" if namespace else ""))
-    p, q = msg.pose.pose.position, msg.pose.pose.orientation
-    lin = msg.twist.twist.linear
-    values = (p.x, p.y, p.z, q.x, q.y, q.z, q.w, lin.x, lin.y)
+    (px, py, pz), (qx, qy, qz, qw) = fields.position, fields.orientation
+    lx, ly = fields.linear[0], fields.linear[1]
+    values = (px, py, pz, qx, qy, qz, qw, lx, ly)
     if not all(map(math.isfinite, values)):  # the hot path: scalars, no numpy
         raise BadMessage(f"odometry: non-finite value in {values!r}")
-    if not (max(abs(p.x), abs(p.y), abs(p.z)) <= MAX_COORDINATE_M
-            and max(abs(q.x), abs(q.y), abs(q.z), abs(q.w)) <= MAX_QUATERNION
-            and max(abs(lin.x), abs(lin.y)) <= MAX_SPEED_MPS):
+    if not (max(abs(px), abs(py), abs(pz)) <= MAX_COORDINATE_M
+            and max(abs(qx), abs(qy), abs(qz), abs(qw)) <= MAX_QUATERNION
+            and max(abs(lx), abs(ly)) <= MAX_SPEED_MPS):
         raise BadMessage(f"odometry: value out of range in {values!r}")
-    if q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w < 1e-12:
+    if qx * qx + qy * qy + qz * qz + qw * qw < 1e-12:
         raise BadMessage("odometry: zero quaternion")
-    yaw = frames.quaternion_to_yaw(q.x, q.y, q.z, q.w)
-    vx, vy = frames.rotate(lin.x, lin.y, yaw) if body else (lin.x, lin.y)
-    return OdomState(from_stamp(msg.header.stamp), np.array([p.x + offset[0], p.y + offset[1]]),
-                     p.z + offset[2], yaw, np.array([vx, vy]), child)
+    yaw = frames.quaternion_to_yaw(qx, qy, qz, qw)
+    vx, vy = frames.rotate(lx, ly, yaw) if body else (lx, ly)
+    return OdomState(fields.sec + fields.nanosec / 1e9, np.array([px + offset[0], py + offset[1]]),
+                     pz + offset[2], yaw, np.array([vx, vy]), child)
 
 
 def odom_origin_msg(namespace: str, t_s: float, origin) -> TransformStamped:
@@ -215,20 +262,27 @@ def command_msg(t_s: float, velocity, frame_id: str = frames.MAP_FRAME) -> Twist
     return msg
 
 
-def command_to_world(msg: TwistStamped, namespace: str, yaw: float) -> tuple[float, np.ndarray]:
-    """(stamp, world velocity) of a command to UAV ``namespace`` currently at ``yaw``.
+def command_to_world(msg: TwistStamped | bytes, namespace: str, yaw: float) -> tuple[float, np.ndarray]:
+    """(stamp, world velocity) of a command (or its serialized bytes, from a raw subscription)
+    to UAV ``namespace`` currently at ``yaw``.
 
     Body-frame commands are rotated by the current yaw. Raises BadMessage for an unknown frame
     or non-finite values.
     """
-    kind = frames.classify(msg.header.frame_id, namespace)
+    if isinstance(msg, (bytes, bytearray, memoryview)):
+        msg = _raw_fields(bytes(msg), cdr.twist_stamped_fields, TwistStamped)
+    if isinstance(msg, cdr.TwistStampedFields):
+        stamp_s, frame_id, (vx, vy, _) = msg.sec + msg.nanosec / 1e9, msg.frame_id, msg.linear
+    else:
+        lin = msg.twist.linear
+        stamp_s, frame_id, vx, vy = from_stamp(msg.header.stamp), msg.header.frame_id, lin.x, lin.y
+    kind = frames.classify(frame_id, namespace)
     if kind is None:
-        raise BadMessage(f"cmd_vel: unknown frame {msg.header.frame_id!r} "
+        raise BadMessage(f"cmd_vel: unknown frame {frame_id!r} "
                          f"(expected 'map' or {frames.base_link(namespace)!r})")
-    lin = msg.twist.linear
-    require_bounded("cmd_vel", MAX_SPEED_MPS, lin.x, lin.y)
-    vx, vy = frames.rotate(lin.x, lin.y, yaw) if kind == frames.BODY else (lin.x, lin.y)
-    return from_stamp(msg.header.stamp), np.array([vx, vy])
+    require_bounded("cmd_vel", MAX_SPEED_MPS, vx, vy)
+    vx, vy = frames.rotate(vx, vy, yaw) if kind == frames.BODY else (vx, vy)
+    return stamp_s, np.array([vx, vy])
 
 
 # --- goal and GBSs -----------------------------------------------------------------------------

@@ -73,7 +73,7 @@ class InputHub:
             if j in self.subs:
                 continue
             self.subs[j] = self.host.create_subscription(
-                Odometry, topic, lambda msg, j=j: self.on_odom(j, msg), qos.SENSOR_SUB)
+                Odometry, topic, lambda msg, j=j: self.on_odom(j, msg), qos.SENSOR_SUB, raw=True)
             self.origins.watch(j)
             for node in self.nodes.values():
                 node.view.add_known(j)
@@ -88,7 +88,7 @@ class InputHub:
         for node in self.nodes.values():
             node.on_outcome_table(*table)
 
-    def on_odom(self, j: int, msg: Odometry) -> None:
+    def on_odom(self, j: int, msg: bytes) -> None:
         """Validate once (with UAV j's node if hosted here, else any), hand to every node."""
         ns = topics.uav_ns(j)
         checker = self.nodes.get(j) or next(iter(self.nodes.values()))

@@ -191,7 +191,7 @@ class PolicyNode(Node):
         if input_hub is None:
             self.origins.watch(own)
             self.create_subscription(Odometry, topics.uav_topic(own, topics.ODOM), self.on_own_odom,
-                                     qos.SENSOR_SUB)
+                                     qos.SENSOR_SUB, raw=True)
             self.create_timer(discovery_period, self.discover, clock=wall)
             self.discover()
         else:
@@ -232,8 +232,10 @@ class PolicyNode(Node):
     def now_s(self) -> float:
         return self.get_clock().now().nanoseconds / 1e9
 
-    def state_of(self, msg: Odometry, namespace: str, what: str) -> State | Refused:
-        """Validated state of an odometry message, or why (reported) it must be ignored."""
+    def state_of(self, msg: Odometry | bytes, namespace: str, what: str) -> State | Refused:
+        """Validated state of an odometry message (serialized, from a raw subscription: rclpy's
+        conversion to a message object is the largest cost of a message), or why (reported) it
+        must be ignored."""
         try:
             odom = conversions.odometry_to_state(msg, namespace, self.origins.table)
             check_stamp(odom.stamp_s, self.now_s(), self.max_future, self.max_age, what)
@@ -259,7 +261,8 @@ class PolicyNode(Node):
                 continue
             ns = topics.uav_ns(j)
             self.peer_subs[j] = self.create_subscription(
-                Odometry, topic, lambda msg, j=j, ns=ns: self.on_peer_odom(j, ns, msg), qos.SENSOR_SUB)
+                Odometry, topic, lambda msg, j=j, ns=ns: self.on_peer_odom(j, ns, msg), qos.SENSOR_SUB,
+                raw=True)
             self.origins.watch(j)
             self.view.add_known(j)
         self.refresh_sinr_source()
@@ -268,10 +271,10 @@ class PolicyNode(Node):
         self.view.sinr_expected = self.wait_for_sinr and self.count_publishers(self.sinr_topic) > 0
 
     # --- callbacks ---------------------------------------------------------------------------
-    def on_own_odom(self, msg: Odometry) -> None:
+    def on_own_odom(self, msg: bytes) -> None:
         self.on_own_state(self.state_of(msg, self.ns, f"{self.ns}/odom"))
 
-    def on_peer_odom(self, j: int, ns: str, msg: Odometry) -> None:
+    def on_peer_odom(self, j: int, ns: str, msg: bytes) -> None:
         state = self.state_of(msg, ns, f"{ns}/odom")
         if isinstance(state, State):
             self.on_peer_state(j, state)

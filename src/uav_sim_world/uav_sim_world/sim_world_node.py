@@ -138,7 +138,7 @@ class SimWorldNode(Node):
         self.outcome_pub = self.create_publisher(DiagnosticArray, topics.OUTCOMES, qos.LATCHED)
         for j, topic in enumerate(self.cmd_topics):
             self.create_subscription(TwistStamped, topic, lambda msg, j=j: self.on_command(j, msg),
-                                     qos.COMMAND)
+                                     qos.COMMAND, raw=True)  # read by conversions' cdr path
         # Statistics for scripts/bench_ros.py: wall time each step's odometry went out and when
         # each UAV's command for that step came back.
         self.sent_wall: dict[int, float] = {}
@@ -179,7 +179,7 @@ class SimWorldNode(Node):
         self.publish_step()
 
     # --- commands ----------------------------------------------------------------------------
-    def on_command(self, j: int, msg: TwistStamped) -> None:
+    def on_command(self, j: int, msg: bytes) -> None:
         if self.finished or self.session.outcome(j) != Outcome.FLYING:
             return
         try:
@@ -265,7 +265,7 @@ class SimWorldNode(Node):
     def publish_odometry(self, uavs: list[int]) -> None:
         s, t = self.session, self.now_s()
         for j in uavs:
-            self.odom_pub[j].publish(conversions.odometry_msg(
+            self.odom_pub[j].publish(conversions.odometry_bytes(  # serialized: no message objects
                 self.ns[j], t, s.position(j), self.altitude, s.heading(j), s.velocity(j),
                 float(s.yaw_rate[j]), self.origins[j], self.child_frames[j]))
         self.last_send = time.monotonic()

@@ -1,0 +1,152 @@
+"""The few fields a node reads, straight from a message's serialized CDR bytes (no rclpy).
+
+rclpy turns every message it takes into Python objects, and for a ``nav_msgs/Odometry`` (nested
+messages, two 36-element covariance arrays, each field set through a validating Python setter)
+that costs about 115 µs, the largest per-message cost of the stack: a policy container takes 64
+odometry messages a step. A raw subscription (``raw=True``) hands over the serialized bytes
+instead; these readers take the stamp, frame ids, pose and twist from them in a few
+microseconds and skip the rest.
+
+Encodings read: plain CDR (XCDR1, what Fast DDS and Cyclone DDS send for ROS 2 types) and plain
+XCDR2, little or big endian (RTPS encapsulation ids 0x0000, 0x0001, 0x0006, 0x0007). Anything
+else raises ``Unsupported`` (the caller deserialises the message with rclpy instead); bytes that
+do not hold the message raise ``Malformed``.
+"""
+
+from __future__ import annotations
+
+import struct
+from typing import NamedTuple
+
+_HEADER = 4  # encapsulation id (2 bytes, big endian) and options (2 bytes)
+_COVARIANCE = 36  # doubles of a 6 x 6 covariance
+
+
+class Unsupported(ValueError):
+    """An encapsulation these readers do not parse (rclpy can)."""
+
+
+class Malformed(ValueError):
+    """Bytes too short for the message, or a string without its terminator."""
+
+
+class _Layout(NamedTuple):
+    """Decoders of one encapsulation: byte order and the alignment of a double."""
+
+    double_align: int
+    stamp_and_length: struct.Struct  # int32 sec, uint32 nanosec, uint32 string length
+    length: struct.Struct
+    pose: struct.Struct    # 7 doubles: position, orientation
+    twist: struct.Struct   # 6 doubles: linear, angular
+
+
+def _layout(order: str, double_align: int) -> _Layout:
+    return _Layout(double_align, struct.Struct(order + "iII"), struct.Struct(order + "I"),
+                   struct.Struct(order + "7d"), struct.Struct(order + "6d"))
+
+
+# RTPS encapsulation id -> layout: plain CDR (XCDR1) aligns doubles to 8, plain XCDR2 to 4
+_LAYOUTS = {0x0000: _layout(">", 8), 0x0001: _layout("<", 8),
+            0x0006: _layout(">", 4), 0x0007: _layout("<", 4)}
+
+
+_LE = _LAYOUTS[0x0001]
+_COVARIANCE_LE = struct.Struct(f"<{_COVARIANCE}d")
+
+
+def _start(data: bytes, min_size: int) -> _Layout:
+    if len(data) < _HEADER + min_size:
+        raise Malformed(f"{len(data)} bytes: too short for the message")
+    layout = _LAYOUTS.get((data[0] << 8) | data[1])
+    if layout is None:
+        raise Unsupported(f"encapsulation 0x{(data[0] << 8) | data[1]:04x}")
+    return layout
+
+
+def _text(data: bytes, at: int, length: int) -> str:
+    """The string of ``length`` bytes (its terminator included) at payload offset ``at``."""
+    end = _HEADER + at + length
+    if length < 1 or end > len(data) or data[end - 1] != 0:
+        raise Malformed("a string without its terminator")
+    try:
+        return data[_HEADER + at:end - 1].decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise Malformed(f"a string that is not UTF-8 ({exc})") from None
+
+
+def _header(data: bytes, layout: _Layout) -> tuple[int, int, str, int]:
+    """(sec, nanosec, frame_id, payload offset after it) of a std_msgs/Header at the start."""
+    sec, nanosec, length = layout.stamp_and_length.unpack_from(data, _HEADER)
+    return sec, nanosec, _text(data, 12, length), 12 + length
+
+
+def _doubles_at(data: bytes, at: int, layout: _Layout, count: int) -> int:
+    """Payload offset of ``count`` doubles starting at or after ``at``; checks they are there."""
+    at += -at % layout.double_align
+    if _HEADER + at + 8 * count > len(data):
+        raise Malformed(f"{len(data)} bytes: the message ends early")
+    return at
+
+
+class OdometryFields(NamedTuple):
+    """What a node reads of a ``nav_msgs/Odometry``."""
+
+    sec: int
+    nanosec: int
+    frame_id: str
+    child_frame_id: str
+    position: tuple[float, float, float]
+    orientation: tuple[float, float, float, float]  # x, y, z, w
+    linear: tuple[float, float, float]
+    angular: tuple[float, float, float]
+
+
+def odometry_fields(data: bytes) -> OdometryFields:
+    """Header, child frame, pose and twist of a serialized ``nav_msgs/Odometry``."""
+    layout = _start(data, 16)
+    sec, nanosec, frame_id, at = _header(data, layout)
+    at += -at % 4
+    if _HEADER + at + 4 > len(data):
+        raise Malformed(f"{len(data)} bytes: the message ends early")
+    (length,) = layout.length.unpack_from(data, _HEADER + at)
+    child = _text(data, at + 4, length)
+    at = _doubles_at(data, at + 4 + length, layout, 7 + _COVARIANCE + 6 + _COVARIANCE)
+    pose = layout.pose.unpack_from(data, _HEADER + at)
+    twist = layout.twist.unpack_from(data, _HEADER + at + 8 * (7 + _COVARIANCE))
+    return OdometryFields(sec, nanosec, frame_id, child, pose[:3], pose[3:], twist[:3], twist[3:])
+
+
+def odometry_bytes(fields: OdometryFields, pose_covariance, twist_covariance) -> bytes:
+    """``fields`` and the two covariances (36 each) serialized as a ``nav_msgs/Odometry`` in
+    plain little-endian CDR, byte for byte what rclpy serializes (a publisher sends it as is)."""
+    out = bytearray(b"\0\x01\0\0")
+    out += _LE.stamp_and_length.pack(fields.sec, fields.nanosec, len(fields.frame_id.encode()) + 1)
+    out += fields.frame_id.encode() + b"\0"
+    out += b"\0" * (-(len(out) - _HEADER) % 4)
+    child = fields.child_frame_id.encode() + b"\0"
+    out += _LE.length.pack(len(child)) + child
+    out += b"\0" * (-(len(out) - _HEADER) % 8)
+    out += _LE.pose.pack(*fields.position, *fields.orientation)
+    out += _COVARIANCE_LE.pack(*pose_covariance)
+    out += _LE.twist.pack(*fields.linear, *fields.angular)
+    out += _COVARIANCE_LE.pack(*twist_covariance)
+    return bytes(out)
+
+
+class TwistStampedFields(NamedTuple):
+    """What a node reads of a ``geometry_msgs/TwistStamped``."""
+
+    sec: int
+    nanosec: int
+    frame_id: str
+    linear: tuple[float, float, float]
+    angular: tuple[float, float, float]
+
+
+def twist_stamped_fields(data: bytes) -> TwistStampedFields:
+    """Header and twist of a serialized ``geometry_msgs/TwistStamped``."""
+    layout = _start(data, 12)
+    sec, nanosec, frame_id, at = _header(data, layout)
+    at = _doubles_at(data, at, layout, 6)
+    twist = layout.twist.unpack_from(data, _HEADER + at)
+    return TwistStampedFields(sec, nanosec, frame_id, twist[:3], twist[3:])

@@ -1,0 +1,143 @@
+"""Reading odometry and commands from serialized CDR bytes (``uav_msgs_py.cdr``), as the nodes'
+raw subscriptions do, gives what the deserialised message gives."""
+
+from __future__ import annotations
+
+import math
+import struct
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rclpy")
+
+from geometry_msgs.msg import TwistStamped  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
+from rclpy.serialization import serialize_message  # noqa: E402
+
+from uav_msgs_py import cdr, conversions  # noqa: E402
+from uav_msgs_py.validation import BadMessage  # noqa: E402
+
+FRAMES = ["map", "uav3/odom", "", "x", "uav12/base_link", "é/odom"]  # string lengths move the alignment
+
+
+def _odometries(count: int, seed: int = 0):
+    rng = np.random.default_rng(seed)
+    special = [math.nan, math.inf, -math.inf, 0.0, -0.0, 1e300, -5e-324]
+    for k in range(count):
+        msg = Odometry()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = int(rng.integers(0, 2**31 - 1)), int(rng.integers(0, 10**9))
+        msg.header.frame_id = FRAMES[k % len(FRAMES)]
+        msg.child_frame_id = FRAMES[(k // len(FRAMES)) % len(FRAMES)]
+        values = rng.normal(0, 100, 13)
+        if k % 3 == 0:
+            values[rng.integers(0, 13)] = special[k % len(special)]
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        p.x, p.y, p.z, q.x, q.y, q.z, q.w = map(float, values[:7])
+        t = msg.twist.twist
+        t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z = map(float, values[7:])
+        msg.pose.covariance = rng.normal(size=36).tolist()
+        yield msg
+
+
+def _outcome(read, *args):
+    """What a conversion gives: its result, or the text of the BadMessage it raises."""
+    try:
+        return read(*args)
+    except BadMessage as exc:
+        return f"BadMessage: {exc}"
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, str) or isinstance(b, str):
+        return a == b
+    return all(np.array_equal(x, y, equal_nan=True) if isinstance(x, np.ndarray) else
+               (x == y or (x != x and y != y)) for x, y in zip(vars(a).values(), vars(b).values()))
+
+
+def test_odometry_fields_match_the_deserialised_message():
+    for msg in _odometries(300):
+        fields = cdr.odometry_fields(serialize_message(msg))
+        p, q, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
+        assert (fields.sec, fields.nanosec) == (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        assert (fields.frame_id, fields.child_frame_id) == (msg.header.frame_id, msg.child_frame_id)
+        np.testing.assert_array_equal(fields.position + fields.orientation, [p.x, p.y, p.z, q.x, q.y, q.z, q.w])
+        np.testing.assert_array_equal(fields.linear + fields.angular,
+                                      [t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z])
+
+
+@pytest.mark.parametrize("namespace", [None, "uav3", "uav12"])
+def test_odometry_state_from_bytes_equals_the_state_from_the_message(namespace):
+    origins = {"uav3/odom": (10.0, -20.0, 1.0)}
+    for msg in _odometries(300, seed=1):
+        alone = _outcome(conversions.odometry_to_state, msg, namespace, origins)
+        raw = _outcome(conversions.odometry_to_state, serialize_message(msg), namespace, origins)
+        assert _same(alone, raw), (alone, raw)
+
+
+def test_commands_from_bytes_equal_the_commands_from_the_message():
+    rng = np.random.default_rng(2)
+    for k in range(200):
+        frame = ["map", "uav3/base_link", "base_link", "uav4/base_link", ""][k % 5]
+        velocity = rng.normal(0, 10, 2) if k % 7 else (math.nan, 1.0)
+        msg = conversions.command_msg(float(rng.uniform(0, 1000)), velocity, frame)
+        alone = _outcome(conversions.command_to_world, msg, "uav3", 0.7)
+        raw = _outcome(conversions.command_to_world, serialize_message(msg), "uav3", 0.7)
+        if isinstance(alone, str):
+            assert alone == raw
+        else:
+            assert alone[0] == raw[0] and np.array_equal(alone[1], raw[1])
+
+
+def _odometry_cdr(fields: cdr.OdometryFields, order: str, double_align: int, kind: int) -> bytes:
+    """An Odometry in another encapsulation (big endian, XCDR2's 4-byte alignment of doubles)."""
+    out = bytearray(struct.pack(">H", kind) + b"\0\0")
+
+    def put(fmt: str, *values, align: int) -> None:
+        out.extend(b"\0" * (-(len(out) - 4) % align))
+        out.extend(struct.pack(order + fmt, *values))
+
+    put("iI", fields.sec, fields.nanosec, align=4)
+    for text in (fields.frame_id, fields.child_frame_id):
+        raw = text.encode() + b"\0"
+        put("I", len(raw), align=4)
+        out.extend(raw)
+    put("7d", *fields.position, *fields.orientation, align=double_align)
+    put("36d", *range(36), align=double_align)
+    put("6d", *fields.linear, *fields.angular, align=double_align)
+    put("36d", *range(36), align=double_align)
+    return bytes(out)
+
+
+@pytest.mark.parametrize("order,align,kind", [(">", 8, 0x0000), ("<", 4, 0x0007), (">", 4, 0x0006)])
+def test_other_encapsulations_are_read_too(order, align, kind):
+    for msg in _odometries(30, seed=3):
+        reference = cdr.odometry_fields(serialize_message(msg))
+        again = cdr.odometry_fields(_odometry_cdr(reference, order, align, kind))
+        assert again[:4] == reference[:4]
+        np.testing.assert_array_equal(np.concatenate(again[4:]), np.concatenate(reference[4:]))
+
+
+def test_bad_bytes_are_a_bad_message_not_a_crash():
+    data = serialize_message(next(_odometries(1)))
+    for cut in range(len(data)):
+        with pytest.raises(BadMessage, match="malformed"):
+            conversions.odometry_to_state(data[:cut])
+    with pytest.raises(BadMessage, match="malformed"):  # a string length past the end
+        conversions.odometry_to_state(data[:12] + b"\xff\xff\xff\x7f" + data[16:])
+    with pytest.raises(BadMessage):  # an encapsulation nobody reads: rclpy refuses it too
+        conversions.odometry_to_state(b"\x7f\x7f\0\0" + data[4:])
+    with pytest.raises(BadMessage, match="malformed"):
+        conversions.command_to_world(serialize_message(TwistStamped())[:20], "uav0", 0.0)
+
+
+@pytest.mark.parametrize("origin,child", [(None, None), ((5.0, -6.0, 1.5), None), (None, "base_link")])
+def test_odometry_bytes_deserialise_to_the_odometry_message(origin, child):
+    from rclpy.serialization import deserialize_message
+
+    rng = np.random.default_rng(4)
+    for k in range(50):
+        args = (f"uav{k}", 0.1 * k, rng.normal(0, 500, 2), 100.0, float(rng.uniform(-3, 3)),
+                rng.normal(0, 5, 2), float(rng.normal()), origin, child)
+        expected = conversions.odometry_msg(*args)
+        assert deserialize_message(conversions.odometry_bytes(*args), Odometry) == expected
