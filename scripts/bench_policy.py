@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Benchmark one UAV's RLTCW-SP decision on one thread, and batched decisions per second.
 
-A decision includes the velocity-filter update of its neighbours (filterpy, as the policy node
-runs it), building the features of every candidate, the SINR prediction and the value network's
+A decision is what a policy node runs (``decide_together`` of its one ``Decider``): the
+velocity-filter update of its neighbours (filterpy's equations over the stacked tracks), building the features of every candidate, the SINR prediction and the value network's
 forward pass over the full action set: 4 neighbours, 8 GBSs. Prints p50/p99 latency and the
 batched throughput (B = 256 episodes x J = 2 UAVs, as training and uav-eval use it).
 """
@@ -21,6 +21,8 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 from uav_msgs_py.scenario import load_scenario  # noqa: E402
+from uav_nav_policy.batch_decider import decide_together  # noqa: E402
+from uav_nav_policy.decider import Decider  # noqa: E402
 from uav_nav_policy.networks import RltcwModel  # noqa: E402
 from uav_nav_policy.registry import shipped_model  # noqa: E402
 from uav_nav_policy.rltcw import RltcwPolicy  # noqa: E402
@@ -62,15 +64,15 @@ def main() -> None:
     torch.set_num_threads(1)
     scenario = load_scenario("paper")
     model = RltcwModel.load(args.model or shipped_model("rltcw-sp", 5))
-    single = RltcwPolicy(model, "rltcw-sp", filter_backend="filterpy")
-    single.reset(scenario, 1, 1)
+    single = Decider("rltcw-sp", str(args.model) if args.model else None, scenario, fallback="",
+                     fleet_size=5)
     observations = crowded_observations(scenario, args.decisions)
     for obs in observations[:50]:
-        single.act(obs)
+        decide_together([single], [obs])
     latencies = []
     for obs in observations:
         started = time.perf_counter()
-        single.act(obs)
+        decide_together([single], [obs])
         latencies.append(time.perf_counter() - started)
     lat = np.array(latencies) * 1000.0
     cases = CaseGenerator(scenario).make_many("random", 2, SPLITS["test"][0], 256)
@@ -86,8 +88,8 @@ def main() -> None:
     per_s = rounds * obs.active.sum() / (time.perf_counter() - started)
     result = {"p50_ms": round(float(np.percentile(lat, 50)), 3), "p99_ms": round(float(np.percentile(lat, 99)), 3),
               "decisions_per_s": round(float(per_s)), "decisions_timed": len(lat), "threads": 1,
-              "actions": single.actions.size, "neighbours": int(observations[0].neighbour_mask.sum())}
-    print(f"single UAV decision ({result['actions']} actions, {result['neighbours']} neighbours, 8 GBSs, filterpy filter): "
+              "actions": single.policy.actions.size, "neighbours": int(observations[0].neighbour_mask.sum())}
+    print(f"single UAV decision ({result['actions']} actions, {result['neighbours']} neighbours, 8 GBSs, the node's path): "
           f"p50 {result['p50_ms']:.3f} ms, p99 {result['p99_ms']:.3f} ms over {len(lat)} decisions")
     print(f"batched (256 episodes x 2 UAVs): {result['decisions_per_s']:,} decisions/s")
     if args.json:

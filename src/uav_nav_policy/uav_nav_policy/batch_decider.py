@@ -4,7 +4,9 @@ The learned policies run (B episodes, J UAVs) rows at once. ``decide_together`` 
 observations of UAVs that run the same policy at the same step along B and runs them through one
 of their policies with each UAV's own velocity-filter row swapped in (``StackedTrackers``: its
 filterpy tracks, updated together), so each UAV still decides on its own observation with its own
-filter: the commands deciding alone would give, computed in one call. Other policies (orca, straight, a hold) decide one by one.
+filter: the commands deciding alone would give, computed in one call (for a single UAV too: the
+stacked tracks take a tenth of filterpy's per-track calls). Other policies (orca, straight, a hold)
+decide one by one.
 """
 
 from __future__ import annotations
@@ -70,10 +72,7 @@ def decide_together(deciders: Sequence[Decider], observations: Sequence[Observat
                decider.scenario.radio, obs.step, obs.time_s, obs.neighbour_id.shape,
                obs.gbs_position.shape)
         groups.setdefault(key, []).append(i)
-    for members in groups.values():
-        if len(members) == 1:
-            out[members[0]] = _alone(deciders[members[0]], observations[members[0]])
-            continue
+    for members in groups.values():  # one UAV too: the stacked tracks beat filterpy's per-track calls
         commands = _batched([deciders[i] for i in members], [observations[i] for i in members])
         for i, command in zip(members, commands):
             out[i] = command
