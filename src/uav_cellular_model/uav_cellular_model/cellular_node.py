@@ -120,7 +120,8 @@ class CellularNode(Node):
                                      qos.SENSOR_SUB, raw=True)
 
     def on_odom(self, j: int, msg: bytes) -> None:
-        """Serialized odometry (a raw subscription: rclpy's message objects cost more than the measurement)."""
+        """Serialized odometry, from a raw subscription (rclpy's message objects would cost
+        about as much as the measurement)."""
         ns = topics.uav_ns(j)
         try:
             state = conversions.odometry_to_state(msg, ns, self.origins.table)

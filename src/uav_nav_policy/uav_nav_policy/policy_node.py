@@ -212,9 +212,11 @@ class PolicyNode(Node):
         """One throw-away decision at start-up, then a reset: the first call into torch (or RVO2)
         is far slower than the others and would make the first real command late."""
         try:
-            self.decider.act(self.observe([self.warm_up_snapshot()]))
+            command = decide_together([self.decider], [self.observe([self.warm_up_snapshot()])])[0]
         except Exception as exc:  # noqa: BLE001 - reported again, throttled, when it recurs
-            self.get_logger().warning(f"warm-up decision failed: {exc}")
+            command = exc
+        if isinstance(command, Exception):
+            self.get_logger().warning(f"warm-up decision failed: {command}")
         self.decider.reset()
 
     def warm_up_snapshot(self) -> ViewSnapshot:
