@@ -2,8 +2,8 @@
 
 rclpy turns every message it takes into Python objects, and for a ``nav_msgs/Odometry`` (nested
 messages, two 36-element covariance arrays, each field set through a validating Python setter)
-that costs about 115 µs, the largest per-message cost of the stack: a policy container takes 64
-odometry messages a step. A raw subscription (``raw=True``) hands over the serialized bytes
+that is the largest per-message cost of the stack (``scripts/bench_messages.py``): a policy
+container takes 64 odometry messages a step. A raw subscription (``raw=True``) hands over the serialized bytes
 instead; these readers take the stamp, frame ids, pose and twist from them in a few
 microseconds and skip the rest.
 
