@@ -11,12 +11,12 @@
 import numpy as np
 import pytest
 
-from uav_msgs_py.observation import OBSTACLE_ID_BASE
+from uav_msgs_py.observation import OBSTACLE_ID_BASE, ROW_FIELDS
 from uav_msgs_py.scenario import load_scenario
 from uav_cellular_model.radio import RadioModel
 from uav_nav_policy.baselines import JointOrcaPolicy
 from uav_nav_policy.decider import Decider
-from uav_nav_policy.fleet_view import FleetView, State
+from uav_nav_policy.fleet_view import FleetView, State, observe_together
 from uav_nav_policy.orca_local import PerUavOrcaPolicy
 from uav_sim_world.cases import CaseGenerator
 from uav_harness.evaluate import run_policy
@@ -70,6 +70,36 @@ def test_fleet_view_observation_equals_the_world_observation(scenario):
                 checked += 1
             world.step(policy.act(obs))
     assert checked > 100
+
+
+def test_observations_built_together_equal_each_built_alone(scenario):
+    """A container builds its hosted UAVs' observations in one call: every row is bit for bit
+    the UAV's own (peer sets of different sizes, departed peers, a different GBS list)."""
+    world = BatchedWorld(scenario, [CaseGenerator(scenario).make("circle", 6, 2_000_003)])
+    policy = JointOrcaPolicy()
+    policy.reset(scenario, 1, 6)
+    checked = 0
+    while not world.done and world.step_index < 40:
+        views = [view_of(world, j, scenario) for j in np.flatnonzero(world.active[0])]
+        if len(views) > 2:
+            views[1].peers.pop(max(views[1].peers))  # one view has heard from fewer peers
+        for group in (views, views[:1] + [replace_gbs(v) for v in views[1:2]]):
+            together = observe_together(scenario, scenario.uav.sensing_range_m,
+                                        [v.snapshot() for v in group])
+            for r, view in enumerate(group):
+                alone = view.observation()
+                for name in ROW_FIELDS:
+                    np.testing.assert_array_equal(getattr(together, name)[r], getattr(alone, name)[0],
+                                                  err_msg=f"{name}, row {r}, step {world.step_index}")
+                checked += 1
+        world.step(policy.act(world.observe()))
+    assert checked > 50
+
+
+def replace_gbs(view: FleetView) -> FleetView:
+    """The view with the GBS list it would have before ``/gbs`` arrived, in another order."""
+    view.gbs_xy = view.gbs_xy[::-1].copy()
+    return view
 
 
 def test_fleet_view_waits_only_for_peers_that_matter():
