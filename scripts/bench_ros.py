@@ -11,7 +11,8 @@ stuck) for ``--episodes`` cases and reports:
   receiving that UAV's command for the step (the full loop: DDS out, peer sync, the policy,
   DDS back), as the simulator measures it;
 - the fraction of control cycles on time: commands that came back within one period (1 /
-  rate_hz), over every UAV-step flown;
+  rate_hz), over every odometry message the simulator sent a flying UAV (a run stopped between
+  sending a step and stepping counts that step's unanswered commands as late);
 - CPU (percent of one core, averaged over the flight, start-up excluded) and peak resident
   memory of every node process, read from /proc.
 

@@ -212,7 +212,8 @@ def test_launch_uses_ros2_run_when_available_in_realtime(tmp_path):
     assert "sensing range 90 m" in (run_dir / "logs" / "policy_uav1.log").read_text()
     assert all(o != "flying" for o in record["outcomes"])
     # Realtime at 20 Hz: nearly every command arrived in its period.
-    assert sum(record["on_time_cycles"]) >= 0.8 * sum(record["cycles"]), record["on_time_cycles"]
+    assert 0.8 * sum(record["cycles"]) <= sum(record["on_time_cycles"]) <= sum(record["cycles"]), (
+        record["on_time_cycles"], record["cycles"])
 
 
 def test_launch_fails_when_a_node_fails(tmp_path):

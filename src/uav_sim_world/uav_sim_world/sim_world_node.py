@@ -238,8 +238,6 @@ class SimWorldNode(Node):
             self.publish_odometry(self.session.active())
 
     def advance(self) -> None:
-        for j in self.session.active():
-            self.cycles[j] += 1
         report = self.session.step()
         if np.any(report.events[0] != Outcome.FLYING):
             for j in np.flatnonzero(report.events[0] != Outcome.FLYING):
@@ -256,11 +254,13 @@ class SimWorldNode(Node):
             self.write_record()  # what is known so far survives a simulator that dies
 
     def publish_step(self) -> None:
+        active = self.session.active()
+        self.cycles[active] += 1  # a control cycle per odometry sent (answered or not when the run ends)
         self.step_wall = time.monotonic()
         self.sent_wall[self.session.step_index] = self.step_wall
         self.sent_wall.pop(self.session.step_index - 4, None)
         self.clock_pub.publish(conversions.clock_msg(self.now_s()))
-        self.publish_odometry(self.session.active())
+        self.publish_odometry(active)
 
     def publish_odometry(self, uavs: list[int]) -> None:
         s, t = self.session, self.now_s()
