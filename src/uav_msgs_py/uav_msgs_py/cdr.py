@@ -3,9 +3,9 @@
 rclpy turns every message it takes into Python objects, and for a ``nav_msgs/Odometry`` (nested
 messages, two 36-element covariance arrays, each field set through a validating Python setter)
 that is the largest per-message cost of the stack (``scripts/bench_messages.py``): a policy
-container takes 64 odometry messages a step. A raw subscription (``raw=True``) hands over the serialized bytes
-instead; these readers take the stamp, frame ids, pose and twist from them in a few
-microseconds and skip the rest.
+container takes 64 odometry messages a step. A raw subscription (``raw=True``) hands over the
+serialized bytes instead; these readers take the stamp, frame ids, pose and twist from them in
+a few microseconds and skip the rest.
 
 Encodings read: plain CDR (XCDR1, what Fast DDS and Cyclone DDS send for ROS 2 types) and plain
 XCDR2, little or big endian (RTPS encapsulation ids 0x0000, 0x0001, 0x0006, 0x0007). Anything
@@ -119,9 +119,9 @@ def odometry_fields(data: bytes) -> OdometryFields:
 def odometry_bytes(fields: OdometryFields, pose_covariance, twist_covariance) -> bytes:
     """``fields`` and the two covariances (36 each) serialized as a ``nav_msgs/Odometry`` in
     plain little-endian CDR, byte for byte what rclpy serializes (a publisher sends it as is)."""
+    frame = fields.frame_id.encode() + b"\0"
     out = bytearray(b"\0\x01\0\0")
-    out += _LE.stamp_and_length.pack(fields.sec, fields.nanosec, len(fields.frame_id.encode()) + 1)
-    out += fields.frame_id.encode() + b"\0"
+    out += _LE.stamp_and_length.pack(fields.sec, fields.nanosec, len(frame)) + frame
     out += b"\0" * (-(len(out) - _HEADER) % 4)
     child = fields.child_frame_id.encode() + b"\0"
     out += _LE.length.pack(len(child)) + child

@@ -57,7 +57,12 @@ def to_stamp(t_s: float) -> Time:
 
 def from_stamp(stamp: Time) -> float:
     """Seconds of a builtin_interfaces/Time (exact for the stamps ``to_stamp`` writes of k * Δt)."""
-    return stamp.sec + stamp.nanosec / 1e9
+    return seconds(stamp.sec, stamp.nanosec)
+
+
+def seconds(sec: int, nanosec: int) -> float:
+    """Seconds of a stamp's two fields (as read from serialized bytes, or from a Time)."""
+    return sec + nanosec / 1e9
 
 
 def clock_msg(t_s: float) -> Clock:
@@ -221,7 +226,7 @@ def _odometry_state(fields: cdr.OdometryFields, namespace: str | None, origins) 
         raise BadMessage("odometry: zero quaternion")
     yaw = frames.quaternion_to_yaw(qx, qy, qz, qw)
     vx, vy = frames.rotate(lx, ly, yaw) if body else (lx, ly)
-    return OdomState(fields.sec + fields.nanosec / 1e9, np.array([px + offset[0], py + offset[1]]),
+    return OdomState(seconds(fields.sec, fields.nanosec), np.array([px + offset[0], py + offset[1]]),
                      pz + offset[2], yaw, np.array([vx, vy]), child)
 
 
@@ -272,7 +277,7 @@ def command_to_world(msg: TwistStamped | bytes, namespace: str, yaw: float) -> t
     if isinstance(msg, (bytes, bytearray, memoryview)):
         msg = _raw_fields(bytes(msg), cdr.twist_stamped_fields, TwistStamped)
     if isinstance(msg, cdr.TwistStampedFields):
-        stamp_s, frame_id, (vx, vy, _) = msg.sec + msg.nanosec / 1e9, msg.frame_id, msg.linear
+        stamp_s, frame_id, (vx, vy, _) = seconds(msg.sec, msg.nanosec), msg.frame_id, msg.linear
     else:
         lin = msg.twist.linear
         stamp_s, frame_id, vx, vy = from_stamp(msg.header.stamp), msg.header.frame_id, lin.x, lin.y

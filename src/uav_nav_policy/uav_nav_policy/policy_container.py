@@ -38,7 +38,7 @@ from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.validation import Throttle
 from uav_nav_policy.batch_decider import decide_together
 from uav_nav_policy.fleet_view import State
-from uav_nav_policy.policy_node import PolicyNode, Ready, read_outcomes
+from uav_nav_policy.policy_node import PolicyNode, Ready, observe_rows, read_outcomes
 
 
 def _uav_list(value) -> str | None:
@@ -143,23 +143,6 @@ class DecisionBatch:
         commands = decide_together([node.decider for (node, _), _ in kept], [obs for _, obs in kept])
         for ((node, ready), _), command in zip(kept, commands):
             node.answer(ready, command)
-
-
-def observe_rows(entries: list[tuple[PolicyNode, Ready]]) -> list[Observation | None]:
-    """Each entry's (1, 1) observation, built in one call; if that fails, one by one, and an
-    entry whose own fails gets None (its node holds)."""
-    try:
-        return list(split_rows(entries[0][0].observe([ready.snapshot for _, ready in entries])))
-    except Exception:  # noqa: BLE001 - find the rows that fail alone
-        pass
-    out: list[Observation | None] = []
-    for node, ready in entries:
-        try:
-            out.append(node.observe([ready.snapshot]))
-        except Exception as exc:  # noqa: BLE001 - nothing the node was told may kill it
-            node.cannot_observe(ready, exc)
-            out.append(None)
-    return out
 
 
 def warm_up_together(nodes: list[PolicyNode]) -> None:

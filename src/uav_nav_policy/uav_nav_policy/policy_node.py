@@ -37,7 +37,7 @@ from rclpy.node import Node
 
 from uav_msgs_py import conversions, frames, params, qos, topics
 from uav_msgs_py.node_main import declare_executor, run_nodes, uav_odometry_topics
-from uav_msgs_py.observation import Observation
+from uav_msgs_py.observation import Observation, split_rows
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
@@ -76,6 +76,25 @@ def read_outcomes(msg: DiagnosticArray, throttle: Throttle) -> tuple[float, dict
         throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: {exc}")
         return None
     return conversions.from_stamp(msg.header.stamp), rows
+
+
+def observe_rows(entries: list[tuple[PolicyNode, Ready]]) -> list[Observation | None]:
+    """Each entry's (1, 1) observation, several built in one call (entries of nodes with equal
+    ``observation_key``); if that fails, one by one, and an entry whose own fails gets None (its
+    node holds, reported)."""
+    if len(entries) > 1:
+        try:
+            return split_rows(entries[0][0].observe([ready.snapshot for _, ready in entries]))
+        except Exception:  # noqa: BLE001 - find the rows that fail alone
+            pass
+    out: list[Observation | None] = []
+    for node, ready in entries:
+        try:
+            out.append(node.observe([ready.snapshot]))
+        except Exception as exc:  # noqa: BLE001 - nothing the node was told may kill it
+            node.cannot_observe(ready.stamp_s, exc)
+            out.append(None)
+    return out
 
 
 class PolicyNode(Node):
@@ -423,12 +442,9 @@ class PolicyNode(Node):
         if self.batcher is not None:
             self.batcher.add(self, ready)
             return
-        try:
-            obs = self.observe([ready.snapshot])
-        except Exception as exc:  # noqa: BLE001 - nothing the node was told may kill it
-            self.cannot_observe(ready, exc)
-            return
-        self.answer(ready, decide_together([self.decider], [obs])[0])
+        obs = observe_rows([(self, ready)])[0]
+        if obs is not None:
+            self.answer(ready, decide_together([self.decider], [obs])[0])
 
     def observe(self, snapshots: list[ViewSnapshot]) -> Observation:
         """The (R, 1) observations of these snapshots (this node's scenario and sensing range)."""
@@ -439,9 +455,10 @@ class PolicyNode(Node):
         sc = self.scenario
         return sc.name, sc.uav, sc.timing, sc.radio.observed_gbs, self.view.sensing_range_m
 
-    def cannot_observe(self, ready: Ready, exc: Exception) -> None:
+    def cannot_observe(self, stamp_s: float, exc: Exception) -> None:
+        """The observation for ``stamp_s`` cannot be built: reported, and the UAV holds."""
         self.throttle.report("observation", f"cannot build the observation ({exc!r}): holding")
-        self.last = (ready.stamp_s, self.publish(ready.stamp_s, (0.0, 0.0)))
+        self.last = (stamp_s, self.publish(stamp_s, (0.0, 0.0)))
 
     def owes(self, stamp_s: float) -> bool:
         """Whether this node may still become ready to decide ``stamp_s``: flying, commanding, with a
@@ -459,7 +476,7 @@ class PolicyNode(Node):
         try:
             snapshot = self.view.snapshot()
         except Exception as exc:  # noqa: BLE001 - nothing the node was told may kill it
-            self.cannot_observe(Ready(t, None, self.pending_wall), exc)
+            self.cannot_observe(t, exc)
             return None
         if self.first_stamp is None:
             self.first_stamp = t

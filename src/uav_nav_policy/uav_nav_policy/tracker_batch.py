@@ -32,8 +32,8 @@ class StackedTrackers:
         for b, tracker in enumerate(self.rows):
             for s in np.flatnonzero(mask[b, 0]):
                 key = int(ids[b, 0, s])
-                track = tracker.tracks.get(key)
-                if track is None or stamp_s - track[1] > self.cfg.timeout_s or stamp_s < track[1]:
+                track = tracker.continued(key, stamp_s)
+                if track is None:
                     kf = tracker._new(position[b, 0, s], velocity[b, 0, s])
                     out[b, 0, s] = kf.x[2:4]
                 else:

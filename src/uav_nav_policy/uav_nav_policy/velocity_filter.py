@@ -87,11 +87,19 @@ class NeighbourTracker:
         kf.P = proto.P.copy()
         return kf
 
+    def continued(self, key: int | str, stamp_s: float) -> tuple[KalmanFilter, float] | None:
+        """The track of ``key`` an observation at ``stamp_s`` continues; None if the observation
+        restarts it (no track yet, or one older than the timeout, or newer than the stamp)."""
+        track = self.tracks.get(key)
+        if track is None or stamp_s - track[1] > self.cfg.timeout_s or stamp_s < track[1]:
+            return None
+        return track
+
     def update(self, key: int | str, position: np.ndarray, velocity: np.ndarray, stamp_s: float) -> np.ndarray:
         """Fold in one observation of neighbour ``key``; return its filtered velocity."""
-        track = self.tracks.get(key)
+        track = self.continued(key, stamp_s)
         z = np.concatenate([position, velocity]).astype(float)
-        if track is None or stamp_s - track[1] > self.cfg.timeout_s or stamp_s < track[1]:
+        if track is None:
             kf = self._new(position, velocity)
         else:
             kf, last = track
