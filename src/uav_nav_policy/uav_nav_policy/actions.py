@@ -35,12 +35,11 @@ class ActionSpace:
         fractions = np.asarray(self.speed_fractions)
         angles = heading[..., None] + offsets                                  # (..., H)
         speed = max_speed[..., None] * fractions                               # (..., S)
-        vx = speed[..., :, None] * np.cos(angles)[..., None, :]
-        vy = speed[..., :, None] * np.sin(angles)[..., None, :]
-        moving = np.stack([vx, vy], axis=-1).reshape(*heading.shape, -1, 2)
-        stop = np.zeros(heading.shape + (1, 2))
-        velocity = np.concatenate([moving, stop], axis=-2)
-        new_heading = np.concatenate(
-            [np.broadcast_to(angles[..., None, :], speed.shape + offsets.shape).reshape(*heading.shape, -1),
-             heading[..., None]], axis=-1)
+        lead, moving = heading.shape, fractions.size * offsets.size
+        velocity = np.zeros(lead + (moving + 1, 2))  # the last row: the stop
+        velocity[..., :moving, 0] = (speed[..., :, None] * np.cos(angles)[..., None, :]).reshape(*lead, moving)
+        velocity[..., :moving, 1] = (speed[..., :, None] * np.sin(angles)[..., None, :]).reshape(*lead, moving)
+        new_heading = np.empty(lead + (moving + 1,))
+        new_heading[..., :moving] = np.broadcast_to(angles[..., None, :], speed.shape + offsets.shape).reshape(*lead, moving)
+        new_heading[..., moving] = heading
         return velocity, new_heading

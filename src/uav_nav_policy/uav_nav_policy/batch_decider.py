@@ -46,7 +46,8 @@ def _batched(deciders: Sequence[Decider], observations: Sequence[Observation]) -
     own = engine.filter
     engine.filter = StackedTrackers([filter_row(d) for d in deciders], engine.filter_config)
     try:
-        commands = np.asarray(engine.act(stack_rows(observations)), dtype=float)[:, 0]
+        stacked = observations[0] if len(observations) == 1 else stack_rows(observations)
+        commands = np.asarray(engine.act(stacked), dtype=float)[:, 0]
     except Exception as exc:  # noqa: BLE001 - every UAV of the call holds, as alone it would
         return [exc] * len(deciders)
     finally:

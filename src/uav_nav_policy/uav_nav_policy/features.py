@@ -21,6 +21,7 @@ nearest GBS's bearing instead of the goal direction: SINR does not depend on the
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -60,10 +61,22 @@ class FeatureLayout:
         return asdict(self)
 
 
-def _rotate(vec: np.ndarray, cos: np.ndarray, sin: np.ndarray) -> np.ndarray:
-    """Express world vectors (..., 2) in a frame rotated by the angle (cos, sin)."""
+def _rotate(vec: np.ndarray, cos: np.ndarray, sin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The x and y components of world vectors (..., 2) in a frame rotated by the angle (cos, sin)
+    (two arrays: the callers take them apart again, so stacking them would only cost a copy)."""
     x, y = vec[..., 0], vec[..., 1]
-    return np.stack([cos * x + sin * y, -sin * x + cos * y], axis=-1)
+    return cos * x + sin * y, -sin * x + cos * y
+
+
+@lru_cache(maxsize=32)
+def _row_offsets(shape: tuple[int, ...], count: int) -> np.ndarray:
+    """count x (row index) of every row of an array of ``shape`` (..., count), as (..., 1): what
+    turns an argsort along the last axis into indices of the flattened array (cached: a
+    decision asks for the same few shapes every step)."""
+    rows = int(np.prod(shape[:-1], dtype=np.int64))
+    offsets = count * np.arange(rows).reshape(shape[:-1] + (1,))
+    offsets.setflags(write=False)
+    return offsets
 
 
 def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray | None,
@@ -78,16 +91,16 @@ def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray | 
     horizontal = np.hypot(dx, dy)
     order = np.argsort(horizontal, axis=-1, kind="stable")
     count = gbs_xy.shape[-2]
-    flat = order + count * np.arange(order.size // max(count, 1)).reshape(order.shape[:-1] + (1,))
+    flat = order + _row_offsets(order.shape, count)
     horizontal, dx, dy = (a.reshape(-1)[flat] for a in (horizontal, dx, dy))
     dh = layout.altitude_m - layout.gbs_height_m
-    distance = np.sqrt(horizontal ** 2 + dh ** 2)
+    out = np.empty(horizontal.shape + (GBS_FEATURES,))
+    out[..., 0] = np.sqrt(horizontal ** 2 + dh ** 2)
     absolute = np.arctan2(dy, dx)
     reference = absolute[..., :1] if reference is None else reference[..., None]
-    bearing = wrap_angle(absolute - reference)
-    elevation = np.arctan2(dh, horizontal)
-    return np.stack([distance, bearing, elevation], axis=-1).reshape(
-        *distance.shape[:-1], GBS_FEATURES * count)
+    out[..., 1] = wrap_angle(absolute - reference)
+    out[..., 2] = np.arctan2(dh, horizontal)
+    return out.reshape(*horizontal.shape[:-1], GBS_FEATURES * count)
 
 
 def sinr_features(position: np.ndarray, gbs_xy: np.ndarray, layout: FeatureLayout) -> np.ndarray:
@@ -116,17 +129,17 @@ def value_features(position: np.ndarray, heading: np.ndarray,
     out[..., 2] = radius
     out[..., 3] = wrap_angle(heading - goal_angle)
     c, s = cos[..., None], sin[..., None]
-    rel = _rotate(nb_position - position[..., None, :], c, s)
-    nb_v = _rotate(nb_velocity, c, s)
-    dist = np.hypot(rel[..., 0], rel[..., 1])
+    rel_x, rel_y = _rotate(nb_position - position[..., None, :], c, s)
+    nb_vx, nb_vy = _rotate(nb_velocity, c, s)
+    dist = np.hypot(rel_x, rel_y)
     pad = PAD_DISTANCE_FACTOR * layout.sensing_range_m
     mask = nb_mask.astype(bool)
     nb = np.empty(lead + (layout.neighbours, NEIGHBOUR_FEATURES))
-    nb[..., 0] = np.where(mask, rel[..., 0], -pad)
-    nb[..., 1] = np.where(mask, rel[..., 1], 0.0)
+    nb[..., 0] = np.where(mask, rel_x, -pad)
+    nb[..., 1] = np.where(mask, rel_y, 0.0)
     nb[..., 2] = layout.altitude_m
-    nb[..., 3] = np.where(mask, nb_v[..., 0], 0.0)
-    nb[..., 4] = np.where(mask, nb_v[..., 1], 0.0)
+    nb[..., 3] = np.where(mask, nb_vx, 0.0)
+    nb[..., 4] = np.where(mask, nb_vy, 0.0)
     nb[..., 5] = np.where(mask, nb_radius, 0.0)
     nb[..., 6] = np.where(mask, dist, pad)
     nb[..., 7] = mask

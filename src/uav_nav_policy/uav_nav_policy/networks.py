@@ -76,13 +76,15 @@ def forward_numpy(net: nn.Sequential, x: np.ndarray) -> np.ndarray:
                 raise TypeError(f"forward_numpy: unsupported layer {type(module).__name__}")
         cache = net.__dict__["_numpy_cache"] = (version, layers)
     y = np.asarray(x, dtype=np.float32)
-    for layer in cache[1]:
+    for layer in cache[1]:  # in place where y is this function's own array (same values)
         if layer[0] == "std":
-            y = (y - layer[1]) / layer[2]
+            y = y - layer[1]
+            y /= layer[2]
         elif layer[0] == "linear":
-            y = y @ layer[1] + layer[2]
+            y = y @ layer[1]
+            y += layer[2]
         else:
-            y = np.maximum(y, 0.0)
+            y = np.maximum(y, 0.0, out=None if y is x else y)
     return y
 
 
