@@ -1,5 +1,6 @@
-"""Reading odometry and commands from serialized CDR bytes (``uav_msgs_py.cdr``), as the nodes'
-raw subscriptions do, gives what the deserialised message gives."""
+"""Reading odometry, commands and SINR messages from serialized CDR bytes (``uav_msgs_py.cdr``),
+as the nodes' raw subscriptions do, gives what the deserialised message gives; the bytes the
+nodes publish deserialise to the message they stand for."""
 
 from __future__ import annotations
 
@@ -11,9 +12,10 @@ import pytest
 
 pytest.importorskip("rclpy")
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
 from geometry_msgs.msg import TwistStamped  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
-from rclpy.serialization import serialize_message  # noqa: E402
+from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
 
 from uav_msgs_py import cdr, conversions  # noqa: E402
 from uav_msgs_py.validation import BadMessage  # noqa: E402
@@ -133,11 +135,67 @@ def test_bad_bytes_are_a_bad_message_not_a_crash():
 
 @pytest.mark.parametrize("origin,child", [(None, None), ((5.0, -6.0, 1.5), None), (None, "base_link")])
 def test_odometry_bytes_deserialise_to_the_odometry_message(origin, child):
-    from rclpy.serialization import deserialize_message
-
     rng = np.random.default_rng(4)
     for k in range(50):
         args = (f"uav{k}", 0.1 * k, rng.normal(0, 500, 2), 100.0, float(rng.uniform(-3, 3)),
                 rng.normal(0, 5, 2), float(rng.normal()), origin, child)
         expected = conversions.odometry_msg(*args)
         assert deserialize_message(conversions.odometry_bytes(*args), Odometry) == expected
+
+
+def test_command_bytes_deserialise_to_the_command_message():
+    rng = np.random.default_rng(5)
+    for k in range(100):
+        args = (float(rng.uniform(0, 1e4)), rng.normal(0, 10, 2), FRAMES[k % len(FRAMES)])
+        assert deserialize_message(conversions.command_bytes(*args), TwistStamped) == conversions.command_msg(*args)
+
+
+def _diagnostic_arrays(count: int, seed: int = 6):
+    """DiagnosticArrays of 0-3 statuses with 0-8 values, strings of every length mod 4."""
+    rng = np.random.default_rng(seed)
+    text = lambda: "é" * int(rng.integers(0, 3)) + "x" * int(rng.integers(0, 9))  # noqa: E731
+    for k in range(count):
+        msg = DiagnosticArray()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = int(rng.integers(0, 2**31 - 1)), int(rng.integers(0, 10**9))
+        msg.header.frame_id = FRAMES[k % len(FRAMES)]
+        msg.status = [DiagnosticStatus(level=bytes([int(rng.integers(0, 4))]), name=text(), message=text(),
+                                       hardware_id=text(),
+                                       values=[KeyValue(key=text(), value=text())
+                                               for _ in range(int(rng.integers(0, 9)))])
+                      for _ in range(k % 4)]
+        yield msg
+
+
+def test_diagnostic_arrays_read_from_bytes_and_written_back_equal_the_message():
+    for msg in _diagnostic_arrays(300):
+        fields = cdr.diagnostic_array_fields(serialize_message(msg))
+        assert (fields.sec, fields.nanosec, fields.frame_id) == (msg.header.stamp.sec, msg.header.stamp.nanosec,
+                                                                 msg.header.frame_id)
+        assert [(bytes([s.level]), s.name, s.message, s.hardware_id, [KeyValue(key=k, value=v) for k, v in s.values])
+                for s in fields.status] == [(s.level, s.name, s.message, s.hardware_id, list(s.values))
+                                            for s in msg.status]
+        assert deserialize_message(cdr.diagnostic_array_bytes(fields), DiagnosticArray) == msg
+
+
+def test_sinr_readings_from_bytes_equal_the_readings_from_the_message():
+    rng = np.random.default_rng(7)
+    for k in range(200):
+        sinr_db = [float(rng.normal(0, 10)), math.nan, math.inf, 1e300][k % 4] if k % 5 == 0 else float(rng.normal(0, 10))
+        args = (f"uav{k}", float(rng.uniform(0, 1e4)), sinr_db, int(rng.integers(0, 12)), rng.normal(0, 500, 2),
+                -3.0, -2.2, 100, k)
+        msg = conversions.sinr_msg(*args)
+        assert deserialize_message(conversions.sinr_bytes(*args), DiagnosticArray) == msg
+        assert _outcome(conversions.sinr_from_msg, msg) == _outcome(conversions.sinr_from_msg, serialize_message(msg))
+    for msg in _diagnostic_arrays(40, seed=8):  # not a SINR message: the same refusal on both paths
+        assert _outcome(conversions.sinr_from_msg, msg) == _outcome(conversions.sinr_from_msg, serialize_message(msg))
+
+
+def test_bad_diagnostic_bytes_are_a_bad_message_not_a_crash():
+    data = conversions.sinr_bytes("uav3", 1.0, 2.0, 0, (0.0, 0.0), -3.0, -2.0, 100, 10)
+    for cut in range(len(data)):
+        with pytest.raises(BadMessage, match="malformed"):
+            conversions.sinr_from_msg(data[:cut])
+    with pytest.raises(BadMessage, match="malformed"):  # more statuses than the bytes could hold
+        conversions.sinr_from_msg(data[:32] + b"\xff\xff\xff\x0f" + data[36:])
+    # labelled XCDR2: handed to rclpy, which reads it or refuses it (a BadMessage), never a crash
+    assert _outcome(conversions.sinr_from_msg, b"\0\x07\0\0" + data[4:]) is not None

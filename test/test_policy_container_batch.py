@@ -11,7 +11,7 @@ import rclpy
 from rclpy.node import Node
 
 from ros_support import Domain
-from uav_msgs_py import conversions, topics
+from uav_msgs_py import cdr, conversions, topics
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.scenario import load_scenario
 from uav_nav_policy import rltcw
@@ -123,8 +123,7 @@ def test_container_runs_one_batch_once_no_hosted_node_owes_the_stamp():
             assert not batch.entries and calls == []  # batched, not one by one
             command = np.zeros((1, agents, 2))
             for i in range(hosted):
-                msg = sent[i][-1]
-                mine = np.array([msg.twist.linear.x, msg.twist.linear.y])
+                mine = np.array(cdr.twist_stamped_fields(sent[i][-1]).linear[:2])  # as sent: serialized
                 command[0, i] = alone[i].act(own_row(obs, i))
                 np.testing.assert_allclose(mine, command[0, i], rtol=0, atol=1e-9)
             world.step(command)

@@ -96,7 +96,7 @@ class CellularNode(Node):
         self.dt = self.scenario.timing.step_s
         self.gbs_xy = self.scenario.active_gbs_xy
         self.sinr_pub: dict[int, object] = {}
-        self.last: dict[int, tuple[float, DiagnosticArray]] = {}
+        self.last: dict[int, tuple[float, bytes]] = {}  # stamp, serialized SINR message
         self.create_publisher(PoseArray, topics.GBS, qos.LATCHED).publish(
             conversions.gbs_msg(0.0, self.gbs_xy, r.gbs_height_m))
         self.create_publisher(MarkerArray, topics.GBS_MARKERS, qos.LATCHED).publish(
@@ -136,9 +136,9 @@ class CellularNode(Node):
             return
         step = int(round(state.stamp_s / self.dt))
         sinr, serving = self.radio.measure_uav(state.position, self.seed, step, j)
-        out = conversions.sinr_msg(ns, state.stamp_s, float(to_db(sinr)), serving, self.gbs_xy[serving],
-                                   self.threshold_db, self.marginal_db,
-                                   self.scenario.radio.measurements, step)
+        out = conversions.sinr_bytes(ns, state.stamp_s, float(to_db(sinr)), serving, self.gbs_xy[serving],
+                                     self.threshold_db, self.marginal_db,
+                                     self.scenario.radio.measurements, step)  # serialized: no message objects
         self.last[j] = (state.stamp_s, out)
         self.sinr_pub[j].publish(out)
 

@@ -5,12 +5,15 @@ messages, two 36-element covariance arrays, each field set through a validating 
 that is the largest per-message cost of the stack (``scripts/bench_messages.py``): a policy
 container takes 64 odometry messages a step. A raw subscription (``raw=True``) hands over the
 serialized bytes instead; these readers take the stamp, frame ids, pose and twist from them in
-a few microseconds and skip the rest.
+a few microseconds and skip the rest. Writers produce what rclpy serializes for the messages the
+nodes send most often (the same bytes but for padding, which rclpy leaves uninitialised and these
+zero), so a publisher sends bytes without building a message.
 
 Encodings read: plain CDR (XCDR1, what Fast DDS and Cyclone DDS send for ROS 2 types) and plain
-XCDR2, little or big endian (RTPS encapsulation ids 0x0000, 0x0001, 0x0006, 0x0007). Anything
-else raises ``Unsupported`` (the caller deserialises the message with rclpy instead); bytes that
-do not hold the message raise ``Malformed``.
+XCDR2, little or big endian (RTPS encapsulation ids 0x0000, 0x0001, 0x0006, 0x0007); a
+``DiagnosticArray`` in XCDR1 only (XCDR2 puts a length header before sequences of structs).
+Anything else raises ``Unsupported`` (the caller deserialises the message with rclpy instead);
+bytes that do not hold the message raise ``Malformed``.
 """
 
 from __future__ import annotations
@@ -80,6 +83,46 @@ def _header(data: bytes, layout: _Layout) -> tuple[int, int, str, int]:
     return sec, nanosec, _text(data, 12, length), 12 + length
 
 
+def _string(data: bytes, at: int, layout: _Layout) -> tuple[str, int]:
+    """The string whose length (uint32, 4-aligned) is at or after payload offset ``at``, and the
+    offset after it."""
+    at += -at % 4
+    if _HEADER + at + 4 > len(data):
+        raise Malformed(f"{len(data)} bytes: the message ends early")
+    (length,) = layout.length.unpack_from(data, _HEADER + at)
+    return _text(data, at + 4, length), at + 4 + length
+
+
+def _count(data: bytes, at: int, layout: _Layout, min_item: int) -> tuple[int, int]:
+    """A sequence's length (uint32, 4-aligned) at or after ``at``, checked against the bytes
+    left (each item takes at least ``min_item``), and the offset after it."""
+    at += -at % 4
+    if _HEADER + at + 4 > len(data):
+        raise Malformed(f"{len(data)} bytes: the message ends early")
+    (count,) = layout.length.unpack_from(data, _HEADER + at)
+    if count * min_item > len(data) - _HEADER - at - 4:
+        raise Malformed(f"a sequence of {count} items in {len(data)} bytes")
+    return count, at + 4
+
+
+def _put_header(out: bytearray, sec: int, nanosec: int, frame_id: str) -> None:
+    """Append the encapsulation (plain CDR, little endian) and a std_msgs/Header."""
+    frame = frame_id.encode() + b"\0"
+    out += b"\0\x01\0\0"
+    out += _LE.stamp_and_length.pack(sec, nanosec, len(frame)) + frame
+
+
+def _put_string(out: bytearray, text: str) -> None:
+    encoded = text.encode() + b"\0"
+    out += b"\0" * (-(len(out) - _HEADER) % 4)
+    out += _LE.length.pack(len(encoded)) + encoded
+
+
+def _put_count(out: bytearray, count: int) -> None:
+    out += b"\0" * (-(len(out) - _HEADER) % 4)
+    out += _LE.length.pack(count)
+
+
 def _doubles_at(data: bytes, at: int, layout: _Layout, count: int) -> int:
     """Payload offset of ``count`` doubles starting at or after ``at``; checks they are there."""
     at += -at % layout.double_align
@@ -118,13 +161,10 @@ def odometry_fields(data: bytes) -> OdometryFields:
 
 def odometry_bytes(fields: OdometryFields, pose_covariance, twist_covariance) -> bytes:
     """``fields`` and the two covariances (36 each) serialized as a ``nav_msgs/Odometry`` in
-    plain little-endian CDR, byte for byte what rclpy serializes (a publisher sends it as is)."""
-    frame = fields.frame_id.encode() + b"\0"
-    out = bytearray(b"\0\x01\0\0")
-    out += _LE.stamp_and_length.pack(fields.sec, fields.nanosec, len(frame)) + frame
-    out += b"\0" * (-(len(out) - _HEADER) % 4)
-    child = fields.child_frame_id.encode() + b"\0"
-    out += _LE.length.pack(len(child)) + child
+    plain little-endian CDR, what rclpy serializes, padding zeroed (a publisher sends it as is)."""
+    out = bytearray()
+    _put_header(out, fields.sec, fields.nanosec, fields.frame_id)
+    _put_string(out, fields.child_frame_id)
     out += b"\0" * (-(len(out) - _HEADER) % 8)
     out += _LE.pose.pack(*fields.position, *fields.orientation)
     out += _COVARIANCE_LE.pack(*pose_covariance)
@@ -150,3 +190,78 @@ def twist_stamped_fields(data: bytes) -> TwistStampedFields:
     at = _doubles_at(data, at, layout, 6)
     twist = layout.twist.unpack_from(data, _HEADER + at)
     return TwistStampedFields(sec, nanosec, frame_id, twist[:3], twist[3:])
+
+
+def twist_stamped_bytes(fields: TwistStampedFields) -> bytes:
+    """``fields`` serialized as a ``geometry_msgs/TwistStamped`` (plain little-endian CDR, what
+    rclpy serializes, padding zeroed)."""
+    out = bytearray()
+    _put_header(out, fields.sec, fields.nanosec, fields.frame_id)
+    out += b"\0" * (-(len(out) - _HEADER) % 8)
+    out += _LE.twist.pack(*fields.linear, *fields.angular)
+    return bytes(out)
+
+
+class StatusFields(NamedTuple):
+    """A ``diagnostic_msgs/DiagnosticStatus``: its level as a number, its values as (key, value)."""
+
+    level: int
+    name: str
+    message: str
+    hardware_id: str
+    values: tuple[tuple[str, str], ...]
+
+
+class DiagnosticArrayFields(NamedTuple):
+    """A ``diagnostic_msgs/DiagnosticArray``: header and statuses."""
+
+    sec: int
+    nanosec: int
+    frame_id: str
+    status: tuple[StatusFields, ...]
+
+
+_MIN_STATUS = 1 + 3 * 5 + 4  # level, three empty strings, an empty sequence
+_MIN_KEY_VALUE = 2 * 5
+
+
+def diagnostic_array_fields(data: bytes) -> DiagnosticArrayFields:
+    """Header and every status of a serialized ``diagnostic_msgs/DiagnosticArray`` (XCDR1)."""
+    layout = _start(data, 16)
+    if layout.double_align != 8:
+        raise Unsupported("a DiagnosticArray in XCDR2")
+    sec, nanosec, frame_id, at = _header(data, layout)
+    count, at = _count(data, at, layout, _MIN_STATUS)
+    status = []
+    for _ in range(count):
+        if _HEADER + at >= len(data):
+            raise Malformed(f"{len(data)} bytes: the message ends early")
+        level = data[_HEADER + at]
+        name, at = _string(data, at + 1, layout)
+        message, at = _string(data, at, layout)
+        hardware_id, at = _string(data, at, layout)
+        pairs, at = _count(data, at, layout, _MIN_KEY_VALUE)
+        values = []
+        for _ in range(pairs):
+            key, at = _string(data, at, layout)
+            value, at = _string(data, at, layout)
+            values.append((key, value))
+        status.append(StatusFields(level, name, message, hardware_id, tuple(values)))
+    return DiagnosticArrayFields(sec, nanosec, frame_id, tuple(status))
+
+
+def diagnostic_array_bytes(fields: DiagnosticArrayFields) -> bytes:
+    """``fields`` serialized as a ``diagnostic_msgs/DiagnosticArray`` (plain little-endian CDR,
+    what rclpy serializes, padding zeroed)."""
+    out = bytearray()
+    _put_header(out, fields.sec, fields.nanosec, fields.frame_id)
+    _put_count(out, len(fields.status))
+    for status in fields.status:
+        out.append(status.level)
+        for text in (status.name, status.message, status.hardware_id):
+            _put_string(out, text)
+        _put_count(out, len(status.values))
+        for key, value in status.values:
+            _put_string(out, key)
+            _put_string(out, value)
+    return bytes(out)

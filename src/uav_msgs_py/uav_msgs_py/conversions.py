@@ -258,13 +258,27 @@ def odom_origin_from_msg(msg: TransformStamped) -> tuple[str, tuple[float, float
 
 # --- commands ----------------------------------------------------------------------------------
 
-def command_msg(t_s: float, velocity, frame_id: str = frames.MAP_FRAME) -> TwistStamped:
-    """A velocity command (x, y) in ``frame_id`` (``map`` or ``<ns>/base_link``)."""
+def command_fields(t_s: float, velocity, frame_id: str = frames.MAP_FRAME) -> cdr.TwistStampedFields:
+    """What a velocity command (x, y) in ``frame_id`` (``map`` or ``<ns>/base_link``) carries."""
+    stamp = to_stamp(t_s)
+    return cdr.TwistStampedFields(stamp.sec, stamp.nanosec, frame_id,
+                                  (float(velocity[0]), float(velocity[1]), 0.0), (0.0, 0.0, 0.0))
+
+
+def command_msg(*args, **kwargs) -> TwistStamped:
+    """The TwistStamped message of ``command_fields(*args, **kwargs)``."""
+    f = command_fields(*args, **kwargs)
     msg = TwistStamped()
-    msg.header.stamp = to_stamp(t_s)
-    msg.header.frame_id = frame_id
-    msg.twist.linear.x, msg.twist.linear.y = float(velocity[0]), float(velocity[1])
+    msg.header.stamp = Time(sec=f.sec, nanosec=f.nanosec)
+    msg.header.frame_id = f.frame_id
+    msg.twist.linear.x, msg.twist.linear.y, msg.twist.linear.z = f.linear
     return msg
+
+
+def command_bytes(*args, **kwargs) -> bytes:
+    """``command_msg(*args, **kwargs)`` serialized (CDR), built without the message object (every
+    policy node publishes one each step)."""
+    return cdr.twist_stamped_bytes(command_fields(*args, **kwargs))
 
 
 def command_to_world(msg: TwistStamped | bytes, namespace: str, yaw: float) -> tuple[float, np.ndarray]:
@@ -342,8 +356,8 @@ class SinrReading:
     serving: int
 
 
-def sinr_msg(namespace: str, t_s: float, sinr_db: float, serving: int, serving_xy, threshold_db: float,
-             marginal_db: float, draws: int, step: int) -> DiagnosticArray:
+def sinr_fields(namespace: str, t_s: float, sinr_db: float, serving: int, serving_xy, threshold_db: float,
+                marginal_db: float, draws: int, step: int) -> cdr.DiagnosticArrayFields:
     """One UAV's measured SINR as a DiagnosticArray with a single DiagnosticStatus.
 
     ``header.stamp`` is the measurement time (the odometry stamp it was measured at),
@@ -355,34 +369,55 @@ def sinr_msg(namespace: str, t_s: float, sinr_db: float, serving: int, serving_x
     ``step``.
     """
     ns = namespace.strip("/")
-    status = DiagnosticStatus()
-    status.name = f"{ns}/sinr"
-    status.hardware_id = ns
-    status.level = (DiagnosticStatus.ERROR if sinr_db < threshold_db
-                    else DiagnosticStatus.WARN if sinr_db < marginal_db else DiagnosticStatus.OK)
-    status.message = f"SINR {sinr_db:.2f} dB, serving GBS {int(serving)}"
-    values = {"sinr_db": repr(float(sinr_db)), "serving_gbs": str(int(serving)),
-              "serving_gbs_x": repr(float(serving_xy[0])), "serving_gbs_y": repr(float(serving_xy[1])),
-              "threshold_db": repr(float(threshold_db)), "draws": str(int(draws)), "step": str(int(step))}
-    status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+    level = (DiagnosticStatus.ERROR if sinr_db < threshold_db
+             else DiagnosticStatus.WARN if sinr_db < marginal_db else DiagnosticStatus.OK)
+    values = (("sinr_db", repr(float(sinr_db))), ("serving_gbs", str(int(serving))),
+              ("serving_gbs_x", repr(float(serving_xy[0]))), ("serving_gbs_y", repr(float(serving_xy[1]))),
+              ("threshold_db", repr(float(threshold_db))), ("draws", str(int(draws))), ("step", str(int(step))))
+    stamp = to_stamp(t_s)
+    status = cdr.StatusFields(level[0], f"{ns}/sinr", f"SINR {sinr_db:.2f} dB, serving GBS {int(serving)}",
+                              ns, values)
+    return cdr.DiagnosticArrayFields(stamp.sec, stamp.nanosec, frames.base_link(ns), (status,))
+
+
+def sinr_msg(*args, **kwargs) -> DiagnosticArray:
+    """The DiagnosticArray message of ``sinr_fields(*args, **kwargs)``."""
+    f = sinr_fields(*args, **kwargs)
     msg = DiagnosticArray()
-    msg.header.stamp = to_stamp(t_s)
-    msg.header.frame_id = frames.base_link(ns)
-    msg.status = [status]
+    msg.header.stamp = Time(sec=f.sec, nanosec=f.nanosec)
+    msg.header.frame_id = f.frame_id
+    msg.status = [DiagnosticStatus(level=bytes([s.level]), name=s.name, message=s.message,
+                                   hardware_id=s.hardware_id,
+                                   values=[KeyValue(key=k, value=v) for k, v in s.values])
+                  for s in f.status]
     return msg
 
 
-def sinr_from_msg(msg: DiagnosticArray) -> SinrReading:
-    if len(msg.status) != 1:
-        raise BadMessage(f"sinr: expected one status, got {len(msg.status)}")
-    values = {kv.key: kv.value for kv in msg.status[0].values}
+def sinr_bytes(*args, **kwargs) -> bytes:
+    """``sinr_msg(*args, **kwargs)`` serialized (CDR), built without the message object (the
+    cellular node publishes one per UAV each step)."""
+    return cdr.diagnostic_array_bytes(sinr_fields(*args, **kwargs))
+
+
+def sinr_from_msg(msg: DiagnosticArray | bytes) -> SinrReading:
+    """The reading of a SINR message (or its serialized bytes, from a raw subscription)."""
+    if isinstance(msg, (bytes, bytearray, memoryview)):
+        msg = _raw_fields(bytes(msg), cdr.diagnostic_array_fields, DiagnosticArray)
+    if isinstance(msg, cdr.DiagnosticArrayFields):
+        stamp_s, statuses = seconds(msg.sec, msg.nanosec), [dict(s.values) for s in msg.status]
+    else:
+        stamp_s = from_stamp(msg.header.stamp)
+        statuses = [{kv.key: kv.value for kv in s.values} for s in msg.status]
+    if len(statuses) != 1:
+        raise BadMessage(f"sinr: expected one status, got {len(statuses)}")
+    values = statuses[0]
     try:
         sinr_db = float(values["sinr_db"])
         serving = int(values["serving_gbs"])
     except (KeyError, ValueError) as exc:
         raise BadMessage(f"sinr: missing or malformed value ({exc})") from None
     require_bounded("sinr", MAX_SINR_DB, sinr_db)
-    return SinrReading(from_stamp(msg.header.stamp), sinr_db, serving)
+    return SinrReading(stamp_s, sinr_db, serving)
 
 
 # --- diagnostics -------------------------------------------------------------------------------
