@@ -3,7 +3,7 @@
 - ``FleetView`` (policy node) builds, from what the topics carry, the same observation the
   batched world builds for that UAV;
 - ``PerUavOrcaPolicy`` (ORCA from one UAV's observation) flies exactly like ``JointOrcaPolicy``;
-- ``RadioModel.measure_uav`` (cellular node) reproduces ``measure_episodes`` per UAV;
+- ``RadioModel.measure_uav`` and ``measure_uavs`` (cellular node) reproduce ``measure_episodes`` per UAV;
 - ``SimSession`` (sim node) applies the command-timeout and stamp rules;
 - ``Decider`` falls back with a clear error.
 """
@@ -158,6 +158,10 @@ def test_measure_uav_reproduces_the_batched_measurement():
                                                    np.ones((1, agents), dtype=bool))
             for j in range(agents):
                 assert radio.measure_uav(pos[0, j], seed, step, j) == (sinr[j], serving[j])
+            some = sorted(rng.choice(agents, size=int(rng.integers(1, agents + 1)), replace=False).tolist())
+            together = radio.measure_uavs(pos[0, some], seed, step, some)  # the cellular node's batch
+            np.testing.assert_array_equal(together[0], sinr[some])
+            np.testing.assert_array_equal(together[1], serving[some])
 
 
 def test_measure_uav_reproduces_any_uav_of_a_large_batch():

@@ -36,6 +36,7 @@
     max_future: 1.0            # s: odometry stamped further ahead of the node clock is refused
     max_age: 2.0               # s: older odometry is refused
     discovery_period: 0.5      # wall s between ROS graph scans for UAVs
+    batch_timeout: 0.02        # wall s a stamp's first odometry waits for the other UAVs' (measured together)
 
 /**/policy_node:
   ros__parameters:

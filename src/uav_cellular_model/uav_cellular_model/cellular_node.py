@@ -5,15 +5,18 @@ Publishes, latched: ``/gbs`` (``geometry_msgs/PoseArray``, the active GBSs at ma
 and ``/coverage`` (``nav_msgs/OccupancyGrid`` at the UAV altitude: 0 covered, 100 not). For every
 UAV it finds in the ROS graph (topics ``/uav<i>/odom``) it publishes ``/uav<i>/sinr`` for each
 odometry message: the SINR measured at that position and stamp (mean of N_m Rayleigh-faded draws,
-``RadioModel.measure_uav``), seeded by the episode ``seed`` and the step ``round(stamp / Δt)``,
-which reproduces exactly what the core world measures. A re-sent odometry stamp gets the same
-message again. Bad odometry is logged (throttled) and ignored.
+``RadioModel.measure_uavs``), seeded by the episode ``seed`` and the step ``round(stamp / Δt)``,
+which reproduces exactly what the core world measures. The UAVs of one stamp are measured together
+(a fifth of the cost of one by one), as soon as every UAV heard at the stamp before has reported
+it, or ``batch_timeout`` after the first did. A re-sent odometry stamp gets the same message again.
+Bad odometry is logged (throttled) and ignored.
 """
 
 from __future__ import annotations
 
 import sys
 
+import numpy as np
 from builtin_interfaces.msg import Duration
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
@@ -88,6 +91,9 @@ class CellularNode(Node):
         self.max_age = params.declare(self, "max_age", 2.0, "s behind the node clock", params.positive)
         discovery_period = params.declare(self, "discovery_period", 0.5, "wall s between graph scans",
                                           params.positive)
+        batch_timeout = params.declare(self, "batch_timeout", 0.02, "wall s the first odometry of a "
+                                       "stamp waits for the other UAVs' before they are measured",
+                                       params.positive)
         self.radio = RadioModel(self.scenario)
         r = self.scenario.radio
         levels = SinrLevels.from_radio(r)
@@ -97,6 +103,12 @@ class CellularNode(Node):
         self.gbs_xy = self.scenario.active_gbs_xy
         self.sinr_pub: dict[int, object] = {}
         self.last: dict[int, tuple[float, bytes]] = {}  # stamp, serialized SINR message
+        self.heard: dict[int, float] = {}               # each UAV's latest odometry stamp
+        self.batch: dict[int, np.ndarray] = {}          # UAV -> position at batch_stamp
+        self.batch_stamp = 0.0
+        self.batch_waits: set[int] = set()              # UAVs heard the step before, not yet at batch_stamp
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.batch_timer = self.create_timer(batch_timeout, self.measure_batch, clock=steady, autostart=False)
         self.create_publisher(PoseArray, topics.GBS, qos.LATCHED).publish(
             conversions.gbs_msg(0.0, self.gbs_xy, r.gbs_height_m))
         self.create_publisher(MarkerArray, topics.GBS_MARKERS, qos.LATCHED).publish(
@@ -134,13 +146,35 @@ class CellularNode(Node):
         if last is not None and abs(last[0] - state.stamp_s) <= SINR_STAMP_EPS:
             self.sinr_pub[j].publish(last[1])
             return
-        step = int(round(state.stamp_s / self.dt))
-        sinr, serving = self.radio.measure_uav(state.position, self.seed, step, j)
-        out = conversions.sinr_bytes(ns, state.stamp_s, float(to_db(sinr)), serving, self.gbs_xy[serving],
-                                     self.threshold_db, self.marginal_db,
-                                     self.scenario.radio.measurements, step)  # serialized: no message objects
-        self.last[j] = (state.stamp_s, out)
-        self.sinr_pub[j].publish(out)
+        if self.batch and abs(state.stamp_s - self.batch_stamp) > SINR_STAMP_EPS:
+            self.measure_batch()  # another stamp: the last one's UAVs are all in
+        if not self.batch:
+            self.batch_stamp = state.stamp_s
+            recent, now = state.stamp_s - self.dt - SINR_STAMP_EPS, state.stamp_s - SINR_STAMP_EPS
+            self.batch_waits = {k for k, stamp in self.heard.items() if recent <= stamp < now}
+            self.batch_timer.reset()
+        self.batch[j] = state.position
+        self.heard[j] = state.stamp_s
+        self.batch_waits.discard(j)
+        if not self.batch_waits:
+            self.measure_batch()
+
+    def measure_batch(self) -> None:
+        """Measure and publish the SINR of every UAV of the batch's stamp, in one pass."""
+        self.batch_timer.cancel()
+        if not self.batch:
+            return
+        t, uavs = self.batch_stamp, sorted(self.batch)
+        positions = np.array([self.batch[j] for j in uavs])
+        self.batch = {}
+        step = int(round(t / self.dt))
+        sinr, serving = self.radio.measure_uavs(positions, self.seed, step, uavs)
+        for j, linear, gbs in zip(uavs, sinr, serving.tolist()):
+            out = conversions.sinr_bytes(topics.uav_ns(j), t, float(to_db(linear)), gbs, self.gbs_xy[gbs],
+                                         self.threshold_db, self.marginal_db,
+                                         self.scenario.radio.measurements, step)  # serialized: no message objects
+            self.last[j] = (t, out)
+            self.sinr_pub[j].publish(out)
 
 
 def main(argv: list[str] | None = None) -> int:

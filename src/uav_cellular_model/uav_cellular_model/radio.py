@@ -241,12 +241,19 @@ class RadioModel:
 
     def measure_uav(self, position: np.ndarray, seed: int, step: int, index: int) -> tuple[float, int]:
         """UAV ``index``'s entry of ``measure_episodes`` for one episode, from its own position only."""
+        sinr, serving = self.measure_uavs(np.asarray(position, dtype=float)[None], seed, step, [index])
+        return float(sinr[0]), int(serving[0])
+
+    def measure_uavs(self, positions: np.ndarray, seed: int, step: int,
+                     indices: list[int]) -> tuple[np.ndarray, np.ndarray]:
+        """``measure_uav`` of several UAVs (positions (M, 2), their indices) of one episode at one
+        step in one pass (each row is what it measures alone; ascending indices read the fading
+        stream forward only)."""
         if seed != self._stream_seed:  # one stream per seed, not per call (its set-up dominated)
             self._stream, self._stream_seed = FadingStream(seed, self.words_per_uav), seed
-        words = self._stream.words(step, index)
-        power = self.power(np.asarray(position, dtype=float)[None])
-        sinr, serving = self._faded_mean(power, words, self.radio.measurements)
-        return float(sinr[0]), int(serving[0])
+        words = np.concatenate([self._stream.words(step, int(j)) for j in indices])
+        power = self.power(np.asarray(positions, dtype=float).reshape(-1, 2))
+        return self._faded_mean(power, words, self.radio.measurements)
 
     def _faded_mean(self, power: np.ndarray, words: np.ndarray,
                     draws: int) -> tuple[np.ndarray, np.ndarray]:

@@ -70,6 +70,9 @@ class Lookahead:
     score: np.ndarray      # (B, J, A): R + γ^Δt V(ŝ') (V dropped at terminal candidates)
 
 
+_LOOKAHEAD_ARRAYS = tuple(f.name for f in fields(Lookahead))
+
+
 class TrackerFilter:
     """filterpy trackers, one per (episode, UAV): the node's filter, same interface as the batched one."""
 
@@ -184,10 +187,10 @@ class RltcwPolicy:
                          neighbour_position=obs.neighbour_position + v_hat * self.dt,
                          neighbour_velocity=v_hat)
         both = stack_rows((obs, waited), _LOOKAHEAD_FIELDS)
-        step = np.repeat([obs.step, obs.step + 1], batch)
+        step = np.array([obs.step] * batch + [obs.step + 1] * batch)
         to_check = self.check_every - step % self.check_every
         look = self.one_step(both, np.concatenate([v_hat, v_hat]), to_check)
-        now = Lookahead(*(getattr(look, f.name)[:batch] for f in fields(Lookahead)))
+        now = Lookahead(*(getattr(look, name)[:batch] for name in _LOOKAHEAD_ARRAYS))
         after = look.score[batch:, ..., :-1].max(axis=-1)
         now.score[..., -1] = now.reward[..., -1] + np.where(now.terminal[..., -1], 0.0,
                                                             self.discount * after)
@@ -248,7 +251,8 @@ class RltcwPolicy:
         if self.epsilon > 0:
             explore = self.rng.random(choice.shape) < self.epsilon
             choice = np.where(explore, self.rng.integers(look.score.shape[-1], size=choice.shape), choice)
-        command = np.take_along_axis(look.velocity, choice[..., None, None], axis=-2)[..., 0, :]
+        rows, uavs = np.indices(choice.shape, sparse=True)
+        command = look.velocity[rows, uavs, choice]
         return np.where(obs.active[..., None], command, 0.0)
 
     def state_features(self, obs: Observation) -> np.ndarray:
