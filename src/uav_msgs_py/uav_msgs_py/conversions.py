@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -190,29 +191,37 @@ def _odometry_fields_of(msg: Odometry) -> cdr.OdometryFields:
                               (ang.x, ang.y, ang.z))
 
 
-def _odometry_state(fields: cdr.OdometryFields, namespace: str | None, origins) -> OdomState:
+@lru_cache(maxsize=1024)
+def _odometry_frames(frame_id: str, child_frame_id: str, namespace: str | None) -> tuple[str, str, bool]:
+    """(normalised pose and child frames, whether the twist is in the body frame) of an odometry
+    message of UAV ``namespace``; BadMessage for frames it may not use (cached: a topic's frames
+    never change, and parsing them was a third of reading a message)."""
     own = None if namespace is None else parse_uav_ns(namespace)
-    pose_frame = frames.normalise(fields.frame_id)
+    pose_frame = frames.normalise(frame_id)
+    if pose_frame != frames.MAP_FRAME:
+        index = frames.frame_uav_index(pose_frame, frames.ODOM)
+        if index is None or (own is not None and index != own):
+            raise BadMessage(f"odometry: unknown pose frame {frame_id!r} (expected 'map'"
+                             + (f" or {frames.odom_frame(namespace)!r})" if namespace else ")"))
+    child = frames.normalise(child_frame_id)
+    index = frames.frame_uav_index(child)
+    if child in (frames.MAP_FRAME, pose_frame):
+        return pose_frame, child, False
+    if child == frames.BASE_LINK or (index is not None and (own is None or index == own)):
+        return pose_frame, child, True
+    raise BadMessage(f"odometry: unknown child frame {child_frame_id!r}"
+                     + (f" (expected {frames.base_link(namespace)!r})" if namespace else ""))
+
+
+def _odometry_state(fields: cdr.OdometryFields, namespace: str | None, origins) -> OdomState:
+    pose_frame, child, body = _odometry_frames(fields.frame_id, fields.child_frame_id, namespace)
     if pose_frame == frames.MAP_FRAME:
         offset = (0.0, 0.0, 0.0)
     else:
-        index = frames.frame_uav_index(pose_frame, frames.ODOM)
-        if index is None or (own is not None and index != own):
-            raise BadMessage(f"odometry: unknown pose frame {fields.frame_id!r} (expected 'map'"
-                             + (f" or {frames.odom_frame(namespace)!r})" if namespace else ")"))
         offset = (origins or {}).get(pose_frame)
         if offset is None:
             raise UnknownOrigin(f"odometry: no origin known for frame {pose_frame!r} yet "
-                             f"(latched on /{pose_frame}_origin)")
-    child = frames.normalise(fields.child_frame_id)
-    index = frames.frame_uav_index(child)
-    if child in (frames.MAP_FRAME, pose_frame):
-        body = False
-    elif child == frames.BASE_LINK or (index is not None and (own is None or index == own)):
-        body = True
-    else:
-        raise BadMessage(f"odometry: unknown child frame {fields.child_frame_id!r}"
-                         + (f" (expected {frames.base_link(namespace)!r})" if namespace else ""))
+                                f"(latched on /{pose_frame}_origin)")
     (px, py, pz), (qx, qy, qz, qw) = fields.position, fields.orientation
     lx, ly = fields.linear[0], fields.linear[1]
     values = (px, py, pz, qx, qy, qz, qw, lx, ly)
