@@ -50,11 +50,13 @@ from uav_msgs_py.outcomes import Outcome
 
 
 RECORD_EVERY_STEPS = 100
-"""The run record is also written at the start, every this many steps and after terminal events."""
+"""The run record is also written at the start, every this many steps and after terminal events:
+once every flying UAV has answered the step (the fleet is idle until the next), else before the
+next step. A write serialises the whole flight (about 3 ms at 8 UAVs, 30 ms at 64, 200 steps);
+written right after a step's odometry, it took that CPU from the policies answering it."""
 RECORD_EVENT_GAP_S = 1.0
-"""Terminal events write the record at most once per this many wall seconds, after the step's
-odometry is out: each write serialises the whole flight (about 30 ms at 64 UAVs and 200 steps),
-and writing at every event stalled the simulator step after step as a large fleet finished."""
+"""The record is written at most once per this many wall seconds: writing at every event stalled
+the simulator step after step as a large fleet finished."""
 
 
 class SimWorldNode(Node):
@@ -150,6 +152,7 @@ class SimWorldNode(Node):
         self.ready_wall: float | None = None  # when the fleet was first seen ready (monotonic s)
         self.record_due = False            # a terminal event not yet in the record on disk
         self.record_wall = -math.inf       # when the record was last written (monotonic s)
+        self.awaiting: set[int] = set()    # flying UAVs that have not answered the step sent last
         self.finished = False
 
         wall = Clock(clock_type=ClockType.STEADY_TIME)
@@ -200,6 +203,10 @@ class SimWorldNode(Node):
             delay = time.monotonic() - self.sent_wall[k]
             self.latency_s[j].append(delay)
             self.on_time[j] += delay <= 1.0 / self.rate_hz
+            if k == self.session.step_index:
+                self.awaiting.discard(j)
+                if not self.awaiting and self.record_wanted():
+                    self.write_record()  # every UAV answered: the fleet is idle until the next step
         if self.step_mode == "lockstep" and self.started_wall is not None and not self.session.missing():
             self.advance()
 
@@ -238,6 +245,8 @@ class SimWorldNode(Node):
             self.publish_odometry(self.session.active())
 
     def advance(self) -> None:
+        if self.record_wanted():  # not written while the fleet was idle after the last step
+            self.write_record()
         report = self.session.step()
         if np.any(report.events[0] != Outcome.FLYING):
             for j in np.flatnonzero(report.events[0] != Outcome.FLYING):
@@ -248,14 +257,17 @@ class SimWorldNode(Node):
             self.finish()
             return
         self.publish_step()
-        self.record_due |= bool(np.any(report.events[0] != Outcome.FLYING))
-        if self.session.step_index % RECORD_EVERY_STEPS == 0 or (
-                self.record_due and time.monotonic() - self.record_wall >= RECORD_EVENT_GAP_S):
-            self.write_record()  # what is known so far survives a simulator that dies
+        self.record_due |= (bool(np.any(report.events[0] != Outcome.FLYING))
+                            or self.session.step_index % RECORD_EVERY_STEPS == 0)
+
+    def record_wanted(self) -> bool:
+        """Whether to write the record now: something new to keep, and the last write long enough ago."""
+        return self.record_due and time.monotonic() - self.record_wall >= RECORD_EVENT_GAP_S
 
     def publish_step(self) -> None:
         active = self.session.active()
         self.cycles[active] += 1  # a control cycle per odometry sent (answered or not when the run ends)
+        self.awaiting = set(active)  # UAVs yet to answer this step
         self.step_wall = time.monotonic()
         self.sent_wall[self.session.step_index] = self.step_wall
         self.sent_wall.pop(self.session.step_index - 4, None)
