@@ -26,7 +26,7 @@ from rclpy.node import Node
 from visualization_msgs.msg import Marker, MarkerArray
 
 from uav_msgs_py import conversions, frames, params, qos, topics
-from uav_msgs_py.node_main import declare_executor, run_nodes, uav_odometry_topics
+from uav_msgs_py.node_main import clock_now_s, declare_executor, run_nodes, uav_odometry_topics
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.scenario import Scenario, ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
@@ -137,7 +137,7 @@ class CellularNode(Node):
         ns = topics.uav_ns(j)
         try:
             state = conversions.odometry_to_state(msg, ns, self.origins.table)
-            check_stamp(state.stamp_s, self.get_clock().now().nanoseconds / 1e9, self.max_future,
+            check_stamp(state.stamp_s, clock_now_s(self), self.max_future,
                         self.max_age, f"{ns}/odom")
         except BadMessage as exc:
             self.throttle.report(f"odom{j}", f"/{ns}/odom: ignored: {exc}")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import ctypes
 import faulthandler
+import gc
 import os
 import signal
 import sys
@@ -61,6 +62,10 @@ def run_nodes(build: Callable[[], list[Node]], argv: list[str] | None = None,
     code = 0
     try:
         nodes = build()
+        # The start-up objects (torch, the models, the messages' types) are never freed: out of the
+        # collector's sight, a full collection takes 0.002 ms instead of 75 ms (a policy node).
+        gc.collect()
+        gc.freeze()
         kind = nodes[0].get_parameter("executor").value if nodes[0].has_parameter("executor") else "single"
         executor = make_executor(kind)
         for node in nodes:
@@ -161,6 +166,14 @@ def _tear_down(nodes: list[Node], timeout_s: float) -> None:
     worker.join(timeout_s)
     if worker.is_alive():
         print(f"shutdown: nodes not destroyed within {timeout_s:g} s; exiting anyway", file=sys.stderr)
+
+
+def clock_now_s(node: Node) -> float:
+    """The node clock's time in s (sim time under ``use_sim_time``), as ``get_clock().now()``
+    reads it but without building a ``Time`` (half the cost; nodes read it for every message)."""
+    clock = node.get_clock()
+    with clock.handle:
+        return clock.handle.get_now().nanoseconds / 1e9
 
 
 def declare_executor(node: Node) -> str:

@@ -36,7 +36,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from uav_msgs_py import conversions, frames, params, qos, topics
-from uav_msgs_py.node_main import declare_executor, run_nodes, uav_odometry_topics
+from uav_msgs_py.node_main import clock_now_s, declare_executor, run_nodes, uav_odometry_topics
 from uav_msgs_py.observation import Observation, split_rows
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.scenario import ScenarioError, load_scenario
@@ -251,7 +251,7 @@ class PolicyNode(Node):
         return view.snapshot()
 
     def now_s(self) -> float:
-        return self.get_clock().now().nanoseconds / 1e9
+        return clock_now_s(self)
 
     def state_of(self, msg: Odometry | bytes, namespace: str, what: str) -> State | Refused:
         """Validated state of an odometry message (serialized, from a raw subscription: rclpy's
