@@ -147,7 +147,8 @@ def test_command_bytes_deserialise_to_the_command_message():
     rng = np.random.default_rng(5)
     for k in range(100):
         args = (float(rng.uniform(0, 1e4)), rng.normal(0, 10, 2), FRAMES[k % len(FRAMES)])
-        assert deserialize_message(conversions.command_bytes(*args), TwistStamped) == conversions.command_msg(*args)
+        expected = conversions.command_msg(*args)
+        assert deserialize_message(conversions.command_bytes(*args), TwistStamped) == expected
 
 
 def _diagnostic_arrays(count: int, seed: int = 6):
@@ -156,7 +157,8 @@ def _diagnostic_arrays(count: int, seed: int = 6):
     text = lambda: "é" * int(rng.integers(0, 3)) + "x" * int(rng.integers(0, 9))  # noqa: E731
     for k in range(count):
         msg = DiagnosticArray()
-        msg.header.stamp.sec, msg.header.stamp.nanosec = int(rng.integers(0, 2**31 - 1)), int(rng.integers(0, 10**9))
+        msg.header.stamp.sec = int(rng.integers(0, 2**31 - 1))
+        msg.header.stamp.nanosec = int(rng.integers(0, 10**9))
         msg.header.frame_id = FRAMES[k % len(FRAMES)]
         msg.status = [DiagnosticStatus(level=bytes([int(rng.integers(0, 4))]), name=text(), message=text(),
                                        hardware_id=text(),
@@ -169,18 +171,20 @@ def _diagnostic_arrays(count: int, seed: int = 6):
 def test_diagnostic_arrays_read_from_bytes_and_written_back_equal_the_message():
     for msg in _diagnostic_arrays(300):
         fields = cdr.diagnostic_array_fields(serialize_message(msg))
-        assert (fields.sec, fields.nanosec, fields.frame_id) == (msg.header.stamp.sec, msg.header.stamp.nanosec,
-                                                                 msg.header.frame_id)
-        assert [(bytes([s.level]), s.name, s.message, s.hardware_id, [KeyValue(key=k, value=v) for k, v in s.values])
-                for s in fields.status] == [(s.level, s.name, s.message, s.hardware_id, list(s.values))
-                                            for s in msg.status]
+        h = msg.header
+        assert (fields.sec, fields.nanosec, fields.frame_id) == (h.stamp.sec, h.stamp.nanosec, h.frame_id)
+        read = [(bytes([s.level]), s.name, s.message, s.hardware_id,
+                 [KeyValue(key=k, value=v) for k, v in s.values]) for s in fields.status]
+        assert read == [(s.level, s.name, s.message, s.hardware_id, list(s.values)) for s in msg.status]
         assert deserialize_message(cdr.diagnostic_array_bytes(fields), DiagnosticArray) == msg
 
 
 def test_sinr_readings_from_bytes_equal_the_readings_from_the_message():
     rng = np.random.default_rng(7)
     for k in range(200):
-        sinr_db = [float(rng.normal(0, 10)), math.nan, math.inf, 1e300][k % 4] if k % 5 == 0 else float(rng.normal(0, 10))
+        sinr_db = float(rng.normal(0, 10))
+        if k % 5 == 0:
+            sinr_db = [sinr_db, math.nan, math.inf, 1e300][k % 4]
         args = (f"uav{k}", float(rng.uniform(0, 1e4)), sinr_db, int(rng.integers(0, 12)), rng.normal(0, 500, 2),
                 -3.0, -2.2, 100, k)
         msg = conversions.sinr_msg(*args)

@@ -170,9 +170,9 @@ class CellularNode(Node):
         step = int(round(t / self.dt))
         sinr, serving = self.radio.measure_uavs(positions, self.seed, step, uavs)
         for j, linear, gbs in zip(uavs, sinr, serving.tolist()):
-            out = conversions.sinr_bytes(topics.uav_ns(j), t, float(to_db(linear)), gbs, self.gbs_xy[gbs],
-                                         self.threshold_db, self.marginal_db,
-                                         self.scenario.radio.measurements, step)  # serialized: no message objects
+            out = conversions.sinr_bytes(  # serialized here: no message objects
+                topics.uav_ns(j), t, float(to_db(linear)), gbs, self.gbs_xy[gbs], self.threshold_db,
+                self.marginal_db, self.scenario.radio.measurements, step)
             self.last[j] = (t, out)
             self.sinr_pub[j].publish(out)
 

@@ -382,7 +382,8 @@ def sinr_fields(namespace: str, t_s: float, sinr_db: float, serving: int, servin
              else DiagnosticStatus.WARN if sinr_db < marginal_db else DiagnosticStatus.OK)
     values = (("sinr_db", repr(float(sinr_db))), ("serving_gbs", str(int(serving))),
               ("serving_gbs_x", repr(float(serving_xy[0]))), ("serving_gbs_y", repr(float(serving_xy[1]))),
-              ("threshold_db", repr(float(threshold_db))), ("draws", str(int(draws))), ("step", str(int(step))))
+              ("threshold_db", repr(float(threshold_db))), ("draws", str(int(draws))),
+              ("step", str(int(step))))
     stamp = to_stamp(t_s)
     status = cdr.StatusFields(level[0], f"{ns}/sinr", f"SINR {sinr_db:.2f} dB, serving GBS {int(serving)}",
                               ns, values)

@@ -40,6 +40,7 @@ class ActionSpace:
         velocity[..., :moving, 0] = (speed[..., :, None] * np.cos(angles)[..., None, :]).reshape(*lead, moving)
         velocity[..., :moving, 1] = (speed[..., :, None] * np.sin(angles)[..., None, :]).reshape(*lead, moving)
         new_heading = np.empty(lead + (moving + 1,))
-        new_heading[..., :moving] = np.broadcast_to(angles[..., None, :], speed.shape + offsets.shape).reshape(*lead, moving)
+        every = np.broadcast_to(angles[..., None, :], speed.shape + offsets.shape)  # (..., S, H)
+        new_heading[..., :moving] = every.reshape(*lead, moving)
         new_heading[..., moving] = heading
         return velocity, new_heading
