@@ -9,6 +9,7 @@ observed as non-moving agents with ids from ``OBSTACLE_ID_BASE`` on.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields, replace
 from typing import Iterable, Sequence
 
@@ -82,10 +83,12 @@ def select_neighbours(own_xy: np.ndarray, other_xy: np.ndarray, other_vel: np.nd
     take = min(count, m)
     order = np.argsort(key, axis=-1, kind="stable")[..., :take]
     # one flat index into the (broadcast) fields for all of them
-    flat = np.arange(int(np.prod(key.shape[:-1]))).reshape(key.shape[:-1] + (1,)) * m + order
+    flat = np.arange(math.prod(key.shape[:-1])).reshape(key.shape[:-1] + (1,)) * m + order
 
     def pick(field: np.ndarray, tail: tuple[int, ...] = ()) -> np.ndarray:
-        return np.take(np.broadcast_to(field, key.shape + tail).reshape((-1,) + tail), flat, axis=0)
+        full = key.shape + tail
+        source = field if field.shape == full else np.broadcast_to(field, full)
+        return np.take(source.reshape((-1,) + tail), flat, axis=0)
 
     mask, rad, ids = pick(valid), pick(other_radius), pick(other_id)
     pos, vel = pick(other_xy, (2,)), pick(other_vel, (2,))
