@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields, replace
+from functools import lru_cache
 from typing import Iterable, Sequence
 
 import numpy as np
@@ -65,6 +66,16 @@ def split_rows(obs: Observation) -> list[Observation]:
             for r in range(obs.shape[0])]
 
 
+@lru_cache(maxsize=32)
+def row_offsets(rows: tuple[int, ...], count: int) -> np.ndarray:
+    """``count`` x the flat index of every row of an array of shape ``rows + (count,)``, as
+    ``rows + (1,)``: added to indices along the last axis (an argsort), it gives indices into the
+    flattened array (read-only, cached: each caller asks for the same few shapes every step)."""
+    offsets = np.arange(math.prod(rows)).reshape(rows + (1,)) * count
+    offsets.setflags(write=False)
+    return offsets
+
+
 def select_neighbours(own_xy: np.ndarray, other_xy: np.ndarray, other_vel: np.ndarray,
                       other_radius: np.ndarray, other_id: np.ndarray, other_valid: np.ndarray,
                       count: int, sensing_range_m: float):
@@ -83,7 +94,7 @@ def select_neighbours(own_xy: np.ndarray, other_xy: np.ndarray, other_vel: np.nd
     take = min(count, m)
     order = np.argsort(key, axis=-1, kind="stable")[..., :take]
     # one flat index into the (broadcast) fields for all of them
-    flat = np.arange(math.prod(key.shape[:-1])).reshape(key.shape[:-1] + (1,)) * m + order
+    flat = row_offsets(key.shape[:-1], m) + order
 
     def pick(field: np.ndarray, tail: tuple[int, ...] = ()) -> np.ndarray:
         full = key.shape + tail

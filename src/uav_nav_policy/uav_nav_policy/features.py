@@ -21,11 +21,11 @@ nearest GBS's bearing instead of the goal direction: SINR does not depend on the
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from functools import lru_cache
 
 import numpy as np
 
 from uav_msgs_py.geometry import wrap_angle
+from uav_msgs_py.observation import row_offsets
 
 FEATURE_LAYOUT_VERSION = 4
 OWN_FEATURES = 4
@@ -68,17 +68,6 @@ def _rotate(vec: np.ndarray, cos: np.ndarray, sin: np.ndarray) -> tuple[np.ndarr
     return cos * x + sin * y, -sin * x + cos * y
 
 
-@lru_cache(maxsize=32)
-def _row_offsets(shape: tuple[int, ...], count: int) -> np.ndarray:
-    """count x (row index) of every row of an array of ``shape`` (..., count), as (..., 1): what
-    turns an argsort along the last axis into indices of the flattened array (cached: a
-    decision asks for the same few shapes every step)."""
-    rows = int(np.prod(shape[:-1], dtype=np.int64))
-    offsets = count * np.arange(rows).reshape(shape[:-1] + (1,))
-    offsets.setflags(write=False)
-    return offsets
-
-
 def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray | None,
               layout: FeatureLayout) -> np.ndarray:
     """[d_B, phi_B, theta_B] of the K_n GBSs (..., K, 2) nearest ``position`` (..., 2), nearest first.
@@ -91,7 +80,7 @@ def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray | 
     horizontal = np.hypot(dx, dy)
     order = np.argsort(horizontal, axis=-1, kind="stable")
     count = gbs_xy.shape[-2]
-    flat = order + _row_offsets(order.shape, count)
+    flat = order + row_offsets(order.shape[:-1], count)
     horizontal, dx, dy = (a.reshape(-1)[flat] for a in (horizontal, dx, dy))
     dh = layout.altitude_m - layout.gbs_height_m
     out = np.empty(horizontal.shape + (GBS_FEATURES,))

@@ -150,7 +150,7 @@ class SimWorldNode(Node):
         self.cycles = np.zeros(uavs, dtype=np.int64)
         self.started_wall = None
         self.ready_wall: float | None = None  # when the fleet was first seen ready (monotonic s)
-        self.record_due = False            # a terminal event not yet in the record on disk
+        self.record_due = False            # a terminal event or a RECORD_EVERY_STEPS step not yet on disk
         self.record_wall = -math.inf       # when the record was last written (monotonic s)
         self.awaiting: set[int] = set()    # flying UAVs that have not answered the step sent last
         self.finished = False
