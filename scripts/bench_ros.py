@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import threading
 import time
@@ -37,7 +38,7 @@ sys.path.insert(0, str(ROOT / "scripts"))
 
 import launch_sim  # noqa: E402
 
-CLK_TCK = __import__("os").sysconf("SC_CLK_TCK")
+CLK_TCK = os.sysconf("SC_CLK_TCK")
 SETTLED_S = 60.0
 """Memory growth is measured from this long into the flight (start-up allocations done)."""
 
@@ -56,23 +57,35 @@ def _tree(pid: int) -> list[int]:
     return out
 
 
-def _cpu_rss(pid: int) -> tuple[float, int]:
-    """(CPU seconds, RSS kB) of a process tree."""
+PAGE_KB = os.sysconf("SC_PAGE_SIZE") // 1024
+TREE_REFRESH_S = 5.0
+"""How often a child's process tree is walked again (a `ros2 run` wrapper's node appears late)."""
+
+
+def _cpu_rss(pids: list[int]) -> tuple[float, int]:
+    """(CPU seconds, RSS kB) of these processes, from one read of each one's /proc/<pid>/stat."""
     cpu, rss = 0.0, 0
-    for p in _tree(pid):
+    for p in pids:
         try:
-            fields = Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()
+            fd = os.open(f"/proc/{p}/stat", os.O_RDONLY)
+            try:
+                fields = os.read(fd, 4096).rsplit(b")", 1)[1].split()
+            finally:
+                os.close(fd)
             cpu += (int(fields[11]) + int(fields[12])) / CLK_TCK
-            for line in Path(f"/proc/{p}/status").read_text().splitlines():
-                if line.startswith("VmRSS:"):
-                    rss += int(line.split()[1])
+            rss += int(fields[21]) * PAGE_KB
         except (OSError, IndexError, ValueError):
             pass
     return cpu, rss
 
 
 class Sampler(threading.Thread):
-    """Samples CPU time and RSS of every child every ``period`` s; marks the flight's start."""
+    """Samples CPU time and RSS of every child every ``period`` s; marks the flight's start.
+
+    It runs beside the processes it measures, so a sample is kept cheap: one /proc read per
+    process, and each child's process tree walked again only every ``TREE_REFRESH_S`` or when
+    the child was restarted (walking every thread's children took about 9 ms of CPU a sample at
+    8 UAVs, in bursts that landed in the control loop's window)."""
 
     def __init__(self, children, sim_log: Path, period: float = 0.25):
         super().__init__(daemon=True)
@@ -80,6 +93,13 @@ class Sampler(threading.Thread):
         self.samples: list[tuple[float, dict[str, tuple[float, int]]]] = []
         self.flight_start: float | None = None
         self.stop_flag = threading.Event()
+        self.trees: dict[str, tuple[int, float, list[int]]] = {}  # name: (pid, walked at, tree)
+
+    def tree(self, name: str, pid: int, now: float) -> list[int]:
+        known = self.trees.get(name)
+        if known is None or known[0] != pid or now - known[1] >= TREE_REFRESH_S:
+            known = self.trees[name] = (pid, now, _tree(pid))
+        return known[2]
 
     def run(self):
         while not self.stop_flag.is_set():
@@ -87,7 +107,7 @@ class Sampler(threading.Thread):
             if self.flight_start is None and self.sim_log.is_file() \
                     and "starting the flight" in self.sim_log.read_text(errors="replace"):
                 self.flight_start = now
-            running = {c.name: _cpu_rss(c.proc.pid) for c in self.children
+            running = {c.name: _cpu_rss(self.tree(c.name, c.proc.pid, now)) for c in self.children
                        if c.proc is not None and c.proc.poll() is None}
             self.samples.append((now, running))
             if not running:
@@ -119,7 +139,7 @@ def run_once(args, seed: int, run_dir: Path) -> dict:
         "--uavs", str(args.uavs), "--scenario", args.scenario, "--policy", args.policy,
         "--seed", str(seed), "--case", args.case, "--rate-hz", str(args.rate_hz),
         "--container", str(args.container), "--run-dir", str(run_dir), "--quiet",
-        "--executor", args.executor,
+        "--executor", args.executor, "--cpu-affinity", args.cpu_affinity,
         "--sim-param", "disconnection_ends_flight:=false", "--sim-param", "startup_timeout:=300.0",
         "--timeout", str(args.timeout)]
         + (["--loop", "--duration", str(args.loop)] if args.loop else []))
@@ -167,7 +187,7 @@ def summarise(runs: list[dict], args) -> dict:
                 outcomes[o] = outcomes.get(o, 0) + 1
     return {
         "uavs": args.uavs, "policy": args.policy, "container": args.container, "rate_hz": args.rate_hz,
-        "executor": args.executor,
+        "executor": args.executor, "cpu_affinity": args.cpu_affinity,
         "scenario": args.scenario, "case": args.case, "episodes": len(runs),
         "status": [r["status"] for r in runs],
         "latency_ms_p50": float(np.percentile(latency, 50)) if latency.size else float("nan"),
@@ -183,7 +203,8 @@ def summarise(runs: list[dict], args) -> dict:
 
 def print_summary(s: dict) -> None:
     how = f"{s['container']} per container" if s["container"] else "one process each"
-    print(f"\nROS stack, {s['uavs']} UAVs ({s['policy']}, policy nodes {how}, {s['executor']} executor), "
+    print(f"\nROS stack, {s['uavs']} UAVs ({s['policy']}, policy nodes {how}, {s['executor']} executor, "
+          f"CPU affinity {s['cpu_affinity']}), "
           f"realtime {s['rate_hz']:g} Hz, "
           f"{s['episodes']} episode(s) of {s['scenario']}/{s['case']}")
     print(f"  odometry-to-command latency: p50 {s['latency_ms_p50']:.1f} ms, p99 {s['latency_ms_p99']:.1f} ms, "
@@ -220,6 +241,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--rate-hz", type=float, default=10.0)
     p.add_argument("--executor", choices=("single", "events"), default="events",
                    help="rclpy executor of every node process")
+    p.add_argument("--cpu-affinity", choices=("spread", "none"), default="spread",
+                   help="launch_sim --cpu-affinity: policy processes pinned round robin, or not")
     p.add_argument("--scenario", default="paper")
     p.add_argument("--case", default="circle")
     p.add_argument("--seed", type=int, default=2_000_000)

@@ -37,7 +37,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from uav_bringup.plan import BACKENDS, LaunchConfig, NodeSpec, PlanError, parse_assignment, plan
+from uav_bringup.plan import (BACKENDS, CPU_AFFINITIES, LaunchConfig, NodeSpec, PlanError, available_cpus,
+                              parse_assignment, plan)
 
 ROOT = Path(__file__).resolve().parents[1]
 DOMAIN_RANGE = range(100, 230)
@@ -138,6 +139,19 @@ def _die_with_parent() -> None:
         pass
 
 
+def _child_setup(cpus: tuple[int, ...]):
+    """preexec_fn of a child: dies with the launcher, and runs on ``cpus`` (all if empty; a CPU
+    gone offline since the plan was made leaves it unpinned rather than unstarted)."""
+    def setup() -> None:
+        _die_with_parent()
+        if cpus:
+            try:
+                os.sched_setaffinity(0, cpus)
+            except OSError:
+                pass
+    return setup
+
+
 # --- processes ---------------------------------------------------------------------------------
 
 @dataclass
@@ -150,6 +164,7 @@ class Child:
     rc: int | None = None
     restarts: list[tuple[float, int]] = field(default_factory=list)  # (wall s into the run, exit)
     killed: bool = False  # it did not stop when asked and was SIGKILLed
+    cpus: tuple[int, ...] = ()  # its CPU affinity (the plan's NodeSpec.cpus); () = any
 
     def start(self, env: dict, cwd: Path) -> None:
         self.log.parent.mkdir(parents=True, exist_ok=True)
@@ -157,7 +172,8 @@ class Child:
         out.write("$ " + " ".join(self.cmd) + "\n")
         out.flush()
         self.proc = subprocess.Popen(self.cmd, stdout=out, stderr=subprocess.STDOUT, env=env,
-                                     cwd=str(cwd), start_new_session=True, preexec_fn=_die_with_parent)
+                                     cwd=str(cwd), start_new_session=True,
+                                     preexec_fn=_child_setup(self.cpus))
         out.close()
 
     def restart(self, env: dict, cwd: Path, at_s: float) -> None:
@@ -218,6 +234,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--executor", choices=("single", "events"), default="events",
                    help="rclpy executor of every node process: events (rclpy's EventsExecutor, "
                         "about half the per-message cost, default) or single (SingleThreadedExecutor)")
+    p.add_argument("--cpu-affinity", choices=CPU_AFFINITIES, default="spread",
+                   help="spread (default): pin policy process k to the k-th of this launcher's CPUs, "
+                        "round robin; none: leave placement to the OS")
     p.add_argument("--params-file", default="", help="ROS parameters file passed to every node")
     p.add_argument("--sim-param", action="append", default=[], metavar="NAME:=VALUE",
                    help="extra sim_world_node parameter (repeatable)")
@@ -261,7 +280,8 @@ def launch_config(args: argparse.Namespace, run_dir: Path) -> LaunchConfig:
         uavs=args.uavs, scenario=args.scenario, policy=args.policy, model=args.model, seed=args.seed,
         case=args.case, lockstep=args.lockstep, rate_hz=args.rate_hz,
         cmd_timeout=args.cmd_timeout, online_sinr_learning=args.online_sinr_learning,
-        container=args.container, executor=args.executor, params_file=args.params_file,
+        container=args.container, executor=args.executor, cpu_affinity=args.cpu_affinity,
+        cpus=available_cpus(), params_file=args.params_file,
         sim_params=dict(parse_assignment(a) for a in args.sim_param),
         policy_params=dict(parse_assignment(a) for a in args.policy_param),
         cellular=not args.no_cellular, record=args.record, record_topics=args.record_topics,
@@ -274,7 +294,7 @@ def stack(args: argparse.Namespace, run_dir: Path, use_ros2: bool | None = None)
     """The children of one run, in start order (the launch plan as command lines)."""
     specs = plan(launch_config(args, run_dir))
     return [Child(spec.name, spec_command(spec, use_ros2), run_dir / "logs" / f"{spec.name}.log",
-                  spec.respawn) for spec in specs]
+                  spec.respawn, cpus=spec.cpus) for spec in specs]
 
 
 def run(args: argparse.Namespace, on_started=None) -> int:

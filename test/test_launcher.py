@@ -14,6 +14,7 @@ import os
 import re
 import signal
 import subprocess
+import sys
 import time
 from dataclasses import fields
 from pathlib import Path
@@ -58,6 +59,33 @@ def test_plan_with_containers_recorder_and_extra_parameters():
     assert _params(specs, "flight_recorder")["output"] == str(Path("bag").resolve())
 
 
+def _cpus(specs):
+    return {s.name: s.cpus for s in specs}
+
+
+def test_spread_deals_the_policy_processes_over_the_cpus_one_each():
+    cpus = _cpus(plan(LaunchConfig(uavs=5, cpus=(0, 2, 3))))
+    assert [cpus[f"policy_uav{i}"] for i in range(5)] == [(0,), (2,), (3,), (0,), (2,)]
+    assert cpus["sim_world_node"] == cpus["cellular_node"] == ()  # the OS places the rest
+    containers = _cpus(plan(LaunchConfig(uavs=5, container=2, cpus=(0, 1))))
+    assert [containers[f"policy_container_{k}"] for k in (0, 2, 4)] == [(0,), (1,), (0,)]
+    # nothing to deal over one CPU; "none" leaves every process to the OS
+    for config in (LaunchConfig(uavs=3, cpus=(1,)), LaunchConfig(uavs=3, cpus=(0, 1), cpu_affinity="none")):
+        assert set(_cpus(plan(config)).values()) == {()}
+    # sim.launch.py pins a node through launch_ros's prefix
+    assert launch_node_kwargs(plan(LaunchConfig(uavs=2, cpus=(0, 1)))[-1])["prefix"] == "taskset -c 1"
+    assert "prefix" not in launch_node_kwargs(plan(LaunchConfig(uavs=2, cpus=(0, 1)))[0])
+
+
+def test_a_child_runs_on_the_cpus_its_spec_names(tmp_path):
+    cpu = max(os.sched_getaffinity(0))
+    probe = "import os; print('affinity', sorted(os.sched_getaffinity(0)))"
+    child = launch_sim.Child("probe", [sys.executable, "-c", probe], tmp_path / "probe.log", cpus=(cpu,))
+    child.start(dict(os.environ), tmp_path)
+    assert child.proc.wait(30) == 0
+    assert f"affinity [{cpu}]" in (tmp_path / "probe.log").read_text()
+
+
 def test_parameter_values_render_as_rcl_reads_them():
     assert [render(v) for v in (True, False, 2, 2.0, "paper", [0, 1])] == [
         "true", "false", "2", "2.0", "paper", "[0, 1]"]
@@ -74,7 +102,8 @@ def test_parameter_values_render_as_rcl_reads_them():
     (LaunchConfig(uavs=0), "uavs"), (LaunchConfig(uavs=2, container=-1), "container"),
     (LaunchConfig(uavs=2, rate_hz=0.0), "rate_hz"), (LaunchConfig(uavs=2, backend="gazebo"), "backend"),
     (LaunchConfig(uavs=2, backend="mavlink", lockstep=True), "lockstep"),
-    (LaunchConfig(uavs=2, vehicle_urls=("udp:1",)), "vehicle_urls")])
+    (LaunchConfig(uavs=2, vehicle_urls=("udp:1",)), "vehicle_urls"),
+    (LaunchConfig(uavs=2, cpu_affinity="pinned"), "cpu_affinity")])
 def test_bad_configurations_name_the_argument(config, message):
     with pytest.raises(PlanError, match=message):
         plan(config)
@@ -84,6 +113,7 @@ def test_launch_arguments_map_onto_the_plan_configuration():
     assert set(LAUNCH_ARGUMENTS) <= {f.name for f in fields(LaunchConfig)}
     defaults = config_from_launch_arguments({})
     assert defaults.uavs == 3 and defaults.respawn and not defaults.lockstep
+    assert defaults.cpu_affinity == "spread" and defaults.cpus == tuple(sorted(os.sched_getaffinity(0)))
     config = config_from_launch_arguments({"uavs": "4", "lockstep": "true", "container": "2",
                                            "vehicle_urls": "udp:a, udp:b,udp:c,udp:d"})
     assert (config.uavs, config.lockstep, config.container) == (4, True, 2)

@@ -9,6 +9,7 @@ Each ``NodeSpec`` carries typed parameters; ``ros_args`` renders them as ``--ros
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -18,6 +19,8 @@ from uav_msgs_py import topics
 
 BACKENDS = ("sim", "mavlink")
 EXECUTORS = ("single", "events")
+CPU_AFFINITIES = ("spread", "none")
+"""``spread``: policy process k runs on CPU ``cpus[k % len(cpus)]``; ``none``: the OS places them."""
 
 
 class PlanError(ValueError):
@@ -42,6 +45,9 @@ class LaunchConfig:
     online_sinr_learning: bool = False
     container: int = 0
     executor: str = "events"
+    cpu_affinity: str = "spread"
+    cpus: tuple[int, ...] = ()
+    """The CPUs ``spread`` deals the policy processes over (the launcher's own: its affinity)."""
     params_file: str = ""
     sim_params: dict = field(default_factory=dict)
     policy_params: dict = field(default_factory=dict)
@@ -68,6 +74,9 @@ class LaunchConfig:
             raise PlanError(f"rate_hz must be > 0, got {self.rate_hz}")
         if self.executor not in EXECUTORS:
             raise PlanError(f"executor must be one of {', '.join(EXECUTORS)}, got {self.executor!r}")
+        if self.cpu_affinity not in CPU_AFFINITIES:
+            raise PlanError(f"cpu_affinity must be one of {', '.join(CPU_AFFINITIES)}, "
+                            f"got {self.cpu_affinity!r}")
         if self.backend not in BACKENDS:
             raise PlanError(f"backend must be one of {', '.join(BACKENDS)}, got {self.backend!r}")
         if self.backend == "mavlink" and self.lockstep:
@@ -89,6 +98,8 @@ class NodeSpec:
     arguments: tuple[str, ...] = ()
     ros: bool = True
     respawn: bool = False
+    cpus: tuple[int, ...] = ()
+    """CPUs the process may run on (its affinity, inherited by every thread); () = any."""
 
     def ros_args(self) -> list[str]:
         """Everything after the executable on a command line (``--ros-args ...`` for nodes)."""
@@ -147,6 +158,8 @@ def launch_node_kwargs(spec: NodeSpec) -> dict:
         kwargs["namespace"] = spec.namespace
     if spec.arguments:
         kwargs["arguments"] = list(spec.arguments)
+    if spec.cpus:
+        kwargs["prefix"] = f"taskset -c {','.join(map(str, spec.cpus))}"
     return kwargs
 
 
@@ -161,6 +174,7 @@ LAUNCH_ARGUMENTS: dict[str, tuple[str, str]] = {
     "rate_hz": ("", "realtime steps per second ('' = the parameters file's or 10)"),
     "container": ("0", "policy nodes per process (0: one process each)"),
     "executor": ("events", "rclpy executor: events or single"),
+    "cpu_affinity": ("spread", "spread: policy processes dealt over the CPUs, one CPU each; none"),
     "params_file": ("", "ROS parameters file for every node (e.g. config/stack.params.yaml)"),
     "cellular": ("true", "start the cellular node"),
     "record": ("", "record every topic into a rosbag2 (MCAP) bag in this directory"),
@@ -192,9 +206,24 @@ def config_from_launch_arguments(values: dict[str, str]) -> LaunchConfig:
     flags = {name: _flag(name, v[name]) for name in ("lockstep", "cellular", "respawn", "loop")}
     urls = tuple(u.strip() for u in v["vehicle_urls"].split(",") if u.strip())
     return LaunchConfig(scenario=v["scenario"], policy=v["policy"], model=v["model"], case=v["case"],
-                        executor=v["executor"], params_file=v["params_file"], record=v["record"],
+                        executor=v["executor"], cpu_affinity=v["cpu_affinity"], cpus=available_cpus(),
+                        params_file=v["params_file"], record=v["record"],
                         backend=v["backend"], vehicle_urls=urls, run_record=v["run_record"],
                         **numbers, **flags)
+
+
+def available_cpus() -> tuple[int, ...]:
+    """The CPUs this process may run on, the ones ``spread`` deals the policy processes over."""
+    return tuple(sorted(os.sched_getaffinity(0)))
+
+
+def policy_cpus(config: LaunchConfig, k: int) -> tuple[int, ...]:
+    """Policy process k's CPUs. ``spread`` pins each to one CPU in turn: left to itself, Linux
+    wakes a process next to the one that woke it, so a step's policy processes queued on the
+    simulator's CPU while the other idled (docs/performance.md, "Policy processes spread")."""
+    if config.cpu_affinity != "spread" or len(config.cpus) < 2:
+        return ()
+    return (config.cpus[k % len(config.cpus)],)
 
 
 def plan(config: LaunchConfig) -> list[NodeSpec]:
@@ -253,12 +282,13 @@ def plan(config: LaunchConfig) -> list[NodeSpec]:
             ids = list(range(first, min(first + config.container, config.uavs)))
             specs.append(NodeSpec(f"policy_container_{first}", "uav_nav_policy", "policy_container",
                                   parameters={**policy, "uavs": ids}, params_files=files,
-                                  respawn=config.respawn))
+                                  respawn=config.respawn,
+                                  cpus=policy_cpus(config, first // config.container)))
     else:
         for i in range(config.uavs):
             specs.append(NodeSpec(f"policy_uav{i}", "uav_nav_policy", "policy_node",
                                   namespace=topics.uav_ns(i), parameters=dict(policy),
-                                  params_files=files, respawn=config.respawn))
+                                  params_files=files, respawn=config.respawn, cpus=policy_cpus(config, i)))
     return specs
 
 
