@@ -62,9 +62,10 @@ TREE_REFRESH_S = 5.0
 """How often a child's process tree is walked again (a `ros2 run` wrapper's node appears late)."""
 
 
-def _cpu_rss(pids: list[int]) -> tuple[float, int]:
-    """(CPU seconds, RSS kB) of these processes, from one read of each one's /proc/<pid>/stat."""
-    cpu, rss = 0.0, 0
+def _cpu_rss(pids: list[int]) -> tuple[float, int, int]:
+    """(CPU seconds, RSS kB, major page faults) of these processes, from one read of each one's
+    /proc/<pid>/stat."""
+    cpu, rss, faults = 0.0, 0, 0
     for p in pids:
         try:
             fd = os.open(f"/proc/{p}/stat", os.O_RDONLY)
@@ -72,11 +73,12 @@ def _cpu_rss(pids: list[int]) -> tuple[float, int]:
                 fields = os.read(fd, 4096).rsplit(b")", 1)[1].split()
             finally:
                 os.close(fd)
+            faults += int(fields[9])
             cpu += (int(fields[11]) + int(fields[12])) / CLK_TCK
             rss += int(fields[21]) * PAGE_KB
         except (OSError, IndexError, ValueError):
             pass
-    return cpu, rss
+    return cpu, rss, faults
 
 
 class Sampler(threading.Thread):
@@ -115,7 +117,8 @@ class Sampler(threading.Thread):
             self.stop_flag.wait(self.period)
 
     def per_node(self) -> dict[str, dict[str, float]]:
-        """CPU % of one core over the flight and peak RSS (MB) per node."""
+        """CPU % of one core over the flight, peak RSS (MB) and major page faults in the flight
+        (each one a stall on disk) per node."""
         start = self.flight_start if self.flight_start is not None else self.samples[0][0]
         flight = [(t, s) for t, s in self.samples if t >= start]
         out = {}
@@ -124,10 +127,11 @@ class Sampler(threading.Thread):
             seen = [(t, s[name]) for t, s in flight if name in s]
             if len(seen) < 2:
                 continue
-            (t0, (c0, _)), (t1, (c1, _)) = seen[0], seen[-1]
+            (t0, (c0, _, f0)), (t1, (c1, _, f1)) = seen[0], seen[-1]
             out[name] = {"cpu_percent": 100.0 * (c1 - c0) / max(t1 - t0, 1e-9),
-                         "rss_mb": max(r for _, (_, r) in seen) / 1024.0}
-            settled = [r for t, (_, r) in seen if t >= start + SETTLED_S]
+                         "rss_mb": max(r for _, (_, r, _) in seen) / 1024.0,
+                         "major_faults": f1 - f0}
+            settled = [r for t, (_, r, _) in seen if t >= start + SETTLED_S]
             if len(settled) >= 2:
                 out[name].update(rss_mb_settled=settled[0] / 1024.0, rss_mb_end=settled[-1] / 1024.0,
                                  rss_growth_percent=100.0 * (settled[-1] - settled[0]) / settled[0])
@@ -175,6 +179,7 @@ def summarise(runs: list[dict], args) -> dict:
                     "cpu_percent_max": float(np.max([s["cpu_percent"] for s in v])),
                     "rss_mb_mean": float(np.mean([s["rss_mb"] for s in v])),
                     "rss_mb_max": float(np.max([s["rss_mb"] for s in v])),
+                    "major_faults": int(np.sum([s["major_faults"] for s in v])),
                     **({"rss_growth_percent_max": float(np.max([s["rss_growth_percent"] for s in v]))}
                        if all("rss_growth_percent" in s for s in v) else {})}
              for role, v in roles.items()}
@@ -211,10 +216,12 @@ def print_summary(s: dict) -> None:
           f"max {s['latency_ms_max']:.1f} ms ({s['latency_samples']} commands)")
     print(f"  cycles on time: {100 * s['on_time_fraction']:.2f} % of {s['cycles']} UAV-steps "
           f"(held for lack of a fresh command: {100 * s['held_fraction']:.2f} %)")
-    print(f"  {'node':<18} {'procs':>5} {'CPU % mean':>10} {'CPU % max':>9} {'RSS MB mean':>11} {'RSS MB max':>10}")
+    print(f"  {'node':<18} {'procs':>5} {'CPU % mean':>10} {'CPU % max':>9} {'RSS MB mean':>11} {'RSS MB max':>10}"
+          f" {'major faults':>12}")
     for role, n in s["nodes"].items():
         print(f"  {role:<18} {n['processes_per_run']:>5} {n['cpu_percent_mean']:>10.1f} "
-              f"{n['cpu_percent_max']:>9.1f} {n['rss_mb_mean']:>11.0f} {n['rss_mb_max']:>10.0f}")
+              f"{n['cpu_percent_max']:>9.1f} {n['rss_mb_mean']:>11.0f} {n['rss_mb_max']:>10.0f}"
+              f" {n['major_faults']:>12}")
     print(f"  total: CPU {s['total_cpu_percent']:.0f} % of one core, RSS {s['total_rss_mb']:.0f} MB; "
           f"outcomes {s['outcomes']}; exit status {s['status']}")
     growth = {role: n["rss_growth_percent_max"] for role, n in s["nodes"].items() if "rss_growth_percent_max" in n}
@@ -242,7 +249,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--executor", choices=("single", "events"), default="events",
                    help="rclpy executor of every node process")
     p.add_argument("--cpu-affinity", choices=("spread", "none"), default="spread",
-                   help="launch_sim --cpu-affinity: policy processes pinned round robin, or not")
+                   help="launch_sim --cpu-affinity: processes pinned round robin, or not")
     p.add_argument("--scenario", default="paper")
     p.add_argument("--case", default="circle")
     p.add_argument("--seed", type=int, default=2_000_000)

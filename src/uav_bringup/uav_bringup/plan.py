@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import yaml
@@ -20,7 +20,8 @@ from uav_msgs_py import topics
 BACKENDS = ("sim", "mavlink")
 EXECUTORS = ("single", "events")
 CPU_AFFINITIES = ("spread", "none")
-"""``spread``: policy process k runs on CPU ``cpus[k % len(cpus)]``; ``none``: the OS places them."""
+"""``spread``: the k-th process started runs on CPU ``cpus[k % len(cpus)]``; ``none``: the OS
+places them."""
 
 
 class PlanError(ValueError):
@@ -47,7 +48,7 @@ class LaunchConfig:
     executor: str = "events"
     cpu_affinity: str = "spread"
     cpus: tuple[int, ...] = ()
-    """The CPUs ``spread`` deals the policy processes over (the launcher's own: its affinity)."""
+    """The CPUs ``spread`` deals the processes over (the launcher's own: its affinity)."""
     params_file: str = ""
     sim_params: dict = field(default_factory=dict)
     policy_params: dict = field(default_factory=dict)
@@ -174,7 +175,7 @@ LAUNCH_ARGUMENTS: dict[str, tuple[str, str]] = {
     "rate_hz": ("", "realtime steps per second ('' = the parameters file's or 10)"),
     "container": ("0", "policy nodes per process (0: one process each)"),
     "executor": ("events", "rclpy executor: events or single"),
-    "cpu_affinity": ("spread", "spread: policy processes dealt over the CPUs, one CPU each; none"),
+    "cpu_affinity": ("spread", "spread: the processes dealt over the CPUs, one CPU each; none"),
     "params_file": ("", "ROS parameters file for every node (e.g. config/stack.params.yaml)"),
     "cellular": ("true", "start the cellular node"),
     "record": ("", "record every topic into a rosbag2 (MCAP) bag in this directory"),
@@ -213,17 +214,18 @@ def config_from_launch_arguments(values: dict[str, str]) -> LaunchConfig:
 
 
 def available_cpus() -> tuple[int, ...]:
-    """The CPUs this process may run on, the ones ``spread`` deals the policy processes over."""
+    """The CPUs this process may run on, the ones ``spread`` deals the run's processes over."""
     return tuple(sorted(os.sched_getaffinity(0)))
 
 
-def policy_cpus(config: LaunchConfig, k: int) -> tuple[int, ...]:
-    """Policy process k's CPUs. ``spread`` pins each to one CPU in turn: left to itself, Linux
-    wakes a process next to the one that woke it, so a step's policy processes queued on the
-    simulator's CPU while the other idled (docs/performance.md, "Policy processes spread")."""
+def spread_over_cpus(specs: list[NodeSpec], config: LaunchConfig) -> list[NodeSpec]:
+    """``spread``: the run's processes, in start order, each pinned to the next CPU in turn (the
+    world node, the cellular node, then the policy processes). Left to itself, Linux wakes a
+    process next to the one that woke it, so a step's policy processes queued on the
+    simulator's CPU while the other idled (docs/performance.md, "Processes spread over the CPUs")."""
     if config.cpu_affinity != "spread" or len(config.cpus) < 2:
-        return ()
-    return (config.cpus[k % len(config.cpus)],)
+        return specs
+    return [replace(spec, cpus=(config.cpus[k % len(config.cpus)],)) for k, spec in enumerate(specs)]
 
 
 def plan(config: LaunchConfig) -> list[NodeSpec]:
@@ -282,14 +284,13 @@ def plan(config: LaunchConfig) -> list[NodeSpec]:
             ids = list(range(first, min(first + config.container, config.uavs)))
             specs.append(NodeSpec(f"policy_container_{first}", "uav_nav_policy", "policy_container",
                                   parameters={**policy, "uavs": ids}, params_files=files,
-                                  respawn=config.respawn,
-                                  cpus=policy_cpus(config, first // config.container)))
+                                  respawn=config.respawn))
     else:
         for i in range(config.uavs):
             specs.append(NodeSpec(f"policy_uav{i}", "uav_nav_policy", "policy_node",
                                   namespace=topics.uav_ns(i), parameters=dict(policy),
-                                  params_files=files, respawn=config.respawn, cpus=policy_cpus(config, i)))
-    return specs
+                                  params_files=files, respawn=config.respawn))
+    return spread_over_cpus(specs, config)
 
 
 def mavlink_backend(config: LaunchConfig, common: dict, files: tuple[str, ...]) -> list[NodeSpec]:
