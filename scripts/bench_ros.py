@@ -249,7 +249,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--executor", choices=("single", "events"), default="events",
                    help="rclpy executor of every node process")
     p.add_argument("--cpu-affinity", choices=("spread", "none"), default="spread",
-                   help="launch_sim --cpu-affinity: processes pinned round robin, or not")
+                   help="launch_sim --cpu-affinity: policy processes pinned round robin, or not")
     p.add_argument("--scenario", default="paper")
     p.add_argument("--case", default="circle")
     p.add_argument("--seed", type=int, default=2_000_000)

@@ -235,8 +235,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="rclpy executor of every node process: events (rclpy's EventsExecutor, "
                         "about half the per-message cost, default) or single (SingleThreadedExecutor)")
     p.add_argument("--cpu-affinity", choices=CPU_AFFINITIES, default="spread",
-                   help="spread (default): pin the k-th process started to the k-th of this launcher's "
-                        "CPUs, round robin; none: leave placement to the OS")
+                   help="spread (default): pin policy process k to the k-th of this launcher's CPUs, "
+                        "round robin; none: leave placement to the OS")
     p.add_argument("--params-file", default="", help="ROS parameters file passed to every node")
     p.add_argument("--sim-param", action="append", default=[], metavar="NAME:=VALUE",
                    help="extra sim_world_node parameter (repeatable)")

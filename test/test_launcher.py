@@ -63,19 +63,19 @@ def _cpus(specs):
     return {s.name: s.cpus for s in specs}
 
 
-def test_spread_deals_the_processes_over_the_cpus_in_start_order():
+def test_spread_deals_the_policy_processes_over_the_cpus_one_each():
     cpus = _cpus(plan(LaunchConfig(uavs=5, cpus=(0, 2, 3))))
-    assert list(cpus.values()) == [(0,), (2,), (3,), (0,), (2,), (3,), (0,)]  # sim, cellular, 5 policies
+    assert [cpus[f"policy_uav{i}"] for i in range(5)] == [(0,), (2,), (3,), (0,), (2,)]
+    assert cpus["sim_world_node"] == cpus["cellular_node"] == ()  # the OS places the rest
     containers = _cpus(plan(LaunchConfig(uavs=5, container=2, record="bag", cpus=(0, 1))))
-    assert list(containers) == ["flight_recorder", "sim_world_node", "cellular_node", "policy_container_0",
-                                "policy_container_2", "policy_container_4"]
-    assert list(containers.values()) == [(0,), (1,), (0,), (1,), (0,), (1,)]
+    assert [containers[f"policy_container_{k}"] for k in (0, 2, 4)] == [(0,), (1,), (0,)]
+    assert containers["flight_recorder"] == ()
     # nothing to deal over one CPU; "none" leaves every process to the OS
     for config in (LaunchConfig(uavs=3, cpus=(1,)), LaunchConfig(uavs=3, cpus=(0, 1), cpu_affinity="none")):
         assert set(_cpus(plan(config)).values()) == {()}
     # sim.launch.py pins a node through launch_ros's prefix
     assert launch_node_kwargs(plan(LaunchConfig(uavs=2, cpus=(0, 1)))[-1])["prefix"] == "taskset -c 1"
-    assert "prefix" not in launch_node_kwargs(plan(LaunchConfig(uavs=2, cpu_affinity="none"))[-1])
+    assert "prefix" not in launch_node_kwargs(plan(LaunchConfig(uavs=2, cpus=(0, 1)))[0])
 
 
 def test_a_child_runs_on_the_cpus_its_spec_names(tmp_path):

@@ -20,8 +20,7 @@ from uav_msgs_py import topics
 BACKENDS = ("sim", "mavlink")
 EXECUTORS = ("single", "events")
 CPU_AFFINITIES = ("spread", "none")
-"""``spread``: the k-th process started runs on CPU ``cpus[k % len(cpus)]``; ``none``: the OS
-places them."""
+"""``spread``: policy process k runs on CPU ``cpus[k % len(cpus)]``; ``none``: the OS places them."""
 
 
 class PlanError(ValueError):
@@ -48,7 +47,7 @@ class LaunchConfig:
     executor: str = "events"
     cpu_affinity: str = "spread"
     cpus: tuple[int, ...] = ()
-    """The CPUs ``spread`` deals the processes over (the launcher's own: its affinity)."""
+    """The CPUs ``spread`` deals the policy processes over (the launcher's own: its affinity)."""
     params_file: str = ""
     sim_params: dict = field(default_factory=dict)
     policy_params: dict = field(default_factory=dict)
@@ -175,7 +174,7 @@ LAUNCH_ARGUMENTS: dict[str, tuple[str, str]] = {
     "rate_hz": ("", "realtime steps per second ('' = the parameters file's or 10)"),
     "container": ("0", "policy nodes per process (0: one process each)"),
     "executor": ("events", "rclpy executor: events or single"),
-    "cpu_affinity": ("spread", "spread: the processes dealt over the CPUs, one CPU each; none"),
+    "cpu_affinity": ("spread", "spread: policy processes dealt over the CPUs, one CPU each; none"),
     "params_file": ("", "ROS parameters file for every node (e.g. config/stack.params.yaml)"),
     "cellular": ("true", "start the cellular node"),
     "record": ("", "record every topic into a rosbag2 (MCAP) bag in this directory"),
@@ -214,18 +213,26 @@ def config_from_launch_arguments(values: dict[str, str]) -> LaunchConfig:
 
 
 def available_cpus() -> tuple[int, ...]:
-    """The CPUs this process may run on, the ones ``spread`` deals the run's processes over."""
+    """The CPUs this process may run on, the ones ``spread`` deals the policy processes over."""
     return tuple(sorted(os.sched_getaffinity(0)))
 
 
+POLICY_EXECUTABLES = ("policy_node", "policy_container")
+
+
 def spread_over_cpus(specs: list[NodeSpec], config: LaunchConfig) -> list[NodeSpec]:
-    """``spread``: the run's processes, in start order, each pinned to the next CPU in turn (the
-    world node, the cellular node, then the policy processes). Left to itself, Linux wakes a
-    process next to the one that woke it, so a step's policy processes queued on the
-    simulator's CPU while the other idled (docs/performance.md, "Processes spread over the CPUs")."""
+    """``spread``: the k-th policy process pinned to CPU ``cpus[k % len(cpus)]``; the other
+    processes are left to the OS. Left to itself, Linux wakes a process next to the one that
+    woke it, so a step's policy processes queued on one CPU while the other idled
+    (docs/performance.md, "Policy processes spread over the CPUs")."""
     if config.cpu_affinity != "spread" or len(config.cpus) < 2:
         return specs
-    return [replace(spec, cpus=(config.cpus[k % len(config.cpus)],)) for k, spec in enumerate(specs)]
+    out, k = [], 0
+    for spec in specs:
+        if spec.executable in POLICY_EXECUTABLES:
+            spec, k = replace(spec, cpus=(config.cpus[k % len(config.cpus)],)), k + 1
+        out.append(spec)
+    return out
 
 
 def plan(config: LaunchConfig) -> list[NodeSpec]:
