@@ -248,8 +248,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--rate-hz", type=float, default=10.0)
     p.add_argument("--executor", choices=("single", "events"), default="events",
                    help="rclpy executor of every node process")
-    p.add_argument("--cpu-affinity", choices=("spread", "none"), default="spread",
-                   help="launch_sim --cpu-affinity: policy processes pinned round robin, or not")
+    p.add_argument("--cpu-affinity", choices=launch_sim.CPU_AFFINITIES, default="auto",
+                   help="launch_sim --cpu-affinity: which processes are pinned to the CPUs in turn")
     p.add_argument("--scenario", default="paper")
     p.add_argument("--case", default="circle")
     p.add_argument("--seed", type=int, default=2_000_000)

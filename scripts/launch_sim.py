@@ -234,9 +234,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--executor", choices=("single", "events"), default="events",
                    help="rclpy executor of every node process: events (rclpy's EventsExecutor, "
                         "about half the per-message cost, default) or single (SingleThreadedExecutor)")
-    p.add_argument("--cpu-affinity", choices=CPU_AFFINITIES, default="spread",
-                   help="spread (default): pin policy process k to the k-th of this launcher's CPUs, "
-                        "round robin; none: leave placement to the OS")
+    p.add_argument("--cpu-affinity", choices=CPU_AFFINITIES, default="auto",
+                   help="pin processes to this launcher's CPUs in turn: all (every process, in start "
+                        "order), policies (the policy processes; the rest float), none, or auto "
+                        "(default: all with one process per policy node, policies with --container)")
     p.add_argument("--params-file", default="", help="ROS parameters file passed to every node")
     p.add_argument("--sim-param", action="append", default=[], metavar="NAME:=VALUE",
                    help="extra sim_world_node parameter (repeatable)")

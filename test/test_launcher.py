@@ -63,19 +63,25 @@ def _cpus(specs):
     return {s.name: s.cpus for s in specs}
 
 
-def test_spread_deals_the_policy_processes_over_the_cpus_one_each():
+def test_processes_are_pinned_to_the_cpus_in_turn():
+    # auto, one process per policy node: every process, in start order (sim, cellular, 5 policies)
     cpus = _cpus(plan(LaunchConfig(uavs=5, cpus=(0, 2, 3))))
-    assert [cpus[f"policy_uav{i}"] for i in range(5)] == [(0,), (2,), (3,), (0,), (2,)]
-    assert cpus["sim_world_node"] == cpus["cellular_node"] == ()  # the OS places the rest
+    assert list(cpus.values()) == [(0,), (2,), (3,), (0,), (2,), (3,), (0,)]
+    # auto with containers: the containers only; the recorder, simulator and cellular node float
     containers = _cpus(plan(LaunchConfig(uavs=5, container=2, record="bag", cpus=(0, 1))))
-    assert [containers[f"policy_container_{k}"] for k in (0, 2, 4)] == [(0,), (1,), (0,)]
-    assert containers["flight_recorder"] == ()
+    assert list(containers) == ["flight_recorder", "sim_world_node", "cellular_node", "policy_container_0",
+                                "policy_container_2", "policy_container_4"]
+    assert list(containers.values()) == [(), (), (), (0,), (1,), (0,)]
+    assert list(_cpus(plan(LaunchConfig(uavs=2, cpus=(0, 1), cpu_affinity="policies"))).values()) == [
+        (), (), (0,), (1,)]
+    assert list(_cpus(plan(LaunchConfig(uavs=3, container=2, cpus=(0, 1), cpu_affinity="all"))).values()) == [
+        (0,), (1,), (0,), (1,)]
     # nothing to deal over one CPU; "none" leaves every process to the OS
     for config in (LaunchConfig(uavs=3, cpus=(1,)), LaunchConfig(uavs=3, cpus=(0, 1), cpu_affinity="none")):
         assert set(_cpus(plan(config)).values()) == {()}
     # sim.launch.py pins a node through launch_ros's prefix
     assert launch_node_kwargs(plan(LaunchConfig(uavs=2, cpus=(0, 1)))[-1])["prefix"] == "taskset -c 1"
-    assert "prefix" not in launch_node_kwargs(plan(LaunchConfig(uavs=2, cpus=(0, 1)))[0])
+    assert "prefix" not in launch_node_kwargs(plan(LaunchConfig(uavs=2, cpu_affinity="none"))[-1])
 
 
 def test_a_child_runs_on_the_cpus_its_spec_names(tmp_path):
@@ -104,7 +110,7 @@ def test_parameter_values_render_as_rcl_reads_them():
     (LaunchConfig(uavs=2, rate_hz=0.0), "rate_hz"), (LaunchConfig(uavs=2, backend="gazebo"), "backend"),
     (LaunchConfig(uavs=2, backend="mavlink", lockstep=True), "lockstep"),
     (LaunchConfig(uavs=2, vehicle_urls=("udp:1",)), "vehicle_urls"),
-    (LaunchConfig(uavs=2, cpu_affinity="pinned"), "cpu_affinity")])
+    (LaunchConfig(uavs=2, cpu_affinity="spread"), "cpu_affinity")])
 def test_bad_configurations_name_the_argument(config, message):
     with pytest.raises(PlanError, match=message):
         plan(config)
@@ -114,7 +120,7 @@ def test_launch_arguments_map_onto_the_plan_configuration():
     assert set(LAUNCH_ARGUMENTS) <= {f.name for f in fields(LaunchConfig)}
     defaults = config_from_launch_arguments({})
     assert defaults.uavs == 3 and defaults.respawn and not defaults.lockstep
-    assert defaults.cpu_affinity == "spread" and defaults.cpus == tuple(sorted(os.sched_getaffinity(0)))
+    assert defaults.cpu_affinity == "auto" and defaults.cpus == tuple(sorted(os.sched_getaffinity(0)))
     config = config_from_launch_arguments({"uavs": "4", "lockstep": "true", "container": "2",
                                            "vehicle_urls": "udp:a, udp:b,udp:c,udp:d"})
     assert (config.uavs, config.lockstep, config.container) == (4, True, 2)

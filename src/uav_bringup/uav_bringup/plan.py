@@ -19,8 +19,11 @@ from uav_msgs_py import topics
 
 BACKENDS = ("sim", "mavlink")
 EXECUTORS = ("single", "events")
-CPU_AFFINITIES = ("spread", "none")
-"""``spread``: policy process k runs on CPU ``cpus[k % len(cpus)]``; ``none``: the OS places them."""
+CPU_AFFINITIES = ("auto", "all", "policies", "none")
+"""How the launcher pins processes to CPUs (``LaunchConfig.cpus``, dealt in turn): ``all`` pins
+every process in start order, ``policies`` only the policy processes (the rest float), ``none``
+none; ``auto`` is ``all`` with one process per policy node and ``policies`` with containers
+(docs/performance.md, "Processes pinned to the CPUs")."""
 
 
 class PlanError(ValueError):
@@ -45,9 +48,9 @@ class LaunchConfig:
     online_sinr_learning: bool = False
     container: int = 0
     executor: str = "events"
-    cpu_affinity: str = "spread"
+    cpu_affinity: str = "auto"
     cpus: tuple[int, ...] = ()
-    """The CPUs ``spread`` deals the policy processes over (the launcher's own: its affinity)."""
+    """The CPUs ``cpu_affinity`` deals processes over (the launcher's own: its affinity)."""
     params_file: str = ""
     sim_params: dict = field(default_factory=dict)
     policy_params: dict = field(default_factory=dict)
@@ -174,7 +177,7 @@ LAUNCH_ARGUMENTS: dict[str, tuple[str, str]] = {
     "rate_hz": ("", "realtime steps per second ('' = the parameters file's or 10)"),
     "container": ("0", "policy nodes per process (0: one process each)"),
     "executor": ("events", "rclpy executor: events or single"),
-    "cpu_affinity": ("spread", "spread: policy processes dealt over the CPUs, one CPU each; none"),
+    "cpu_affinity": ("auto", "processes pinned to the CPUs in turn: auto, all, policies or none"),
     "params_file": ("", "ROS parameters file for every node (e.g. config/stack.params.yaml)"),
     "cellular": ("true", "start the cellular node"),
     "record": ("", "record every topic into a rosbag2 (MCAP) bag in this directory"),
@@ -213,23 +216,27 @@ def config_from_launch_arguments(values: dict[str, str]) -> LaunchConfig:
 
 
 def available_cpus() -> tuple[int, ...]:
-    """The CPUs this process may run on, the ones ``spread`` deals the policy processes over."""
+    """The CPUs this process may run on, the ones ``cpu_affinity`` deals the run's processes over."""
     return tuple(sorted(os.sched_getaffinity(0)))
 
 
 POLICY_EXECUTABLES = ("policy_node", "policy_container")
 
 
-def spread_over_cpus(specs: list[NodeSpec], config: LaunchConfig) -> list[NodeSpec]:
-    """``spread``: the k-th policy process pinned to CPU ``cpus[k % len(cpus)]``; the other
-    processes are left to the OS. Left to itself, Linux wakes a process next to the one that
-    woke it, so a step's policy processes queued on one CPU while the other idled
-    (docs/performance.md, "Policy processes spread over the CPUs")."""
-    if config.cpu_affinity != "spread" or len(config.cpus) < 2:
+def pin_to_cpus(specs: list[NodeSpec], config: LaunchConfig) -> list[NodeSpec]:
+    """The specs with their CPUs: the processes ``cpu_affinity`` pins, in start order, each to
+    the next CPU in turn. Left to itself, Linux wakes a process next to the one that woke it,
+    and a step's policy processes queued on the simulator's CPU while the other idled. Pinned
+    too, the simulator and the cellular node starve beside a container that decides 32 UAVs in
+    one go, so with containers they float (``auto``)."""
+    mode = config.cpu_affinity
+    if mode == "auto":
+        mode = "policies" if config.container > 0 else "all"
+    if mode == "none" or len(config.cpus) < 2:
         return specs
     out, k = [], 0
     for spec in specs:
-        if spec.executable in POLICY_EXECUTABLES:
+        if mode == "all" or spec.executable in POLICY_EXECUTABLES:
             spec, k = replace(spec, cpus=(config.cpus[k % len(config.cpus)],)), k + 1
         out.append(spec)
     return out
@@ -297,7 +304,7 @@ def plan(config: LaunchConfig) -> list[NodeSpec]:
             specs.append(NodeSpec(f"policy_uav{i}", "uav_nav_policy", "policy_node",
                                   namespace=topics.uav_ns(i), parameters=dict(policy),
                                   params_files=files, respawn=config.respawn))
-    return spread_over_cpus(specs, config)
+    return pin_to_cpus(specs, config)
 
 
 def mavlink_backend(config: LaunchConfig, common: dict, files: tuple[str, ...]) -> list[NodeSpec]:
