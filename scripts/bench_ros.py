@@ -62,9 +62,9 @@ TREE_REFRESH_S = 5.0
 """How often a child's process tree is walked again (a `ros2 run` wrapper's node appears late)."""
 
 
-def _cpu_rss(pids: list[int]) -> tuple[float, int, int]:
+def _cpu_rss(pids: list[int]) -> tuple[float, int, int] | None:
     """(CPU seconds, RSS kB, major page faults) of these processes, from one read of each one's
-    /proc/<pid>/stat."""
+    /proc/<pid>/stat; None if one of them could not be read (exiting: its figures would be torn)."""
     cpu, rss, faults = 0.0, 0, 0
     for p in pids:
         try:
@@ -73,11 +73,13 @@ def _cpu_rss(pids: list[int]) -> tuple[float, int, int]:
                 fields = os.read(fd, 4096).rsplit(b")", 1)[1].split()
             finally:
                 os.close(fd)
+            if fields[0] == b"Z":  # exited, not yet reaped: its counters are gone
+                return None
             faults += int(fields[9])
             cpu += (int(fields[11]) + int(fields[12])) / CLK_TCK
             rss += int(fields[21]) * PAGE_KB
         except (OSError, IndexError, ValueError):
-            pass
+            return None
     return cpu, rss, faults
 
 
@@ -111,7 +113,7 @@ class Sampler(threading.Thread):
                 self.flight_start = now
             running = {c.name: _cpu_rss(self.tree(c.name, c.proc.pid, now)) for c in self.children
                        if c.proc is not None and c.proc.poll() is None}
-            self.samples.append((now, running))
+            self.samples.append((now, {name: s for name, s in running.items() if s is not None}))
             if not running:
                 return
             self.stop_flag.wait(self.period)
