@@ -94,7 +94,7 @@ class Sampler(threading.Thread):
     def __init__(self, children, sim_log: Path, period: float = 0.25):
         super().__init__(daemon=True)
         self.children, self.sim_log, self.period = children, sim_log, period
-        self.samples: list[tuple[float, dict[str, tuple[float, int]]]] = []
+        self.samples: list[tuple[float, dict[str, tuple[float, int, int]]]] = []  # (CPU s, RSS kB, faults)
         self.flight_start: float | None = None
         self.stop_flag = threading.Event()
         self.trees: dict[str, tuple[int, float, list[int]]] = {}  # name: (pid, walked at, tree)
