@@ -1,6 +1,6 @@
-"""The cellular node measures the UAVs of one odometry stamp together, each exactly as
-``RadioModel.measure_uav`` measures it alone, and never waits longer than ``batch_timeout`` for a
-UAV that stopped reporting (in process: odometry fed to the raw-subscription callback, the SINR
+"""The cellular node measures the UAVs of one odometry stamp together (at the first stamp, every
+UAV it found), each exactly as ``RadioModel.measure_uav`` measures it alone, and never waits
+longer than ``batch_timeout`` for a UAV that stopped reporting (in process: odometry fed to the raw-subscription callback, the SINR
 messages captured as the bytes sent)."""
 
 from __future__ import annotations
@@ -54,8 +54,10 @@ def test_a_stamps_uavs_are_measured_together_as_each_alone():
             assert conversions.sinr_from_msg(sent[j][-1]).sinr_db == float(to_db(sinr))
 
         positions = rng.uniform(100, 600, (3, UAVS, 2))
-        for j in range(UAVS):  # the first stamp: nobody heard before, each measured at once
+        for j in range(UAVS):  # the first stamp: nobody heard before, every UAV found waited for
+            assert all(len(sent[k]) == 0 for k in range(UAVS))
             report(j, 0.0, positions[0, j])
+        for j in range(UAVS):
             assert len(sent[j]) == 1
             expect(j, 0.0, positions[0, j])
         for j in range(UAVS):  # the next: measured when the last of the three reports it

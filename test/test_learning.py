@@ -180,3 +180,61 @@ def test_numpy_forward_matches_torch_and_follows_training_and_copies():
             p.add_(0.5)  # an in-place update, as an optimiser step makes
         np.testing.assert_allclose(forward_numpy(clone, x), clone(torch.from_numpy(x)).numpy(), rtol=1e-5, atol=1e-6)
         np.testing.assert_allclose(forward_numpy(net, x), net(torch.from_numpy(x)).numpy(), rtol=1e-5, atol=1e-6)
+
+
+def _forward_unflushed(net, x):
+    """forward_numpy's arithmetic with the weights as stored (subnormals kept)."""
+    import torch
+
+    from uav_nav_policy.networks import Standardise
+
+    y = np.asarray(x, dtype=np.float32)
+    for module in net:
+        if isinstance(module, Standardise):
+            y = (y - module.mean.numpy()) / module.std.numpy()
+        elif isinstance(module, torch.nn.Linear):
+            y = y @ module.weight.detach().numpy().T.copy() + module.bias.detach().numpy()
+        else:
+            y = np.maximum(y, 0.0)
+    return y
+
+
+def test_flushing_subnormal_weights_keeps_every_shipped_network_output_bit_for_bit(monkeypatch):
+    import uav_nav_policy.rltcw as rltcw_module
+    import uav_nav_policy.value as value_module
+    from uav_nav_policy.networks import forward_numpy
+    from uav_harness.evaluate import run_policy
+    from uav_nav_policy.registry import SHIPPED_MODELS, make_policy
+
+    seen = []
+
+    def recording(net, x):
+        seen.append((net, np.array(x)))
+        return forward_numpy(net, x)
+
+    monkeypatch.setattr(rltcw_module, "forward_numpy", recording)
+    monkeypatch.setattr(value_module, "forward_numpy", recording)
+    subnormal = 0
+    for variant in SHIPPED_MODELS:
+        for agents in (2, 5):
+            policy = make_policy(variant, agents=agents)
+            for net in (policy.model.value_net.net, policy.model.sinr_net.net):
+                subnormal += sum(int(((p != 0) & (p.abs() < np.finfo(np.float32).tiny)).sum())
+                                 for p in net.parameters())
+            run_policy(SCENARIO, policy, CaseGenerator(SCENARIO).make_many("circle", agents, 2_000_000, 4),
+                       disconnection_ends_flight=False)
+    assert subnormal > 0, "no shipped weight is subnormal: the check no longer exercises the flush"
+    assert len(seen) > 100
+    for net, x in seen:
+        assert np.array_equal(forward_numpy(net, x), _forward_unflushed(net, x))
+
+
+def test_flush_subnormal_zeroes_only_the_subnormal_values():
+    from uav_nav_policy.networks import flush_subnormal
+
+    tiny = np.finfo(np.float32).tiny
+    weights = np.array([[1e-40, 1.0], [-1e-41, tiny]], dtype=np.float32)
+    flushed = flush_subnormal(weights.T)
+    assert flushed.flags.c_contiguous and flushed.dtype == np.float32
+    assert np.array_equal(flushed, np.array([[0.0, 0.0], [1.0, tiny]], dtype=np.float32))
+    assert weights[0, 0] != 0.0  # a copy: the network's own weights are left as they are

@@ -8,7 +8,7 @@ odometry message: the SINR measured at that position and stamp (mean of N_m Rayl
 ``RadioModel.measure_uavs``), seeded by the episode ``seed`` and the step ``round(stamp / Δt)``,
 which reproduces exactly what the core world measures. The UAVs of one stamp are measured together
 (a fifth of the cost of one by one), as soon as every UAV heard at the stamp before has reported
-it, or ``batch_timeout`` after the first did. A re-sent odometry stamp gets the same message again.
+it (at the first stamp: every UAV found in the graph), or ``batch_timeout`` after the first did. A re-sent odometry stamp gets the same message again.
 Bad odometry is logged (throttled) and ignored.
 """
 
@@ -106,7 +106,7 @@ class CellularNode(Node):
         self.heard: dict[int, float] = {}               # each UAV's latest odometry stamp
         self.batch: dict[int, np.ndarray] = {}          # UAV -> position at batch_stamp
         self.batch_stamp = 0.0
-        self.batch_waits: set[int] = set()              # UAVs heard the step before, not yet at batch_stamp
+        self.batch_waits: set[int] = set()              # UAVs the batch waits for, not yet at batch_stamp
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.batch_timer = self.create_timer(batch_timeout, self.measure_batch, clock=steady, autostart=False)
         self.create_publisher(PoseArray, topics.GBS, qos.LATCHED).publish(
@@ -151,7 +151,10 @@ class CellularNode(Node):
         if not self.batch:
             self.batch_stamp = state.stamp_s
             recent, now = state.stamp_s - self.dt - SINR_STAMP_EPS, state.stamp_s - SINR_STAMP_EPS
-            self.batch_waits = {k for k, stamp in self.heard.items() if recent <= stamp < now}
+            # the UAVs heard the step before; at a flight's first stamp, every UAV in the graph
+            # (measured one by one, the first step's 8 took 4 ms of CPU beside 8 decisions)
+            self.batch_waits = ({k for k, stamp in self.heard.items() if recent <= stamp < now}
+                                or set(self.sinr_pub))
             self.batch_timer.reset()
         self.batch[j] = state.position
         self.heard[j] = state.stamp_s

@@ -60,12 +60,12 @@ def run_nodes(build: Callable[[], list[Node]], argv: list[str] | None = None,
     nodes: list[Node] = []
     executor = None
     code = 0
+    # The start-up objects (torch, the models, the messages' types) are never freed: out of the
+    # collector's sight, a full collection takes 0.002 ms instead of 75 ms (a policy node).
+    freeze_start_up_objects()  # the imports' objects, before the nodes appear in the graph
     try:
         nodes = build()
-        # The start-up objects (torch, the models, the messages' types) are never freed: out of the
-        # collector's sight, a full collection takes 0.002 ms instead of 75 ms (a policy node).
-        gc.collect()
-        gc.freeze()
+        freeze_start_up_objects()  # the nodes' own: a short pass, as the imports' are frozen
         kind = nodes[0].get_parameter("executor").value if nodes[0].has_parameter("executor") else "single"
         executor = make_executor(kind)
         for node in nodes:
@@ -119,6 +119,15 @@ def run_nodes(build: Callable[[], list[Node]], argv: list[str] | None = None,
             pass
         os._exit(code)
     return code
+
+
+def freeze_start_up_objects() -> None:
+    """Collect, then move every object left into the collector's permanent generation. Run once
+    before the nodes are built and once after: a node is in the ROS graph (and a simulator may
+    start the flight) as soon as it is built, and a full pass over the imports' objects then
+    took 0.1-0.6 s on two cores shared by eight policy processes doing the same."""
+    gc.collect()
+    gc.freeze()
 
 
 def guard_clock() -> None:

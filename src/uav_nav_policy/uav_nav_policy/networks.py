@@ -56,7 +56,7 @@ def forward_numpy(net: nn.Sequential, x: np.ndarray) -> np.ndarray:
     overhead (tens of microseconds a layer) would dominate batches of a few dozen rows.
 
     Weights are read once and cached until a parameter changes (training) or the network object
-    is swapped (online SINR learning)."""
+    is swapped (online SINR learning), with subnormal weights flushed to zero (``flush_subnormal``)."""
     params = net.__dict__.get("_numpy_tensors")
     if params is None:
         params = net.__dict__["_numpy_tensors"] = list(net.parameters()) + list(net.buffers())
@@ -68,8 +68,8 @@ def forward_numpy(net: nn.Sequential, x: np.ndarray) -> np.ndarray:
             if isinstance(module, Standardise):
                 layers.append(("std", module.mean.numpy().copy(), module.std.numpy().copy()))
             elif isinstance(module, nn.Linear):
-                layers.append(("linear", module.weight.detach().numpy().T.copy(),
-                               module.bias.detach().numpy().copy()))
+                layers.append(("linear", flush_subnormal(module.weight.detach().numpy().T),
+                               flush_subnormal(module.bias.detach().numpy())))
             elif isinstance(module, nn.ReLU):
                 layers.append(("relu",))
             else:
@@ -86,6 +86,17 @@ def forward_numpy(net: nn.Sequential, x: np.ndarray) -> np.ndarray:
         else:
             y = np.maximum(y, 0.0, out=None if y is x else y)
     return y
+
+
+def flush_subnormal(weights: np.ndarray) -> np.ndarray:
+    """A contiguous copy with the subnormal values set to zero. Weight decay leaves the weights of
+    inputs that never vary (standardised to 0) subnormal, and x86 multiplies subnormals some 35
+    times slower (the shipped value network's first layer: 187 us a forward pass against 5 us).
+    Each such weight's product is below half an ulp of any sum it joins, so the outputs are the
+    same bit for bit (``test_learning.py`` checks it on flown observations)."""
+    out = np.ascontiguousarray(weights).copy()
+    out[np.abs(out) < np.finfo(out.dtype).tiny] = 0.0
+    return out
 
 
 def mlp(inputs: int, hidden: tuple[int, ...], outputs: int) -> nn.Sequential:
