@@ -194,6 +194,15 @@ def test_sinr_readings_from_bytes_equal_the_readings_from_the_message():
         assert _outcome(conversions.sinr_from_msg, msg) == _outcome(conversions.sinr_from_msg, serialize_message(msg))
 
 
+def test_diagnostics_bytes_deserialise_to_the_diagnostics_message():
+    rng = np.random.default_rng(9)
+    for k in range(100):
+        values = {f"key{i}": "é" * i + str(rng.normal()) for i in range(k % 9)}
+        args = (float(rng.uniform(-1, 1e4)), f"uav{k}/navigation", f"uav{k}", k % 4, "x" * (k % 5), values)
+        assert deserialize_message(conversions.diagnostics_bytes(*args), DiagnosticArray) == \
+            conversions.diagnostics_msg(*args)
+
+
 def test_bad_diagnostic_bytes_are_a_bad_message_not_a_crash():
     data = conversions.sinr_bytes("uav3", 1.0, 2.0, 0, (0.0, 0.0), -3.0, -2.0, 100, 10)
     for cut in range(len(data)):

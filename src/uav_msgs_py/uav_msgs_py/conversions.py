@@ -392,7 +392,11 @@ def sinr_fields(namespace: str, t_s: float, sinr_db: float, serving: int, servin
 
 def sinr_msg(*args, **kwargs) -> DiagnosticArray:
     """The DiagnosticArray message of ``sinr_fields(*args, **kwargs)``."""
-    f = sinr_fields(*args, **kwargs)
+    return diagnostic_array_msg(sinr_fields(*args, **kwargs))
+
+
+def diagnostic_array_msg(f: cdr.DiagnosticArrayFields) -> DiagnosticArray:
+    """The DiagnosticArray message of ``f``."""
     msg = DiagnosticArray()
     msg.header.stamp = Time(sec=f.sec, nanosec=f.nanosec)
     msg.header.frame_id = f.frame_id
@@ -432,14 +436,23 @@ def sinr_from_msg(msg: DiagnosticArray | bytes) -> SinrReading:
 
 # --- diagnostics -------------------------------------------------------------------------------
 
-def diagnostics_msg(t_s: float, name: str, hardware_id: str, level: int, message: str,
-                    values: dict[str, str]) -> DiagnosticArray:
+def diagnostics_fields(t_s: float, name: str, hardware_id: str, level: int, message: str,
+                       values: dict[str, str]) -> cdr.DiagnosticArrayFields:
     """A ``/diagnostics`` array with one status (what diagnostic_updater would publish)."""
-    status = DiagnosticStatus(level=bytes([level]), name=name, message=message, hardware_id=hardware_id,
-                              values=[KeyValue(key=k, value=v) for k, v in values.items()])
-    msg = DiagnosticArray(status=[status])
-    msg.header.stamp = to_stamp(max(t_s, 0.0))
-    return msg
+    stamp = to_stamp(max(t_s, 0.0))
+    return cdr.DiagnosticArrayFields(stamp.sec, stamp.nanosec, "",
+                                     (cdr.StatusFields(level, name, message, hardware_id, tuple(values.items())),))
+
+
+def diagnostics_msg(*args, **kwargs) -> DiagnosticArray:
+    """The DiagnosticArray message of ``diagnostics_fields(*args, **kwargs)``."""
+    return diagnostic_array_msg(diagnostics_fields(*args, **kwargs))
+
+
+def diagnostics_bytes(*args, **kwargs) -> bytes:
+    """``diagnostics_msg(*args, **kwargs)`` serialized (CDR), built without the message objects
+    (each policy node reports once a second: a fifth of the cost)."""
+    return cdr.diagnostic_array_bytes(diagnostics_fields(*args, **kwargs))
 
 
 # --- outcomes ----------------------------------------------------------------------------------

@@ -535,7 +535,7 @@ class PolicyNode(Node):
     def publish_health(self) -> None:
         """This UAV's navigation status on /diagnostics (link, outcome, peers, decision latency)."""
         report = self.health.report(self.now_s(), self.own_outcome, self.decider.variant, self.sinr_fallback)
-        self.diagnostics_pub.publish(conversions.diagnostics_msg(
+        self.diagnostics_pub.publish(conversions.diagnostics_bytes(
             self.now_s(), f"{self.ns}/navigation", self.ns, report.level, report.message, report.values))
 
     def restart(self) -> None:
