@@ -37,8 +37,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from uav_bringup.plan import (BACKENDS, CPU_AFFINITIES, SCHEDULING, LaunchConfig, NodeSpec, PlanError,
-                              available_cpus, parse_assignment, plan)
+from uav_bringup.plan import (BACKENDS, CPU_AFFINITIES, LaunchConfig, NodeSpec, PlanError, available_cpus,
+                              parse_assignment, plan)
 
 ROOT = Path(__file__).resolve().parents[1]
 DOMAIN_RANGE = range(100, 230)
@@ -139,20 +139,14 @@ def _die_with_parent() -> None:
         pass
 
 
-def _child_setup(cpus: tuple[int, ...], batch: bool = False):
-    """preexec_fn of a child: dies with the launcher, runs on ``cpus`` (all if empty; a CPU gone
-    offline since the plan was made leaves it unpinned rather than unstarted) and, with
-    ``batch``, under SCHED_BATCH (any user may choose it; a kernel without it leaves the default)."""
+def _child_setup(cpus: tuple[int, ...]):
+    """preexec_fn of a child: dies with the launcher, and runs on ``cpus`` (all if empty; a CPU
+    gone offline since the plan was made leaves it unpinned rather than unstarted)."""
     def setup() -> None:
         _die_with_parent()
         if cpus:
             try:
                 os.sched_setaffinity(0, cpus)
-            except OSError:
-                pass
-        if batch:
-            try:
-                os.sched_setscheduler(0, os.SCHED_BATCH, os.sched_param(0))
             except OSError:
                 pass
     return setup
@@ -171,7 +165,6 @@ class Child:
     restarts: list[tuple[float, int]] = field(default_factory=list)  # (wall s into the run, exit)
     killed: bool = False  # it did not stop when asked and was SIGKILLed
     cpus: tuple[int, ...] = ()  # its CPU affinity (the plan's NodeSpec.cpus); () = any
-    batch: bool = False  # it runs under SCHED_BATCH (the plan's NodeSpec.batch)
 
     def start(self, env: dict, cwd: Path) -> None:
         self.log.parent.mkdir(parents=True, exist_ok=True)
@@ -180,7 +173,7 @@ class Child:
         out.flush()
         self.proc = subprocess.Popen(self.cmd, stdout=out, stderr=subprocess.STDOUT, env=env,
                                      cwd=str(cwd), start_new_session=True,
-                                     preexec_fn=_child_setup(self.cpus, self.batch))
+                                     preexec_fn=_child_setup(self.cpus))
         out.close()
 
     def restart(self, env: dict, cwd: Path, at_s: float) -> None:
@@ -245,9 +238,6 @@ def build_parser() -> argparse.ArgumentParser:
                    help="pin processes to this launcher's CPUs in turn: all (every process, in start "
                         "order), policies (the policy processes; the rest float), none, or auto "
                         "(default: all with one process per policy node, policies with --container)")
-    p.add_argument("--scheduling", choices=SCHEDULING, default="batch",
-                   help="Linux scheduling class of every process: batch (SCHED_BATCH, default: a "
-                        "woken process does not preempt the running one) or normal")
     p.add_argument("--params-file", default="", help="ROS parameters file passed to every node")
     p.add_argument("--sim-param", action="append", default=[], metavar="NAME:=VALUE",
                    help="extra sim_world_node parameter (repeatable)")
@@ -292,7 +282,7 @@ def launch_config(args: argparse.Namespace, run_dir: Path) -> LaunchConfig:
         case=args.case, lockstep=args.lockstep, rate_hz=args.rate_hz,
         cmd_timeout=args.cmd_timeout, online_sinr_learning=args.online_sinr_learning,
         container=args.container, executor=args.executor, cpu_affinity=args.cpu_affinity,
-        cpus=available_cpus(), scheduling=args.scheduling, params_file=args.params_file,
+        cpus=available_cpus(), params_file=args.params_file,
         sim_params=dict(parse_assignment(a) for a in args.sim_param),
         policy_params=dict(parse_assignment(a) for a in args.policy_param),
         cellular=not args.no_cellular, record=args.record, record_topics=args.record_topics,
@@ -305,7 +295,7 @@ def stack(args: argparse.Namespace, run_dir: Path, use_ros2: bool | None = None)
     """The children of one run, in start order (the launch plan as command lines)."""
     specs = plan(launch_config(args, run_dir))
     return [Child(spec.name, spec_command(spec, use_ros2), run_dir / "logs" / f"{spec.name}.log",
-                  spec.respawn, cpus=spec.cpus, batch=spec.batch) for spec in specs]
+                  spec.respawn, cpus=spec.cpus) for spec in specs]
 
 
 def run(args: argparse.Namespace, on_started=None) -> int:

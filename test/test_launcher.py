@@ -16,7 +16,7 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import fields, replace
+from dataclasses import fields
 from pathlib import Path
 
 import pytest
@@ -79,30 +79,9 @@ def test_processes_are_pinned_to_the_cpus_in_turn():
     # nothing to deal over one CPU; "none" leaves every process to the OS
     for config in (LaunchConfig(uavs=3, cpus=(1,)), LaunchConfig(uavs=3, cpus=(0, 1), cpu_affinity="none")):
         assert set(_cpus(plan(config)).values()) == {()}
-    # sim.launch.py pins a node (and sets its scheduling class) through launch_ros's prefix
-    assert launch_node_kwargs(plan(LaunchConfig(uavs=2, cpus=(0, 1)))[-1])["prefix"] == \
-        "chrt --batch 0 taskset -c 1"
-    assert launch_node_kwargs(plan(LaunchConfig(uavs=2, cpus=(0, 1), scheduling="normal"))[-1])["prefix"] == \
-        "taskset -c 1"
-    assert "prefix" not in launch_node_kwargs(plan(LaunchConfig(uavs=2, cpu_affinity="none",
-                                                                scheduling="normal"))[-1])
-
-
-def test_every_process_runs_under_sched_batch_unless_told_normal():
-    for config in (LaunchConfig(uavs=3), LaunchConfig(uavs=5, container=2, record="bag"),
-                   LaunchConfig(uavs=2, backend="mavlink")):
-        assert all(spec.batch for spec in plan(config))
-        assert not any(spec.batch for spec in plan(replace(config, scheduling="normal")))
-
-
-def test_a_child_runs_in_the_scheduling_class_its_spec_names(tmp_path):
-    probe = "import os; print('policy', os.sched_getscheduler(0))"
-    for batch, policy in ((True, os.SCHED_BATCH), (False, os.SCHED_OTHER)):
-        log = tmp_path / f"probe-{batch}.log"
-        child = launch_sim.Child("probe", [sys.executable, "-c", probe], log, batch=batch)
-        child.start(dict(os.environ), tmp_path)
-        assert child.proc.wait(30) == 0
-        assert f"policy {policy}" in log.read_text()
+    # sim.launch.py pins a node through launch_ros's prefix
+    assert launch_node_kwargs(plan(LaunchConfig(uavs=2, cpus=(0, 1)))[-1])["prefix"] == "taskset -c 1"
+    assert "prefix" not in launch_node_kwargs(plan(LaunchConfig(uavs=2, cpu_affinity="none"))[-1])
 
 
 def test_a_child_runs_on_the_cpus_its_spec_names(tmp_path):
@@ -131,8 +110,7 @@ def test_parameter_values_render_as_rcl_reads_them():
     (LaunchConfig(uavs=2, rate_hz=0.0), "rate_hz"), (LaunchConfig(uavs=2, backend="gazebo"), "backend"),
     (LaunchConfig(uavs=2, backend="mavlink", lockstep=True), "lockstep"),
     (LaunchConfig(uavs=2, vehicle_urls=("udp:1",)), "vehicle_urls"),
-    (LaunchConfig(uavs=2, cpu_affinity="spread"), "cpu_affinity"),
-    (LaunchConfig(uavs=2, scheduling="fifo"), "scheduling")])
+    (LaunchConfig(uavs=2, cpu_affinity="spread"), "cpu_affinity")])
 def test_bad_configurations_name_the_argument(config, message):
     with pytest.raises(PlanError, match=message):
         plan(config)
@@ -143,8 +121,6 @@ def test_launch_arguments_map_onto_the_plan_configuration():
     defaults = config_from_launch_arguments({})
     assert defaults.uavs == 3 and defaults.respawn and not defaults.lockstep
     assert defaults.cpu_affinity == "auto" and defaults.cpus == tuple(sorted(os.sched_getaffinity(0)))
-    assert defaults.scheduling == "batch"
-    assert config_from_launch_arguments({"scheduling": "normal"}).scheduling == "normal"
     config = config_from_launch_arguments({"uavs": "4", "lockstep": "true", "container": "2",
                                            "vehicle_urls": "udp:a, udp:b,udp:c,udp:d"})
     assert (config.uavs, config.lockstep, config.container) == (4, True, 2)

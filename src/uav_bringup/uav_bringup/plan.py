@@ -26,13 +26,6 @@ none; ``auto`` is ``all`` with one process per policy node and ``policies`` with
 (docs/performance.md, "Processes pinned to the CPUs")."""
 
 
-SCHEDULING = ("batch", "normal")
-"""Linux scheduling class of every process the launcher starts: ``batch`` (SCHED_BATCH: a woken
-process waits for the running one to block or use up its slice instead of preempting it, so
-each process does its step's work unbroken) or ``normal`` (SCHED_OTHER, the default of Linux)
-(docs/performance.md, "Subnormal weights, and processes that do not preempt each other")."""
-
-
 class PlanError(ValueError):
     """A launch configuration that cannot be run (the message names the argument)."""
 
@@ -58,7 +51,6 @@ class LaunchConfig:
     cpu_affinity: str = "auto"
     cpus: tuple[int, ...] = ()
     """The CPUs ``cpu_affinity`` deals processes over (the launcher's own: its affinity)."""
-    scheduling: str = "batch"
     params_file: str = ""
     sim_params: dict = field(default_factory=dict)
     policy_params: dict = field(default_factory=dict)
@@ -88,8 +80,6 @@ class LaunchConfig:
         if self.cpu_affinity not in CPU_AFFINITIES:
             raise PlanError(f"cpu_affinity must be one of {', '.join(CPU_AFFINITIES)}, "
                             f"got {self.cpu_affinity!r}")
-        if self.scheduling not in SCHEDULING:
-            raise PlanError(f"scheduling must be one of {', '.join(SCHEDULING)}, got {self.scheduling!r}")
         if self.backend not in BACKENDS:
             raise PlanError(f"backend must be one of {', '.join(BACKENDS)}, got {self.backend!r}")
         if self.backend == "mavlink" and self.lockstep:
@@ -113,8 +103,6 @@ class NodeSpec:
     respawn: bool = False
     cpus: tuple[int, ...] = ()
     """CPUs the process may run on (its affinity, inherited by every thread); () = any."""
-    batch: bool = False
-    """The process (every thread) runs under SCHED_BATCH (``SCHEDULING``)."""
 
     def ros_args(self) -> list[str]:
         """Everything after the executable on a command line (``--ros-args ...`` for nodes)."""
@@ -173,10 +161,8 @@ def launch_node_kwargs(spec: NodeSpec) -> dict:
         kwargs["namespace"] = spec.namespace
     if spec.arguments:
         kwargs["arguments"] = list(spec.arguments)
-    prefix = (["chrt --batch 0"] if spec.batch else []) + (
-        [f"taskset -c {','.join(map(str, spec.cpus))}"] if spec.cpus else [])
-    if prefix:
-        kwargs["prefix"] = " ".join(prefix)
+    if spec.cpus:
+        kwargs["prefix"] = f"taskset -c {','.join(map(str, spec.cpus))}"
     return kwargs
 
 
@@ -192,7 +178,6 @@ LAUNCH_ARGUMENTS: dict[str, tuple[str, str]] = {
     "container": ("0", "policy nodes per process (0: one process each)"),
     "executor": ("events", "rclpy executor: events or single"),
     "cpu_affinity": ("auto", "processes pinned to the CPUs in turn: auto, all, policies or none"),
-    "scheduling": ("batch", "Linux scheduling class of every process: batch (SCHED_BATCH) or normal"),
     "params_file": ("", "ROS parameters file for every node (e.g. config/stack.params.yaml)"),
     "cellular": ("true", "start the cellular node"),
     "record": ("", "record every topic into a rosbag2 (MCAP) bag in this directory"),
@@ -225,7 +210,6 @@ def config_from_launch_arguments(values: dict[str, str]) -> LaunchConfig:
     urls = tuple(u.strip() for u in v["vehicle_urls"].split(",") if u.strip())
     return LaunchConfig(scenario=v["scenario"], policy=v["policy"], model=v["model"], case=v["case"],
                         executor=v["executor"], cpu_affinity=v["cpu_affinity"], cpus=available_cpus(),
-                        scheduling=v["scheduling"],
                         params_file=v["params_file"], record=v["record"],
                         backend=v["backend"], vehicle_urls=urls, run_record=v["run_record"],
                         **numbers, **flags)
@@ -320,7 +304,7 @@ def plan(config: LaunchConfig) -> list[NodeSpec]:
             specs.append(NodeSpec(f"policy_uav{i}", "uav_nav_policy", "policy_node",
                                   namespace=topics.uav_ns(i), parameters=dict(policy),
                                   params_files=files, respawn=config.respawn))
-    return [replace(spec, batch=config.scheduling == "batch") for spec in pin_to_cpus(specs, config)]
+    return pin_to_cpus(specs, config)
 
 
 def mavlink_backend(config: LaunchConfig, common: dict, files: tuple[str, ...]) -> list[NodeSpec]:
