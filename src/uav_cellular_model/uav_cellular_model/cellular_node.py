@@ -7,9 +7,9 @@ UAV it finds in the ROS graph (topics ``/uav<i>/odom``) it publishes ``/uav<i>/s
 odometry message: the SINR measured at that position and stamp (mean of N_m Rayleigh-faded draws,
 ``RadioModel.measure_uavs``), seeded by the episode ``seed`` and the step ``round(stamp / Δt)``,
 which reproduces exactly what the core world measures. The UAVs of one stamp are measured together
-(a fifth of the cost of one by one), as soon as every UAV heard at the stamp before has reported
-it (at the first stamp: every UAV found in the graph), or ``batch_timeout`` after the first did. A re-sent odometry stamp gets the same message again.
-Bad odometry is logged (throttled) and ignored.
+(a fifth of the cost of one by one), as soon as every UAV heard at the stamp before (at the first
+stamp: every UAV found in the graph) has reported it, or ``batch_timeout`` after the first did. A
+re-sent odometry stamp gets the same message again. Bad odometry is logged (throttled) and ignored.
 """
 
 from __future__ import annotations

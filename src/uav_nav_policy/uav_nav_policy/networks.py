@@ -94,7 +94,7 @@ def flush_subnormal(weights: np.ndarray) -> np.ndarray:
     times slower (the shipped value network's first layer: 187 us a forward pass against 5 us).
     Each such weight's product is below half an ulp of any sum it joins, so the outputs are the
     same bit for bit (``test_learning.py`` checks it on flown observations)."""
-    out = np.ascontiguousarray(weights).copy()
+    out = np.array(weights, order="C", copy=True)
     out[np.abs(out) < np.finfo(out.dtype).tiny] = 0.0
     return out
 
