@@ -1,7 +1,7 @@
 """The cellular node measures the UAVs of one odometry stamp together (at the first stamp, every
 UAV it found), each exactly as ``RadioModel.measure_uav`` measures it alone, and never waits
-longer than ``batch_timeout`` for a UAV that stopped reporting (in process: odometry fed to the raw-subscription callback, the SINR
-messages captured as the bytes sent)."""
+longer than ``batch_timeout`` for a UAV that stopped reporting (in process: odometry fed to the
+raw-subscription callback, the SINR messages captured as the bytes sent)."""
 
 from __future__ import annotations
 

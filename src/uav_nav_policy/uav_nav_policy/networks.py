@@ -91,7 +91,7 @@ def forward_numpy(net: nn.Sequential, x: np.ndarray) -> np.ndarray:
 def flush_subnormal(weights: np.ndarray) -> np.ndarray:
     """A contiguous copy with the subnormal values set to zero. Weight decay leaves the weights of
     inputs that never vary (standardised to 0) subnormal, and x86 multiplies subnormals some 35
-    times slower (the shipped value network's first layer: 187 us a forward pass against 5 us).
+    times slower (the shipped value network's first-layer product on 92 rows: 187 us against 5 us).
     Each such weight's product is below half an ulp of any sum it joins, so the outputs are the
     same bit for bit (``test_learning.py`` checks it on flown observations)."""
     out = np.array(weights, order="C", copy=True)
