@@ -214,3 +214,31 @@ def test_decider_falls_back_loudly():
     assert d.variant == "hold" and d.policy is None and "holding" in errors[0]
     d = Decider("straight", None, sc, report=errors.append)
     assert d.variant == "straight" and d.error is None
+
+
+def test_graph_scans_slow_down_while_nothing_changes_and_speed_up_on_news():
+    """ScanBackoff: a scan every tick while scans find something, then 1, 2, 4 (the cap) ticks
+    of 0.5 s apart while they find nothing; news brings the next scan back to the next tick."""
+    from uav_msgs_py.node_main import ScanBackoff
+
+    now = [0.0]
+    scans = ScanBackoff(0.5, 2.0, clock=lambda: now[0])
+
+    def ticks_until_due() -> int:
+        for tick in range(1, 20):
+            now[0] += 0.5 + (0.002 if tick % 2 else -0.002)  # a timer's jitter either way
+            if scans.due():
+                return tick
+        raise AssertionError("never due")
+
+    assert scans.due()
+    scans.scanned(changed=True)
+    assert ticks_until_due() == 1
+    gaps = []
+    for _ in range(4):
+        scans.scanned(changed=False)
+        gaps.append(ticks_until_due())
+    assert gaps == [2, 4, 4, 4]
+    scans.scanned(changed=True)
+    assert ticks_until_due() == 1
+    assert ScanBackoff(1.0, 0.5).max_period_s == 1.0  # a cap below the period is the period

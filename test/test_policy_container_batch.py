@@ -12,6 +12,7 @@ from rclpy.node import Node
 
 from ros_support import Domain
 from uav_msgs_py import cdr, conversions, topics
+from uav_msgs_py.node_main import ScanBackoff
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.scenario import load_scenario
 from uav_nav_policy import rltcw
@@ -91,7 +92,7 @@ def test_container_runs_one_batch_once_no_hosted_node_owes_the_stamp():
                args=["--ros-args", "-p", "variant:=rltcw-sp", "-p", f"fleet_size:={agents}"])
     try:
         host = Node("policy_container", context=context)
-        hub, batch = InputHub(host, 10.0), DecisionBatch(host, 10.0)
+        hub, batch = InputHub(host, ScanBackoff(10.0, 10.0)), DecisionBatch(host, 10.0)
         nodes = [PolicyNode(namespace=f"/uav{i}", input_hub=hub, batcher=batch, context=context)
                  for i in range(hosted)]
         sent: dict[int, list] = {}
@@ -149,7 +150,7 @@ def test_container_parses_the_outcomes_table_once_for_every_hosted_node(monkeypa
     rclpy.init(context=context, domain_id=domain.id, args=["--ros-args", "-p", "variant:=orca"])
     try:
         host = Node("policy_container", context=context)
-        hub = InputHub(host, 10.0)
+        hub = InputHub(host, ScanBackoff(10.0, 10.0))
         nodes = [PolicyNode(namespace=f"/uav{i}", input_hub=hub, context=context) for i in range(3)]
         for node in nodes:
             node.now_s = lambda: 5.0

@@ -36,6 +36,7 @@
     max_future: 1.0            # s: odometry stamped further ahead of the node clock is refused
     max_age: 2.0               # s: older odometry is refused
     discovery_period: 0.5      # wall s between ROS graph scans for UAVs
+    discovery_period_max: 4.0  # wall s the scans slow down to while they find no new UAV
     batch_timeout: 0.02        # wall s a stamp's first odometry waits for the other UAVs' (measured together)
 
 /**/policy_node:
@@ -52,6 +53,7 @@
     max_future: 1.0            # s: stamps further ahead of the node clock are refused
     max_age: 2.0               # s: older stamps are refused
     discovery_period: 0.5      # wall s between ROS graph scans for peers
+    discovery_period_max: 4.0  # wall s the scans slow down to while they find no new peer
     diagnostics_period: 1.0    # wall s between /diagnostics reports
     torch_threads: 1
     # sensing_range_m defaults to the scenario's sensing range

@@ -26,7 +26,8 @@ from rclpy.node import Node
 from visualization_msgs.msg import Marker, MarkerArray
 
 from uav_msgs_py import conversions, frames, params, qos, topics
-from uav_msgs_py.node_main import clock_now_s, declare_executor, run_nodes, uav_odometry_topics
+from uav_msgs_py.node_main import (clock_now_s, declare_executor, declare_scan_backoff, run_nodes,
+                                   uav_odometry_topics)
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.scenario import Scenario, ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
@@ -89,8 +90,7 @@ class CellularNode(Node):
         self.max_future = params.declare(self, "max_future", 1.0, "s ahead of the node clock",
                                          params.positive)
         self.max_age = params.declare(self, "max_age", 2.0, "s behind the node clock", params.positive)
-        discovery_period = params.declare(self, "discovery_period", 0.5, "wall s between graph scans",
-                                          params.positive)
+        self.scans = declare_scan_backoff(self, 0.5, "UAVs")
         batch_timeout = params.declare(self, "batch_timeout", 0.02, "wall s the first odometry of a "
                                        "stamp waits for the other UAVs' before they are measured",
                                        params.positive)
@@ -116,15 +116,18 @@ class CellularNode(Node):
         self.create_publisher(OccupancyGrid, topics.COVERAGE, qos.LATCHED).publish(
             coverage_grid(self.scenario, 0.0, resolution))
         self.origins = OdomOrigins(self, self.throttle)
-        self.create_timer(discovery_period, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_timer(self.scans.period_s, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.discover()
         log.info(f"{self.scenario.name}: {len(self.gbs_xy)} active GBSs, seed {self.seed}, "
                  f"N_m = {r.measurements}")
 
     def discover(self) -> None:
-        for j, topic in uav_odometry_topics(self).items():
-            if j in self.sinr_pub:
-                continue
+        """Measure every UAV whose odometry topic is in the graph, when a scan is due."""
+        if not self.scans.due():
+            return
+        found = {j: topic for j, topic in uav_odometry_topics(self).items() if j not in self.sinr_pub}
+        self.scans.scanned(changed=bool(found) or not self.sinr_pub)
+        for j, topic in found.items():
             self.sinr_pub[j] = self.create_publisher(DiagnosticArray, topics.uav_topic(j, topics.SINR),
                                                      qos.SENSOR_PUB)
             self.origins.watch(j)

@@ -203,3 +203,45 @@ def uav_odometry_topics(node: Node) -> dict[int, str]:
 
     names = [name for name, types in node.get_topic_names_and_types() if ODOMETRY_TYPE in types]
     return topics.uav_topics_in(names, topics.ODOM)
+
+
+class ScanBackoff:
+    """When a node scans the ROS graph again: every ``period_s`` while scans find something new,
+    then at an interval that doubles up to ``max_period_s`` while they find nothing. A scan
+    (``get_topic_names_and_types``) costs a policy node 0.4-0.7 ms of CPU; at a fixed 0.5 s eight
+    of them and the cellular node spent about 1 ms of every 0.1 s control cycle re-reading a
+    settled fleet. The node's timer ticks every ``period_s`` and asks ``due()``."""
+
+    def __init__(self, period_s: float, max_period_s: float,
+                 clock: Callable[[], float] = time.monotonic):
+        self.period_s = period_s
+        self.max_period_s = max(max_period_s, period_s)
+        self.interval_s = period_s
+        self.clock = clock
+        self.next_s = -float("inf")
+
+    def due(self) -> bool:
+        """Whether this tick scans (half a tick early counts: the timer's own jitter)."""
+        return self.clock() >= self.next_s - self.period_s / 2
+
+    def scanned(self, changed: bool) -> None:
+        """A scan ran; ``changed``: it found something new (or the node still has nothing)."""
+        self.interval_s = self.period_s if changed else min(2 * self.interval_s, self.max_period_s)
+        self.next_s = self.clock() + self.interval_s
+
+
+def declare_scan_backoff(node: Node, period_s: float, what: str) -> ScanBackoff:
+    """Declare ``discovery_period`` and ``discovery_period_max`` on ``node`` (scans for ``what``)."""
+    from uav_msgs_py import params
+
+    period = params.declare(node, "discovery_period", period_s,
+                            f"wall s between ROS graph scans for {what} while the graph changes",
+                            params.positive)
+    longest = params.declare(node, "discovery_period_max", DISCOVERY_PERIOD_MAX_S,
+                             "wall s the scans slow down to while they find nothing new",
+                             params.positive)
+    return ScanBackoff(period, longest)
+
+
+DISCOVERY_PERIOD_MAX_S = 4.0
+"""A UAV that joins a settled fleet is found within this long (the scans speed up again then)."""

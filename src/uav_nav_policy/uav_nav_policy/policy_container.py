@@ -32,7 +32,8 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from uav_msgs_py import params, qos, topics
-from uav_msgs_py.node_main import declare_executor, run_nodes, uav_odometry_topics
+from uav_msgs_py.node_main import (ScanBackoff, declare_executor, declare_scan_backoff, run_nodes,
+                                   uav_odometry_topics)
 from uav_msgs_py.observation import Observation, split_rows
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.validation import Throttle
@@ -52,33 +53,38 @@ class InputHub:
     """One subscription per UAV odometry topic, and one to the outcomes table, in the process,
     fanned out to the hosted nodes."""
 
-    def __init__(self, host: Node, discovery_period: float):
+    def __init__(self, host: Node, scans: ScanBackoff):
         self.host = host
+        self.scans = scans
         self.nodes: dict[int, PolicyNode] = {}
         self.subs: dict[int, object] = {}
         self.throttle = Throttle(host.get_logger().warning)
         host.throttle = self.throttle  # run_nodes logs each node's refusal counts at exit
         self.origins = OdomOrigins(host, self.throttle)
-        host.create_timer(discovery_period, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        host.create_timer(scans.period_s, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
         host.create_subscription(DiagnosticArray, topics.OUTCOMES, self.on_outcomes, qos.LATCHED)
 
     def register(self, node: PolicyNode) -> None:
         self.nodes[node.own_id] = node
 
     def discover(self) -> None:
+        """Subscribe to every UAV odometry topic in the graph when a scan is due, and to every
+        hosted UAV's own even before it appears."""
+        for node in self.nodes.values():
+            node.refresh_sinr_source()
+        if not self.scans.due():
+            return
         wanted = uav_odometry_topics(self.host)
-        for i in self.nodes:  # every hosted UAV's own odometry, even before it appears
+        for i in self.nodes:
             wanted.setdefault(i, topics.uav_topic(i, topics.ODOM))
-        for j, topic in wanted.items():
-            if j in self.subs:
-                continue
+        found = {j: topic for j, topic in wanted.items() if j not in self.subs}
+        self.scans.scanned(changed=bool(found) or len(self.subs) <= len(self.nodes))
+        for j, topic in found.items():
             self.subs[j] = self.host.create_subscription(
                 Odometry, topic, lambda msg, j=j: self.on_odom(j, msg), qos.SENSOR_SUB, raw=True)
             self.origins.watch(j)
             for node in self.nodes.values():
                 node.view.add_known(j)
-        for node in self.nodes.values():
-            node.refresh_sinr_source()
 
     def on_outcomes(self, msg: DiagnosticArray) -> None:
         """Parse the table once; every hosted node applies it (each keeps its own newest stamp)."""
@@ -162,12 +168,11 @@ def main(argv: list[str] | None = None) -> int:
         host = Node("policy_container")
         ids = params.declare(host, "uavs", [0], "UAV indices to host (one policy node each)", _uav_list,
                              fatal=True)
-        period = params.declare(host, "discovery_period", 0.5, "wall s between ROS graph scans",
-                                params.positive)
+        scans = declare_scan_backoff(host, 0.5, "UAVs")
         window = params.declare(host, "batch_window", 0.01, "wall s a ready decision waits for the "
                                 "other hosted nodes' to run batched with them", params.positive)
         declare_executor(host)
-        hub = InputHub(host, period)
+        hub = InputHub(host, scans)
         batch = DecisionBatch(host, window)
         nodes: list[Node] = [host] + [PolicyNode(namespace=f"/uav{i}", input_hub=hub, batcher=batch)
                                       for i in ids]

@@ -36,7 +36,8 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from uav_msgs_py import conversions, frames, params, qos, topics
-from uav_msgs_py.node_main import clock_now_s, declare_executor, run_nodes, uav_odometry_topics
+from uav_msgs_py.node_main import (clock_now_s, declare_executor, declare_scan_backoff, run_nodes,
+                                   uav_odometry_topics)
 from uav_msgs_py.observation import Observation, split_rows
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.scenario import ScenarioError, load_scenario
@@ -155,8 +156,7 @@ class PolicyNode(Node):
         self.max_age = params.declare(self, "max_age", 2.0,
                                       "s: stamps older than this (node clock) are refused",
                                       params.positive)
-        discovery_period = params.declare(self, "discovery_period", 0.5,
-                                          "wall s between ROS graph scans for peers", params.positive)
+        self.scans = declare_scan_backoff(self, 0.5, "peers")
         diagnostics_period = params.declare(self, "diagnostics_period", 1.0,
                                             f"wall s between {topics.DIAGNOSTICS} reports", params.positive)
         self.odom_timeout = params.declare(self, "odom_timeout", 2.0,
@@ -211,7 +211,7 @@ class PolicyNode(Node):
             self.origins.watch(own)
             self.create_subscription(Odometry, topics.uav_topic(own, topics.ODOM), self.on_own_odom,
                                      qos.SENSOR_SUB, raw=True)
-            self.create_timer(discovery_period, self.discover, clock=wall)
+            self.create_timer(self.scans.period_s, self.discover, clock=wall)
             self.discover()
         else:
             input_hub.register(self)
@@ -277,17 +277,21 @@ class PolicyNode(Node):
 
     # --- discovery ---------------------------------------------------------------------------
     def discover(self) -> None:
-        """Subscribe to every UAV odometry topic in the graph (skipped when a hub feeds us)."""
-        for j, topic in uav_odometry_topics(self).items():
-            if j == self.own_id or j in self.peer_subs:
-                continue
+        """Subscribe to every UAV odometry topic in the graph when a scan is due (skipped when a
+        hub feeds us); whether the SINR has a publisher is checked on every tick."""
+        self.refresh_sinr_source()
+        if not self.scans.due():
+            return
+        found = {j: topic for j, topic in uav_odometry_topics(self).items()
+                 if j != self.own_id and j not in self.peer_subs}
+        self.scans.scanned(changed=bool(found) or not self.peer_subs)
+        for j, topic in found.items():
             ns = topics.uav_ns(j)
             self.peer_subs[j] = self.create_subscription(
                 Odometry, topic, lambda msg, j=j, ns=ns: self.on_peer_odom(j, ns, msg), qos.SENSOR_SUB,
                 raw=True)
             self.origins.watch(j)
             self.view.add_known(j)
-        self.refresh_sinr_source()
 
     def refresh_sinr_source(self) -> None:
         self.view.sinr_expected = self.wait_for_sinr and self.count_publishers(self.sinr_topic) > 0
