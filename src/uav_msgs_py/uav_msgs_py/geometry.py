@@ -18,17 +18,18 @@ def wrap_angle(angle: np.ndarray) -> np.ndarray:
 
 
 def planar_dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Element-wise dot product of planar vectors (..., 2): two products and one sum, which numpy
-    runs over whole arrays (a two-term einsum loops over each vector; same values)."""
-    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]
+    """Element-wise dot product of planar vectors (..., 2): the products in one pass, then one sum,
+    which numpy runs over whole arrays (a two-term einsum loops over each vector; same values)."""
+    product = a * b
+    return product[..., 0] + product[..., 1]
 
 
 def min_distance_in_step(rel_pos: np.ndarray, rel_vel: np.ndarray, duration: float) -> np.ndarray:
     """Minimum of |rel_pos + rel_vel * tau| over tau in [0, duration], element-wise over (..., 2)."""
     vv = planar_dot(rel_vel, rel_vel)
     pv = planar_dot(rel_pos, rel_vel)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        tau = np.where(vv > 1e-12, np.clip(-pv / vv, 0.0, duration), 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):  # .clip: np.clip's kernel, less wrapper
+        tau = np.where(vv > 1e-12, (-pv / vv).clip(0.0, duration), 0.0)
     closest = rel_pos + rel_vel * tau[..., None]
     return np.sqrt(planar_dot(closest, closest))
 

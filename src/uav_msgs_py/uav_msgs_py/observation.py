@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields, replace
 from functools import lru_cache
-from typing import Iterable, Sequence
+from typing import Sequence
 
 import numpy as np
 
@@ -53,11 +53,10 @@ ROW_FIELDS = tuple(f.name for f in fields(Observation) if f.name not in ("step",
 """The fields with episode rows (axis 0); ``step`` and ``time_s`` are one scalar for all rows."""
 
 
-def stack_rows(observations: Sequence[Observation], names: Iterable[str] = ROW_FIELDS) -> Observation:
-    """The first observation with the ``names`` fields' episode rows of all of them, in order
-    (a caller that reads only some fields stacks only those; the others keep the first's)."""
+def stack_rows(observations: Sequence[Observation]) -> Observation:
+    """One observation with the episode rows of all of them, in order."""
     return replace(observations[0], **{name: np.concatenate([getattr(o, name) for o in observations])
-                                       for name in names})
+                                       for name in ROW_FIELDS})
 
 
 def split_rows(obs: Observation) -> list[Observation]:

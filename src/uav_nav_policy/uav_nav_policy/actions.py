@@ -8,6 +8,7 @@ Size: speeds x headings + 1 (5 x 9 + 1 = 46 by default).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -29,18 +30,22 @@ class ActionSpace:
     def size(self) -> int:
         return len(self.speed_fractions) * len(self.heading_offsets) + 1
 
+    @cached_property
+    def _arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Heading offsets (H,), speed fractions (S,) and, for each action, the column of
+        [heading + offsets, heading] it leaves the UAV in (built once: every decision asks)."""
+        offsets, fractions = np.asarray(self.heading_offsets), np.asarray(self.speed_fractions)
+        column = np.append(np.tile(np.arange(offsets.size), fractions.size), offsets.size)
+        return offsets, fractions, column
+
     def candidates(self, heading: np.ndarray, max_speed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Candidate world velocities (..., A, 2) and the headings (..., A) they leave the UAV in."""
-        offsets = np.asarray(self.heading_offsets)
-        fractions = np.asarray(self.speed_fractions)
+        offsets, fractions, column = self._arrays
         angles = heading[..., None] + offsets                                  # (..., H)
         speed = max_speed[..., None] * fractions                               # (..., S)
         lead, moving = heading.shape, fractions.size * offsets.size
         velocity = np.zeros(lead + (moving + 1, 2))  # the last row: the stop
         velocity[..., :moving, 0] = (speed[..., :, None] * np.cos(angles)[..., None, :]).reshape(*lead, moving)
         velocity[..., :moving, 1] = (speed[..., :, None] * np.sin(angles)[..., None, :]).reshape(*lead, moving)
-        new_heading = np.empty(lead + (moving + 1,))
-        every = np.broadcast_to(angles[..., None, :], speed.shape + offsets.shape)  # (..., S, H)
-        new_heading[..., :moving] = every.reshape(*lead, moving)
-        new_heading[..., moving] = heading
+        new_heading = np.concatenate([angles, heading[..., None]], axis=-1)[..., column]
         return velocity, new_heading

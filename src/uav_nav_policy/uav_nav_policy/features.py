@@ -61,10 +61,10 @@ class FeatureLayout:
         return asdict(self)
 
 
-def _rotate(vec: np.ndarray, cos: np.ndarray, sin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The x and y components of world vectors (..., 2) in a frame rotated by the angle (cos, sin)
-    (two arrays: the callers take them apart again, so stacking them would only cost a copy)."""
-    x, y = vec[..., 0], vec[..., 1]
+def _rotate(x: np.ndarray, y: np.ndarray, cos: np.ndarray,
+            sin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The x and y components, in a frame rotated by the angle (cos, sin), of world vectors given
+    as their components (two arrays in and out: stacking them would only cost copies)."""
     return cos * x + sin * y, -sin * x + cos * y
 
 
@@ -73,22 +73,23 @@ def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray | 
     """[d_B, phi_B, theta_B] of the K_n GBSs (..., K, 2) nearest ``position`` (..., 2), nearest first.
 
     Bearings are relative to ``reference`` (..., ) radians, or to the nearest GBS's bearing when
-    None; GBSs are re-sorted by distance here.
+    None; GBSs are re-sorted by distance here (their three features in one gather).
     """
     dx = gbs_xy[..., 0] - position[..., None, 0]
     dy = gbs_xy[..., 1] - position[..., None, 1]
     horizontal = np.hypot(dx, dy)
-    order = np.argsort(horizontal, axis=-1, kind="stable")
-    count = gbs_xy.shape[-2]
+    count = horizontal.shape[-1]
+    order = horizontal.argsort(axis=-1, kind="stable")
     flat = order + row_offsets(order.shape[:-1], count)
-    horizontal, dx, dy = (a.reshape(-1)[flat] for a in (horizontal, dx, dy))
-    dh = layout.altitude_m - layout.gbs_height_m
-    out = np.empty(horizontal.shape + (GBS_FEATURES,))
-    out[..., 0] = np.sqrt(horizontal ** 2 + dh ** 2)
     absolute = np.arctan2(dy, dx)
-    reference = absolute[..., :1] if reference is None else reference[..., None]
-    out[..., 1] = wrap_angle(absolute - reference)
-    out[..., 2] = np.arctan2(dh, horizontal)
+    if reference is None:
+        reference = absolute.take(flat[..., 0])
+    dh = layout.altitude_m - layout.gbs_height_m
+    unsorted = np.empty(horizontal.shape + (GBS_FEATURES,))
+    unsorted[..., 0] = np.sqrt(horizontal ** 2 + dh ** 2)
+    unsorted[..., 1] = wrap_angle(absolute - reference[..., None])
+    unsorted[..., 2] = np.arctan2(dh, horizontal)
+    out = unsorted.reshape(-1, GBS_FEATURES).take(flat, axis=0)
     return out.reshape(*horizontal.shape[:-1], GBS_FEATURES * count)
 
 
@@ -105,35 +106,37 @@ def value_features(position: np.ndarray, heading: np.ndarray,
 
     ``heading`` (...) is the agent's own (after the candidate action).
     Neighbour arrays carry a slot axis (..., J_n[, 2]); GBS positions (..., K_n, 2). Every
-    argument broadcasts against the agents' leading shape (a candidate axis, for instance).
+    argument broadcasts against the agents' leading shape (a candidate axis, for instance), which
+    the neighbours' positions may extend (the lookahead's situations): the features of the agent
+    alone are then computed once for all of them.
     """
     to_goal = goal - position
     d_goal = np.hypot(to_goal[..., 0], to_goal[..., 1])
     goal_angle = np.arctan2(to_goal[..., 1], to_goal[..., 0])
     cos, sin = np.cos(goal_angle), np.sin(goal_angle)
-    lead = d_goal.shape
+    c, s = cos[..., None], sin[..., None]
+    rel_x, rel_y = _rotate(nb_position[..., 0] - position[..., None, 0],
+                           nb_position[..., 1] - position[..., None, 1], c, s)
+    nb_vx, nb_vy = _rotate(nb_velocity[..., 0], nb_velocity[..., 1], c, s)
+    lead = rel_x.shape[:-1]  # the agents' and their neighbours' leading shapes, broadcast
     out = np.empty(lead + (layout.value_size,))
     out[..., 0] = d_goal
     out[..., 1] = max_speed
     out[..., 2] = radius
     out[..., 3] = wrap_angle(heading - goal_angle)
-    c, s = cos[..., None], sin[..., None]
-    rel_x, rel_y = _rotate(nb_position - position[..., None, :], c, s)
-    nb_vx, nb_vy = _rotate(nb_velocity, c, s)
-    dist = np.hypot(rel_x, rel_y)
     pad = PAD_DISTANCE_FACTOR * layout.sensing_range_m
     mask = nb_mask.astype(bool)
-    nb = np.empty(lead + (layout.neighbours, NEIGHBOUR_FEATURES))
+    end = OWN_FEATURES + NEIGHBOUR_FEATURES * layout.neighbours
+    # the neighbour columns of out (a view: splitting its last axis never copies)
+    nb = out[..., OWN_FEATURES:end].reshape(lead + (layout.neighbours, NEIGHBOUR_FEATURES))
     nb[..., 0] = np.where(mask, rel_x, -pad)
     nb[..., 1] = np.where(mask, rel_y, 0.0)
     nb[..., 2] = layout.altitude_m
     nb[..., 3] = np.where(mask, nb_vx, 0.0)
     nb[..., 4] = np.where(mask, nb_vy, 0.0)
     nb[..., 5] = np.where(mask, nb_radius, 0.0)
-    nb[..., 6] = np.where(mask, dist, pad)
+    nb[..., 6] = np.where(mask, np.hypot(rel_x, rel_y), pad)
     nb[..., 7] = mask
-    end = OWN_FEATURES + NEIGHBOUR_FEATURES * layout.neighbours
-    out[..., OWN_FEATURES:end] = nb.reshape(lead + (-1,))
     if layout.include_gbs:
         out[..., end:] = gbs_block(position, gbs_xy, goal_angle, layout)
     return out

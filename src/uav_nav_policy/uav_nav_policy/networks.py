@@ -60,7 +60,7 @@ def forward_numpy(net: nn.Sequential, x: np.ndarray) -> np.ndarray:
     params = net.__dict__.get("_numpy_tensors")
     if params is None:
         params = net.__dict__["_numpy_tensors"] = list(net.parameters()) + list(net.buffers())
-    version = tuple((id(p), p._version) for p in params)  # a deep copy has other tensors
+    version = [(id(p), p._version) for p in params]  # a deep copy has other tensors
     cache = net.__dict__.get("_numpy_cache")
     if cache is None or cache[0] != version:
         layers = []

@@ -31,12 +31,12 @@ something only because the world moves on (a neighbour passes, a check goes by).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from uav_msgs_py.geometry import first_contact_time, min_distance_in_step, velocity_response
-from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation, stack_rows
+from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation
 from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.levels import DISCONNECTED, SinrLevels
 from uav_cellular_model.radio import received_power, serving_sinr
@@ -68,9 +68,6 @@ class Lookahead:
     terminal: np.ndarray   # (B, J, A)
     next_value: np.ndarray  # (B, J, A): V(ŝ'); for the stop action, the best score a step later
     score: np.ndarray      # (B, J, A): R + γ^Δt V(ŝ') (V dropped at terminal candidates)
-
-
-_LOOKAHEAD_ARRAYS = tuple(f.name for f in fields(Lookahead))
 
 
 class TrackerFilter:
@@ -130,6 +127,7 @@ class RltcwPolicy:
         self.actions = ActionSpace.build(np.radians(scenario.uav.max_turn_rate_dps) * self.dt,
                                          self.speeds, self.headings)
         self.levels = SinrLevels(self.model.level_edges_linear)
+        self.level_reward = sinr_reward(np.arange(self.levels.count), self.reward)
         self.discount = self.reward.gamma_per_s ** self.dt
         if self.filter_backend == "filterpy":
             self.filter = TrackerFilter(batch, agents, self.filter_config)
@@ -155,8 +153,9 @@ class RltcwPolicy:
             f.last = np.concatenate([f.last, np.full(f.last.shape[:2] + (extra,), -np.inf)], axis=2)
 
     def level_probabilities(self, position: np.ndarray, gbs_xy: np.ndarray) -> np.ndarray:
-        """P(SINR level) (..., L) at positions (..., 2): the network's softmax (sp), or one-hot on the
-        antenna model's level without fading (aw)."""
+        """P(SINR level) (..., L) at positions (..., 2) given the observed GBSs (..., K, 2), which
+        broadcast against them: the network's softmax (sp), or one-hot on the antenna model's level
+        without fading (aw)."""
         if self.variant == "rltcw-aw":
             power = received_power(position, gbs_xy, self.scenario.radio, self.scenario.uav.altitude_m)
             sinr, _ = serving_sinr(power, self.scenario.radio.noise_power_w)
@@ -180,27 +179,30 @@ class RltcwPolicy:
     def lookahead(self, obs: Observation, v_hat: np.ndarray) -> Lookahead:
         """Score every candidate action of every UAV (Algorithm 2, lines 5-10); stop one step deeper.
 
-        The present and the waited-a-step situations are scored in one batched pass."""
-        batch = obs.shape[0]
+        The present and the waited-a-step situations are scored in one batched pass, as a leading
+        axis of the fields that waiting changes: the others broadcast over it, so what depends on
+        them alone (with τ = 0 the candidates' motion, the UAV's own and GBS features) is computed
+        once."""
         _, hovering = velocity_response(obs.velocity, np.zeros_like(obs.velocity), self.tau, self.dt)
-        waited = replace(obs, velocity=hovering,
-                         neighbour_position=obs.neighbour_position + v_hat * self.dt,
-                         neighbour_velocity=v_hat)
-        both = stack_rows((obs, waited), _LOOKAHEAD_FIELDS)
-        step = np.array([obs.step] * batch + [obs.step + 1] * batch)
-        to_check = self.check_every - step % self.check_every
-        look = self.one_step(both, np.concatenate([v_hat, v_hat]), to_check)
-        now = Lookahead(*(getattr(look, name)[:batch] for name in _LOOKAHEAD_ARRAYS))
-        after = look.score[batch:, ..., :-1].max(axis=-1)
+        both = replace(obs, velocity=np.array([obs.velocity, hovering]),
+                       neighbour_position=np.array([obs.neighbour_position,
+                                                    obs.neighbour_position + v_hat * self.dt]))
+        to_check = self.check_every - np.array([[obs.step], [obs.step + 1]]) % self.check_every
+        look = self.one_step(both, v_hat, to_check)
+        now = Lookahead(look.velocity, look.reward[0], look.terminal[0], look.next_value[0],
+                        look.score[0])
+        after = look.score[1, ..., :-1].max(axis=-1)
         now.score[..., -1] = now.reward[..., -1] + np.where(now.terminal[..., -1], 0.0,
                                                             self.discount * after)
         now.next_value[..., -1] = after
         return now
 
     def one_step(self, obs: Observation, v_hat: np.ndarray, to_check: np.ndarray) -> Lookahead:
-        """R + γ^Δt V(ŝ') of every candidate, each held for one step; ``to_check`` (B,) is the
-        number of steps to the next connectivity check of each episode row. A candidate moves the
-        UAV by the scenario's velocity response from its present velocity (τ = 0: the candidate)."""
+        """R + γ^Δt V(ŝ') of every candidate, each held for one step. Fields of ``obs`` may carry
+        leading axes (the lookahead's situations) over which the others broadcast; ``to_check``
+        (..., B) is the number of steps to the next connectivity check of each episode row. A
+        candidate moves the UAV by the scenario's velocity response from its present velocity
+        (τ = 0: the candidate)."""
         cfg = self.reward
         vel, head = self.actions.candidates(obs.heading, obs.max_speed)
         pos = obs.position[..., None, :]
@@ -220,26 +222,23 @@ class RltcwPolicy:
         reward = collision_reward(gap, cfg)
         reward = np.where(arrived & (gap > 0), cfg.arrival, reward)
         terminal = arrived | (gap <= 0)
-        at_check_now = (to_check == 1)[:, None, None]
+        at_check_now = (to_check == 1)[..., None, None]
         scored = at_check_now | self.project_to_check
         if self.variant in ("rltcw-sp", "rltcw-aw") and scored.any():
             # At a check instant the predicted level is the paper's R_s; before one (optional) the
             # candidate is held until the check and R_s is scored where it would be then.
-            until = self.dt * to_check[:, None, None, None]
+            until = self.dt * to_check[..., None, None, None]
             at_check = pos + velocity_response(own, vel, self.tau, until)[0] * until
-            gbs = np.broadcast_to(obs.gbs_position[..., None, :, :],
-                                  nxt.shape[:-1] + obs.gbs_position.shape[-2:])
-            probs = self.level_probabilities(at_check, gbs)
-            expected = probs @ sinr_reward(np.arange(self.levels.count), cfg)
+            probs = self.level_probabilities(at_check, obs.gbs_position[..., None, :, :])
+            expected = probs @ self.level_reward
             reward = reward + np.where(arrived | ~scored, 0.0, expected)
             terminal |= at_check_now & (probs.argmax(axis=-1) == DISCONNECTED)
         reward = reward + cfg.per_step
-        expand = (slice(None), slice(None), None)
         nb_next = obs.neighbour_position + v_hat * self.dt
         feats = value_features(
             nxt, head, obs.goal[..., None, :], radius, obs.max_speed[..., None],
-            nb_next[expand], v_hat[expand], obs.neighbour_radius[expand],
-            obs.neighbour_mask[expand], obs.gbs_position[expand], self.model.layout)
+            nb_next[..., None, :, :], v_hat[..., None, :, :], obs.neighbour_radius[..., None, :],
+            obs.neighbour_mask[..., None, :], obs.gbs_position[..., None, :, :], self.model.layout)
         next_value = self.values(feats)
         score = reward + np.where(terminal, 0.0, self.discount * next_value)
         return Lookahead(vel, reward, terminal, next_value, score)
@@ -247,11 +246,11 @@ class RltcwPolicy:
     def act(self, obs: Observation) -> np.ndarray:
         v_hat = self.filtered_velocity(obs)
         look = self.lookahead(obs, v_hat)
-        choice = np.argmax(look.score, axis=-1)
+        choice = look.score.argmax(axis=-1)
         if self.epsilon > 0:
             explore = self.rng.random(choice.shape) < self.epsilon
             choice = np.where(explore, self.rng.integers(look.score.shape[-1], size=choice.shape), choice)
-        rows, uavs = np.indices(choice.shape, sparse=True)
+        rows, uavs = np.arange(choice.shape[0])[:, None], np.arange(choice.shape[1])
         command = look.velocity[rows, uavs, choice]
         return np.where(obs.active[..., None], command, 0.0)
 
@@ -261,8 +260,3 @@ class RltcwPolicy:
                               obs.max_speed, obs.neighbour_position, obs.neighbour_velocity,
                               obs.neighbour_radius, obs.neighbour_mask, obs.gbs_position,
                               self.model.layout)
-
-
-_LOOKAHEAD_FIELDS = ("position", "velocity", "heading", "goal", "radius", "max_speed",
-                     "neighbour_position", "neighbour_radius", "neighbour_mask", "gbs_position")
-"""The observation fields ``one_step`` reads: the only ones the lookahead stacks."""

@@ -9,11 +9,21 @@ for all tracks of all rows at once instead of one Python call per track.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from uav_nav_policy.velocity_filter import FilterConfig, NeighbourTracker, _motion_model, measurement_noise
 
 EYE = np.eye(4)
+
+
+@lru_cache(maxsize=8)
+def _measurement_noise(cfg: FilterConfig) -> np.ndarray:
+    """R of ``cfg``, built once and read-only (each batched decision makes a StackedTrackers)."""
+    r = measurement_noise(cfg)
+    r.setflags(write=False)
+    return r
 
 
 class StackedTrackers:
@@ -22,16 +32,17 @@ class StackedTrackers:
     def __init__(self, rows: list[NeighbourTracker], cfg: FilterConfig):
         self.rows = rows
         self.cfg = cfg
-        self.r = measurement_noise(cfg)
+        self.r = _measurement_noise(cfg)
 
     def update(self, ids: np.ndarray, mask: np.ndarray, position: np.ndarray, velocity: np.ndarray,
                stamp_s: float) -> np.ndarray:
         """Fold in the observed slots (B, 1, S); filtered velocities (B, 1, S, 2)."""
         out = np.zeros(mask.shape + (2,))
-        kept, where, steps = [], [], []
+        kept, rows, slots, steps = [], [], [], []
         for b, tracker in enumerate(self.rows):
-            for s in np.flatnonzero(mask[b, 0]):
-                key = int(ids[b, 0, s])
+            row_ids = ids[b, 0].tolist()
+            for s in mask[b, 0].nonzero()[0].tolist():
+                key = row_ids[s]
                 track = tracker.continued(key, stamp_s)
                 if track is None:
                     kf = tracker._new(position[b, 0, s], velocity[b, 0, s])
@@ -39,29 +50,30 @@ class StackedTrackers:
                 else:
                     kf = track[0]
                     kept.append(kf)
-                    where.append((b, s))
+                    rows.append(b)
+                    slots.append(s)
                     steps.append(stamp_s - track[1])
                 tracker.tracks[key] = (kf, stamp_s)
         if kept:
-            self._correct(kept, where, np.array(steps), position, velocity, out)
+            self._correct(kept, rows, slots, steps, position, velocity, out)
         for tracker in self.rows:
             tracker.prune(stamp_s)
         return out
 
-    def _correct(self, kept: list, where: list, steps: np.ndarray, position: np.ndarray,
-                 velocity: np.ndarray, out: np.ndarray) -> None:
-        """Predict (where Δt > 0) and update the kept tracks together; write them back."""
-        b, s = np.array(where).T
-        x = np.stack([kf.x for kf in kept])
-        p = np.stack([kf.P for kf in kept])
-        moved = steps > 0
-        if moved.any():
-            models = [_motion_model(float(dt), self.cfg.accel_std) for dt in steps[moved]]
-            f = np.stack([fq[0] for fq in models])
-            q = np.stack([fq[1] for fq in models])
+    def _correct(self, kept: list, rows: list[int], slots: list[int], steps: list[float],
+                 position: np.ndarray, velocity: np.ndarray, out: np.ndarray) -> None:
+        """Predict (where Δt > 0) and update the kept tracks (track i in slot ``slots[i]`` of row
+        ``rows[i]``) together; write them back."""
+        x = np.array([kf.x for kf in kept])  # np.stack's copy, without its Python checks
+        p = np.array([kf.P for kf in kept])
+        moved = [i for i, dt in enumerate(steps) if dt > 0]
+        if moved:
+            models = [_motion_model(float(steps[i]), self.cfg.accel_std) for i in moved]
+            f = np.array([fq[0] for fq in models])
+            q = np.array([fq[1] for fq in models])
             x[moved] = (f @ x[moved][..., None])[..., 0]
             p[moved] = (f @ p[moved]) @ f.transpose(0, 2, 1) + q
-        z = np.concatenate([position[b, 0, s], velocity[b, 0, s]], axis=-1)
+        z = np.concatenate([position, velocity], axis=-1)[rows, 0, slots]
         y = z - x
         gain = p @ np.linalg.inv(p + self.r)
         x = x + (gain @ y[..., None])[..., 0]
@@ -69,4 +81,4 @@ class StackedTrackers:
         p = (i_kh @ p) @ i_kh.transpose(0, 2, 1) + (gain @ self.r) @ gain.transpose(0, 2, 1)
         for kf, xi, pi in zip(kept, x, p):
             kf.x, kf.P = xi, pi
-        out[b, 0, s] = x[:, 2:4]
+        out[rows, 0, slots] = x[:, 2:4]

@@ -23,7 +23,8 @@ from uav_nav_policy.reward import RewardConfig
 def straight_line_value(rows: np.ndarray, reward: RewardConfig, step_s: float) -> np.ndarray:
     """V_sl of value-network rows (..., F): the return of a straight flight at v_max."""
     d_goal, speed, radius = rows[..., D_GOAL], rows[..., MAX_SPEED], rows[..., RADIUS]
-    steps = np.clip(d_goal - radius, 0.0, None) / (np.clip(speed, 1e-6, None) * step_s)
+    # np.maximum is what np.clip(x, low, None) runs, without its Python layers
+    steps = np.maximum(d_goal - radius, 0.0) / (np.maximum(speed, 1e-6) * step_s)
     reach = reward.gamma_per_s ** (steps * step_s)
     discount = reward.gamma_per_s ** step_s
     return reward.per_step * (1.0 - reach) / (1.0 - discount) + reward.arrival * reach
