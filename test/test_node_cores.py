@@ -217,8 +217,9 @@ def test_decider_falls_back_loudly():
 
 
 def test_graph_scans_slow_down_while_nothing_changes_and_speed_up_on_news():
-    """ScanBackoff: a scan every tick while scans find something, then 1, 2, 4 (the cap) ticks
-    of 0.5 s apart while they find nothing; news brings the next scan back to the next tick."""
+    """ScanBackoff: a scan every tick while scans find something or nothing is known, then 2, 4,
+    4 (the cap) ticks of 0.5 s apart while they find nothing; news brings the next scan back to
+    the next tick."""
     from uav_msgs_py.node_main import ScanBackoff
 
     now = [0.0]
@@ -232,13 +233,15 @@ def test_graph_scans_slow_down_while_nothing_changes_and_speed_up_on_news():
         raise AssertionError("never due")
 
     assert scans.due()
-    scans.scanned(changed=True)
+    scans.scanned(found=0, known=0)  # nothing in the graph yet
+    assert ticks_until_due() == 1
+    scans.scanned(found=3, known=3)
     assert ticks_until_due() == 1
     gaps = []
     for _ in range(4):
-        scans.scanned(changed=False)
+        scans.scanned(found=0, known=3)
         gaps.append(ticks_until_due())
     assert gaps == [2, 4, 4, 4]
-    scans.scanned(changed=True)
+    scans.scanned(found=1, known=4)
     assert ticks_until_due() == 1
     assert ScanBackoff(1.0, 0.5).max_period_s == 1.0  # a cap below the period is the period

@@ -126,13 +126,13 @@ class CellularNode(Node):
         if not self.scans.due():
             return
         found = {j: topic for j, topic in uav_odometry_topics(self).items() if j not in self.sinr_pub}
-        self.scans.scanned(changed=bool(found) or not self.sinr_pub)
         for j, topic in found.items():
             self.sinr_pub[j] = self.create_publisher(DiagnosticArray, topics.uav_topic(j, topics.SINR),
                                                      qos.SENSOR_PUB)
             self.origins.watch(j)
             self.create_subscription(Odometry, topic, lambda msg, j=j: self.on_odom(j, msg),
                                      qos.SENSOR_SUB, raw=True)
+        self.scans.scanned(len(found), len(self.sinr_pub))
 
     def on_odom(self, j: int, msg: bytes) -> None:
         """Serialized odometry, from a raw subscription (rclpy's message objects would cost

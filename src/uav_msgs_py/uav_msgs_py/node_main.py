@@ -224,9 +224,11 @@ class ScanBackoff:
         """Whether this tick scans (half a tick early counts: the timer's own jitter)."""
         return self.clock() >= self.next_s - self.period_s / 2
 
-    def scanned(self, changed: bool) -> None:
-        """A scan ran; ``changed``: it found something new (or the node still has nothing)."""
-        self.interval_s = self.period_s if changed else min(2 * self.interval_s, self.max_period_s)
+    def scanned(self, found: int, known: int) -> None:
+        """A scan ran and found ``found`` new things, ``known`` in all now: the scans stay at
+        ``period_s`` while they find something or nothing is known yet."""
+        fast = found > 0 or known == 0
+        self.interval_s = self.period_s if fast else min(2 * self.interval_s, self.max_period_s)
         self.next_s = self.clock() + self.interval_s
 
 

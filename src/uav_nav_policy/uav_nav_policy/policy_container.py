@@ -78,13 +78,13 @@ class InputHub:
         for i in self.nodes:
             wanted.setdefault(i, topics.uav_topic(i, topics.ODOM))
         found = {j: topic for j, topic in wanted.items() if j not in self.subs}
-        self.scans.scanned(changed=bool(found) or len(self.subs) <= len(self.nodes))
         for j, topic in found.items():
             self.subs[j] = self.host.create_subscription(
                 Odometry, topic, lambda msg, j=j: self.on_odom(j, msg), qos.SENSOR_SUB, raw=True)
             self.origins.watch(j)
             for node in self.nodes.values():
                 node.view.add_known(j)
+        self.scans.scanned(len(found), len(self.subs) - len(self.nodes))  # peers: not the hosted
 
     def on_outcomes(self, msg: DiagnosticArray) -> None:
         """Parse the table once; every hosted node applies it (each keeps its own newest stamp)."""

@@ -284,7 +284,6 @@ class PolicyNode(Node):
             return
         found = {j: topic for j, topic in uav_odometry_topics(self).items()
                  if j != self.own_id and j not in self.peer_subs}
-        self.scans.scanned(changed=bool(found) or not self.peer_subs)
         for j, topic in found.items():
             ns = topics.uav_ns(j)
             self.peer_subs[j] = self.create_subscription(
@@ -292,6 +291,7 @@ class PolicyNode(Node):
                 raw=True)
             self.origins.watch(j)
             self.view.add_known(j)
+        self.scans.scanned(len(found), len(self.peer_subs))
 
     def refresh_sinr_source(self) -> None:
         self.view.sinr_expected = self.wait_for_sinr and self.count_publishers(self.sinr_topic) > 0

@@ -9,21 +9,11 @@ for all tracks of all rows at once instead of one Python call per track.
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 
-from uav_nav_policy.velocity_filter import FilterConfig, NeighbourTracker, _motion_model, measurement_noise
+from uav_nav_policy.velocity_filter import FilterConfig, NeighbourTracker, _motion_model, _prototype
 
 EYE = np.eye(4)
-
-
-@lru_cache(maxsize=8)
-def _measurement_noise(cfg: FilterConfig) -> np.ndarray:
-    """R of ``cfg``, built once and read-only (each batched decision makes a StackedTrackers)."""
-    r = measurement_noise(cfg)
-    r.setflags(write=False)
-    return r
 
 
 class StackedTrackers:
@@ -32,7 +22,7 @@ class StackedTrackers:
     def __init__(self, rows: list[NeighbourTracker], cfg: FilterConfig):
         self.rows = rows
         self.cfg = cfg
-        self.r = _measurement_noise(cfg)
+        self.r = _prototype(cfg).R  # the cached R every track reads (one StackedTrackers a decision)
 
     def update(self, ids: np.ndarray, mask: np.ndarray, position: np.ndarray, velocity: np.ndarray,
                stamp_s: float) -> np.ndarray:
