@@ -3,8 +3,10 @@
 
 A decision is what a policy node runs (``decide_together`` of its one ``Decider``): the
 velocity-filter update of its neighbours (filterpy's equations over the stacked tracks), building the features of every candidate, the SINR prediction and the value network's
-forward pass over the full action set: 4 neighbours, 8 GBSs. Prints p50/p99 latency and the
-batched throughput (B = 256 episodes x J = 2 UAVs, as training and uav-eval use it).
+forward pass over the full action set: 4 neighbours, 8 GBSs. Prints p50/p99 latency back to
+back and with the thread asleep ``--gap-ms`` between decisions (a node at 10 Hz: caches and branch
+predictors go cold meanwhile, so a live decision costs more), and the batched throughput
+(B = 256 episodes x J = 2 UAVs, as training and uav-eval use it).
 """
 
 from __future__ import annotations
@@ -59,6 +61,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--model", type=Path, default=None)
     parser.add_argument("--decisions", type=int, default=2000)
+    parser.add_argument("--gap-ms", type=float, default=100.0, help="sleep between the spaced decisions")
+    parser.add_argument("--spaced", type=int, default=50, help="decisions timed --gap-ms apart")
     parser.add_argument("--json", type=Path)
     args = parser.parse_args()
     torch.set_num_threads(1)
@@ -75,6 +79,13 @@ def main() -> None:
         decide_together([single], [obs])
         latencies.append(time.perf_counter() - started)
     lat = np.array(latencies) * 1000.0
+    spaced_s = []
+    for obs in observations[:args.spaced]:
+        time.sleep(args.gap_ms / 1000.0)
+        started = time.perf_counter()
+        decide_together([single], [obs])
+        spaced_s.append(time.perf_counter() - started)
+    spaced = np.array(spaced_s) * 1000.0
     cases = CaseGenerator(scenario).make_many("random", 2, SPLITS["test"][0], 256)
     world = BatchedWorld(scenario, cases)
     batched = RltcwPolicy(model, "rltcw-sp")
@@ -87,10 +98,14 @@ def main() -> None:
         batched.act(obs)
     per_s = rounds * obs.active.sum() / (time.perf_counter() - started)
     result = {"p50_ms": round(float(np.percentile(lat, 50)), 3), "p99_ms": round(float(np.percentile(lat, 99)), 3),
+              "spaced_p50_ms": round(float(np.percentile(spaced, 50)), 3),
+              "spaced_p99_ms": round(float(np.percentile(spaced, 99)), 3), "gap_ms": args.gap_ms,
               "decisions_per_s": round(float(per_s)), "decisions_timed": len(lat), "threads": 1,
               "actions": single.policy.actions.size, "neighbours": int(observations[0].neighbour_mask.sum())}
     print(f"single UAV decision ({result['actions']} actions, {result['neighbours']} neighbours, 8 GBSs, the node's path): "
           f"p50 {result['p50_ms']:.3f} ms, p99 {result['p99_ms']:.3f} ms over {len(lat)} decisions")
+    print(f"  {args.gap_ms:g} ms apart (a live node's cold start): p50 {result['spaced_p50_ms']:.3f} ms, "
+          f"p99 {result['spaced_p99_ms']:.3f} ms over {len(spaced)} decisions")
     print(f"batched (256 episodes x 2 UAVs): {result['decisions_per_s']:,} decisions/s")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)

@@ -146,6 +146,7 @@ def run_once(args, seed: int, run_dir: Path) -> dict:
         "--seed", str(seed), "--case", args.case, "--rate-hz", str(args.rate_hz),
         "--container", str(args.container), "--run-dir", str(run_dir), "--quiet",
         "--executor", args.executor, "--cpu-affinity", args.cpu_affinity,
+        *(["--cpu-dma-latency", str(args.cpu_dma_latency)] if args.cpu_dma_latency is not None else []),
         "--sim-param", "disconnection_ends_flight:=false", "--sim-param", "startup_timeout:=300.0",
         "--timeout", str(args.timeout)]
         + (["--loop", "--duration", str(args.loop)] if args.loop else []))
@@ -195,6 +196,7 @@ def summarise(runs: list[dict], args) -> dict:
     return {
         "uavs": args.uavs, "policy": args.policy, "container": args.container, "rate_hz": args.rate_hz,
         "executor": args.executor, "cpu_affinity": args.cpu_affinity,
+        "cpu_dma_latency_us": args.cpu_dma_latency,
         "scenario": args.scenario, "case": args.case, "episodes": len(runs),
         "status": [r["status"] for r in runs],
         "latency_ms_p50": float(np.percentile(latency, 50)) if latency.size else float("nan"),
@@ -211,7 +213,9 @@ def summarise(runs: list[dict], args) -> dict:
 def print_summary(s: dict) -> None:
     how = f"{s['container']} per container" if s["container"] else "one process each"
     print(f"\nROS stack, {s['uavs']} UAVs ({s['policy']}, policy nodes {how}, {s['executor']} executor, "
-          f"CPU affinity {s['cpu_affinity']}), "
+          f"CPU affinity {s['cpu_affinity']}"
+          + ("" if s.get("cpu_dma_latency_us") is None else f", CPU latency held at {s['cpu_dma_latency_us']} us")
+          + "), "
           f"realtime {s['rate_hz']:g} Hz, "
           f"{s['episodes']} episode(s) of {s['scenario']}/{s['case']}")
     print(f"  odometry-to-command latency: p50 {s['latency_ms_p50']:.1f} ms, p99 {s['latency_ms_p99']:.1f} ms, "
@@ -252,6 +256,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="rclpy executor of every node process")
     p.add_argument("--cpu-affinity", choices=launch_sim.CPU_AFFINITIES, default="auto",
                    help="launch_sim --cpu-affinity: which processes are pinned to the CPUs in turn")
+    p.add_argument("--cpu-dma-latency", type=int, default=None, metavar="US",
+                   help="launch_sim --cpu-dma-latency: the CPUs' wake-up latency held at most US us")
     p.add_argument("--scenario", default="paper")
     p.add_argument("--case", default="circle")
     p.add_argument("--seed", type=int, default=2_000_000)

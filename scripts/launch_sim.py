@@ -37,6 +37,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from uav_bringup.cpu_latency import CpuLatencyError, hold_cpu_latency
 from uav_bringup.plan import (BACKENDS, CPU_AFFINITIES, LaunchConfig, NodeSpec, PlanError, available_cpus,
                               parse_assignment, plan)
 
@@ -238,6 +239,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="pin processes to this launcher's CPUs in turn: all (every process, in start "
                         "order), policies (the policy processes; the rest float), none, or auto "
                         "(default: all with one process per policy node, policies with --container)")
+    p.add_argument("--cpu-dma-latency", type=int, default=None, metavar="US",
+                   help="hold the CPUs' wake-up latency at most US microseconds while the run lasts "
+                        "(/dev/cpu_dma_latency, Linux PM QoS; 0: idle CPUs poll instead of halting; "
+                        "costs power, needs write access: root or a udev rule)")
     p.add_argument("--params-file", default="", help="ROS parameters file passed to every node")
     p.add_argument("--sim-param", action="append", default=[], metavar="NAME:=VALUE",
                    help="extra sim_world_node parameter (repeatable)")
@@ -322,12 +327,18 @@ def run(args: argparse.Namespace, on_started=None) -> int:
     env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
     try:
         children = stack(args, run_dir)
+        latency_hold = None if args.cpu_dma_latency is None else hold_cpu_latency(args.cpu_dma_latency)
     except (FileNotFoundError, PlanError) as exc:
         print(f"launch_sim: error: {exc}", file=sys.stderr)
+        return 2
+    except CpuLatencyError as exc:
+        print(f"launch_sim: error: --cpu-dma-latency: {exc}", file=sys.stderr)
         return 2
     say(f"run dir {run_dir}, {'ros2 run' if shutil.which('ros2') else 'ament index executables'}; "
         "to attach ros2 bag, RViz or Foxglove from another shell:")
     say("  " + attach_line(env))
+    if latency_hold is not None:
+        say(f"CPU wake-up latency held at {args.cpu_dma_latency} us ({latency_hold.name}) while the run lasts")
 
     interrupted = []
 
@@ -386,6 +397,8 @@ def run(args: argparse.Namespace, on_started=None) -> int:
         stop_all(children)
         for s, handler in old.items():
             signal.signal(s, handler)
+        if latency_hold is not None:
+            latency_hold.close()
     for c in children:
         if c.killed and world.rc == 0 and status == 0:
             # The flight ended and its record is complete; the node hung in its teardown (seen

@@ -4,7 +4,9 @@
   ``sim.launch.py`` declares the plan's arguments and builds its actions from the plan alone
   (launch_ros cannot be installed here, so the file is checked by reading it);
 - ``kill -9`` of one policy node mid-flight (realtime): the launcher restarts it, exits 0, and
-  the table shows every UAV's outcome and the restart.
+  the table shows every UAV's outcome and the restart;
+- ``--cpu-dma-latency``: the PM QoS request is held on the real device while open and released on
+  close; one that cannot be held ends the launch with one line, before any node starts.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import pytest
 
 from ros_support import LAUNCH, ROOT, launch_sim
 
+from uav_bringup.cpu_latency import DEVICE, CpuLatencyError, current_limit_us, hold_cpu_latency
 from uav_bringup.plan import (LAUNCH_ARGUMENTS, LaunchConfig, PlanError, config_from_launch_arguments,
                               launch_node_kwargs, parse_assignment, plan, render)
 
@@ -184,6 +187,30 @@ def _launch_and_kill(run_dir: Path, args: list[str], started, needle: str, timeo
         if proc.poll() is None:
             proc.kill()
     return proc.returncode, out
+
+
+@pytest.mark.skipif(not os.access(DEVICE, os.W_OK), reason=f"{DEVICE} not writable here")
+def test_a_cpu_latency_limit_holds_while_open_and_is_released_on_close():
+    before = current_limit_us()
+    held = hold_cpu_latency(0)
+    try:
+        assert current_limit_us() == 0
+    finally:
+        held.close()
+    assert current_limit_us() == before
+
+
+def test_a_cpu_latency_limit_that_cannot_be_held_says_why(tmp_path):
+    with pytest.raises(CpuLatencyError, match=r"cannot open .*missing.*write access"):
+        hold_cpu_latency(0, tmp_path / "missing" / "cpu_dma_latency")
+    with pytest.raises(CpuLatencyError, match=">= 0 us, got -5"):
+        hold_cpu_latency(-5, tmp_path / "cpu_dma_latency")
+    run_dir = tmp_path / "run"
+    out = subprocess.run(["bash", str(LAUNCH), "--uavs", "2", "--cpu-dma-latency", "-5", "--run-dir",
+                          str(run_dir)], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2, out
+    assert out.stderr.strip() == "launch_sim: error: --cpu-dma-latency: a CPU wake-up latency limit is >= 0 us, got -5"
+    assert not (run_dir / "logs").exists() or not any((run_dir / "logs").iterdir())  # no node started
 
 
 def test_a_killed_policy_node_is_restarted_and_the_run_completes(tmp_path):
