@@ -4,8 +4,8 @@
 A decision is what a policy node runs (``decide_together`` of its one ``Decider``): the
 velocity-filter update of its neighbours (filterpy's equations over the stacked tracks), building the features of every candidate, the SINR prediction and the value network's
 forward pass over the full action set: 4 neighbours, 8 GBSs. Prints p50/p99 latency back to
-back and with the thread asleep ``--gap-ms`` between decisions (a node at 10 Hz: caches and branch
-predictors go cold meanwhile, so a live decision costs more), and the batched throughput
+back and with the thread asleep ``--gap-ms`` between decisions (a node at 10 Hz: what a decision
+needs is evicted from the caches meanwhile, so a live decision costs more), and the batched throughput
 (B = 256 episodes x J = 2 UAVs, as training and uav-eval use it).
 """
 

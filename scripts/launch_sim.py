@@ -328,11 +328,11 @@ def run(args: argparse.Namespace, on_started=None) -> int:
     try:
         children = stack(args, run_dir)
         latency_hold = None if args.cpu_dma_latency is None else hold_cpu_latency(args.cpu_dma_latency)
-    except (FileNotFoundError, PlanError) as exc:
-        print(f"launch_sim: error: {exc}", file=sys.stderr)
-        return 2
-    except CpuLatencyError as exc:
-        print(f"launch_sim: error: --cpu-dma-latency: {exc}", file=sys.stderr)
+    except (FileNotFoundError, PlanError, CpuLatencyError) as exc:
+        option = "--cpu-dma-latency: " if isinstance(exc, CpuLatencyError) else ""
+        print(f"launch_sim: error: {option}{exc}", file=sys.stderr)
+        if lock is not None:
+            lock.close()  # the domain is free again for a caller that runs on (bench_ros.py)
         return 2
     say(f"run dir {run_dir}, {'ros2 run' if shutil.which('ros2') else 'ament index executables'}; "
         "to attach ros2 bag, RViz or Foxglove from another shell:")
