@@ -19,6 +19,9 @@ stuck) for ``--episodes`` cases and reports:
 ``--loop S`` instead flies one long run of S seconds that starts the next case whenever every
 UAV has finished (``launch_sim --loop``) and adds each node's memory growth: its resident memory
 at the end against a minute into the flight (the start-up allocations done).
+
+Ctrl-C stops the episode in flight and the benchmark: the summary covers the episodes flown to
+their end (with ``--loop``, the loop flown so far), and the exit status is 130.
 """
 
 from __future__ import annotations
@@ -273,14 +276,30 @@ def main(argv: list[str] | None = None) -> int:
     runs = []
     for e in range(args.episodes):
         run_dir = base / f"n{args.uavs}-c{args.container}-e{e}"
-        runs.append(run_once(args, args.seed + e, run_dir))
-        print(f"episode {e}: exit {runs[-1]['status']}, outcomes {runs[-1]['record'].get('outcomes')}",
-              flush=True)
+        try:
+            run = run_once(args, args.seed + e, run_dir)
+        except KeyboardInterrupt:  # Ctrl-C between two runs, outside launch_sim's own handler
+            run = {"status": launch_sim.INTERRUPTED}
+        if run["status"] == launch_sim.INTERRUPTED:
+            if args.loop and "record" in run:  # a loop's figures up to the interruption
+                runs.append(run)
+                print("bench_ros: interrupted: the summary covers the loop flown so far", file=sys.stderr)
+            else:
+                print(f"bench_ros: interrupted in episode {e}; "
+                      + (f"the summary covers the {len(runs)} episode(s) before it" if runs
+                         else "nothing to summarise"), file=sys.stderr, flush=True)
+            break
+        runs.append(run)
+        print(f"episode {e}: exit {run['status']}, outcomes {run['record'].get('outcomes')}", flush=True)
+    if not runs:
+        return launch_sim.INTERRUPTED
     summary = summarise(runs, args)
     print_summary(summary)
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(summary, indent=2) + "\n")
+    if len(runs) < args.episodes or runs[-1]["status"] == launch_sim.INTERRUPTED:
+        return launch_sim.INTERRUPTED
     return 0 if all(r["status"] == 0 for r in runs) else 1
 
 

@@ -17,7 +17,9 @@ plan ``ros2 launch uav_bringup sim.launch.py`` uses). The run ends when every UA
 (the simulator exits), on Ctrl-C, or after ``--timeout``; every child is then stopped (SIGINT,
 then SIGTERM, then SIGKILL). A policy or cellular node that dies is restarted (``--respawn``, on
 by default, at most ``--max-restarts`` times per node); its UAV holds meanwhile through the
-simulator's command timeout. The per-UAV outcome table with SR, CR, DR and AMT is printed, with
+simulator's command timeout; after a run in which a node was killed or restarted, the
+shared-memory files Fast DDS processes left behind when they died are removed
+(``uav_bringup.dds_shm``, the rule of ``fastdds shm clean``). The per-UAV outcome table with SR, CR, DR and AMT is printed, with
 the restarts. Exit status: 0 on a completed run, 1 if a node failed (exited early without a
 restart left, or non-zero when stopped, other than a node still starting, which SIGINT
 ends), 124 on timeout, 130 on Ctrl-C, 2 on bad arguments.
@@ -38,6 +40,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from uav_bringup.cpu_latency import CpuLatencyError, hold_cpu_latency
+from uav_bringup.dds_shm import SHM_DIR, remove_stale_files
 from uav_bringup.plan import (BACKENDS, CPU_AFFINITIES, LaunchConfig, NodeSpec, PlanError, available_cpus,
                               parse_assignment, plan)
 
@@ -48,6 +51,7 @@ STOP_GRACE_S = 5.0
 WORLD_NODES = ("sim_world_node", "referee_node")
 MAVLINK_PORT = 14540          # PX4 SITL's first offboard port
 MAVLINK_PORT_BASE = 15000     # isolated runs: 15000 + 32 k for the k-th domain of DOMAIN_RANGE
+INTERRUPTED = 130             # the exit status on Ctrl-C (SIGINT) or SIGTERM
 """The node whose exit ends the run (it writes the run record)."""
 
 
@@ -358,7 +362,7 @@ def run(args: argparse.Namespace, on_started=None) -> int:
         while True:
             if interrupted:
                 say("interrupted: stopping every node")
-                status = 130
+                status = INTERRUPTED
                 break
             if args.duration and time.monotonic() - started > args.duration:
                 say(f"{args.duration:g} s flown: stopping every node")
@@ -399,6 +403,12 @@ def run(args: argparse.Namespace, on_started=None) -> int:
             signal.signal(s, handler)
         if latency_hold is not None:
             latency_hold.close()
+    if any(c.rc == -signal.SIGKILL or c.restarts for c in children):
+        # a node killed or crashed (restarted) left its Fast DDS shared-memory files behind
+        removed, freed = remove_stale_files()
+        if removed:
+            say(f"removed {removed} shared-memory files ({freed / 2**20:.1f} MiB) that Fast DDS "
+                f"processes which died left in {SHM_DIR}")
     for c in children:
         if c.killed and world.rc == 0 and status == 0:
             # The flight ended and its record is complete; the node hung in its teardown (seen

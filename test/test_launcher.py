@@ -6,12 +6,16 @@
 - ``kill -9`` of one policy node mid-flight (realtime): the launcher restarts it, exits 0, and
   the table shows every UAV's outcome and the restart;
 - ``--cpu-dma-latency``: the PM QoS request is held on the real device while open and released on
-  close; one that cannot be held ends the launch with one line, before any node starts.
+  close; one that cannot be held ends the launch with one line, before any node starts;
+- Fast DDS shared-memory files of dead processes are found by their free locks and removed (the
+  files of a live or just-created segment, and what is not Fast DDS's, are kept); the killed
+  node's are removed at the end of the kill -9 run.
 """
 
 from __future__ import annotations
 
 import ast
+import fcntl
 import os
 import re
 import signal
@@ -26,6 +30,7 @@ import pytest
 from ros_support import LAUNCH, ROOT, launch_sim
 
 from uav_bringup.cpu_latency import DEVICE, CpuLatencyError, current_limit_us, hold_cpu_latency
+from uav_bringup.dds_shm import remove_stale_files, stale_files
 from uav_bringup.plan import (LAUNCH_ARGUMENTS, LaunchConfig, PlanError, config_from_launch_arguments,
                               launch_node_kwargs, parse_assignment, plan, render)
 
@@ -213,6 +218,30 @@ def test_a_cpu_latency_limit_that_cannot_be_held_says_why(tmp_path):
     assert not (run_dir / "logs").exists() or not any((run_dir / "logs").iterdir())  # no node started
 
 
+def test_shared_memory_files_of_dead_fast_dds_processes_are_removed_and_live_ones_kept(tmp_path):
+    def make(*names: str, age_s: float = 60.0) -> None:
+        for name in names:
+            (tmp_path / name).write_bytes(b"x" * 100)
+            then = time.time() - age_s
+            os.utime(tmp_path / name, (then, then))
+
+    make("fastrtps_0123456789abcdef", "fastrtps_0123456789abcdef_el")          # its owner died
+    make("fastrtps_port7411", "fastrtps_port7411_el", "sem.fastrtps_port7411_mutex")  # a dead port
+    make("fastrtps_fedcba9876543210", "fastrtps_fedcba9876543210_el")          # in use (locked below)
+    make("fastrtps_aaaaaaaaaaaaaaaa", "fastrtps_aaaaaaaaaaaaaaaa_el", age_s=0.0)  # just created
+    make("fastrtps_port7413", "other_el", "fastrtps_port7415_el.bak")          # not a lock file it knows
+    with open(tmp_path / "fastrtps_fedcba9876543210_el", "ab") as live:
+        fcntl.flock(live, fcntl.LOCK_EX)
+        assert {p.name for p in stale_files(tmp_path)} == {
+            "fastrtps_0123456789abcdef", "fastrtps_0123456789abcdef_el",
+            "fastrtps_port7411", "fastrtps_port7411_el", "sem.fastrtps_port7411_mutex"}
+        assert remove_stale_files(tmp_path) == (5, 500)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "fastrtps_aaaaaaaaaaaaaaaa", "fastrtps_aaaaaaaaaaaaaaaa_el", "fastrtps_fedcba9876543210",
+        "fastrtps_fedcba9876543210_el", "fastrtps_port7413", "fastrtps_port7415_el.bak", "other_el"]
+    assert remove_stale_files(tmp_path / "missing") == (0, 0)
+
+
 def test_a_killed_policy_node_is_restarted_and_the_run_completes(tmp_path):
     run_dir = tmp_path / "run"
     sim_log = run_dir / "logs" / "sim_world_node.log"
@@ -229,6 +258,9 @@ def test_a_killed_policy_node_is_restarted_and_the_run_completes(tmp_path):
     assert record["held_steps"][1] > 0   # it held while its node was down
     log = (run_dir / "logs" / "policy_uav1.log").read_text()
     assert log.count("variant rltcw-sp") == 2  # the restarted node started again
+    # the killed process's Fast DDS segment is gone with it
+    assert re.search(r"^launch_sim: removed [1-9]\d* shared-memory files \([\d.]+ MiB\) that Fast DDS "
+                     r"processes which died left in /dev/shm$", out, re.M), out
 
 
 def launch_sim_record(run_dir: Path) -> dict:
