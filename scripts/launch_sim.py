@@ -17,10 +17,10 @@ plan ``ros2 launch uav_bringup sim.launch.py`` uses). The run ends when every UA
 (the simulator exits), on Ctrl-C, or after ``--timeout``; every child is then stopped (SIGINT,
 then SIGTERM, then SIGKILL). A policy or cellular node that dies is restarted (``--respawn``, on
 by default, at most ``--max-restarts`` times per node); its UAV holds meanwhile through the
-simulator's command timeout; after a run in which a node was killed or restarted, the
-shared-memory files Fast DDS processes left behind when they died are removed
-(``uav_bringup.dds_shm``, the rule of ``fastdds shm clean``). The per-UAV outcome table with SR, CR, DR and AMT is printed, with
-the restarts. Exit status: 0 on a completed run, 1 if a node failed (exited early without a
+simulator's command timeout. After a run in which a node was killed or restarted, the
+shared-memory files that Fast DDS processes left when they died are removed
+(``uav_bringup.dds_shm``, the rule of ``fastdds shm clean``). The per-UAV outcome table with
+SR, CR, DR and AMT is printed, with the restarts. Exit status: 0 on a completed run, 1 if a node failed (exited early without a
 restart left, or non-zero when stopped, other than a node still starting, which SIGINT
 ends), 124 on timeout, 130 on Ctrl-C, 2 on bad arguments.
 """
@@ -49,10 +49,10 @@ DOMAIN_RANGE = range(100, 230)
 LOCK_DIR = Path(os.environ.get("UAV_DOMAIN_LOCK_DIR", "/tmp/uav_ros_domains"))
 STOP_GRACE_S = 5.0
 WORLD_NODES = ("sim_world_node", "referee_node")
+"""The node whose exit ends the run (it writes the run record)."""
 MAVLINK_PORT = 14540          # PX4 SITL's first offboard port
 MAVLINK_PORT_BASE = 15000     # isolated runs: 15000 + 32 k for the k-th domain of DOMAIN_RANGE
 INTERRUPTED = 130             # the exit status on Ctrl-C (SIGINT) or SIGTERM
-"""The node whose exit ends the run (it writes the run record)."""
 
 
 # --- isolation ---------------------------------------------------------------------------------

@@ -24,12 +24,11 @@ MIN_AGE_S = 2.0
 
 
 def _unused(lock: Path) -> bool:
-    """Whether nobody holds ``lock`` (taking it for an instant tells; a missing file is unused)."""
+    """Whether nobody holds ``lock``: taking it for an instant tells (opened without creating it;
+    one gone meanwhile counts as in use, its owner is removing it)."""
     try:
-        with open(lock, "ab") as f:
+        with open(lock, "rb") as f:
             fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except FileNotFoundError:
-        return True
     except OSError:
         return False
     return True
