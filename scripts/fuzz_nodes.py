@@ -11,6 +11,10 @@ the flight: NaN, inf, huge values, wrong frames, zero quaternions, empty or mism
 missing or garbled key/values, negative, far-past and far-future stamps, and duplicated and
 reordered copies of the real messages it hears. Every generator is seeded (``--seed``).
 
+``--backend mavlink`` flies the same fuzz over ``launch_sim --backend mavlink`` instead: two
+emulated vehicles behind their MAVLink bridges, judged by the referee (which subscribes to the
+odometry, SINR and origins), with the cellular and policy nodes; the bridges read ``cmd_vel``.
+
 Printed (and written with ``--json``): messages sent per topic and kind, each node's count of
 reports per throttle key at exit (every refused message counts, logged or suppressed), the log
 lines each node wrote about refused input, tracebacks (must be 0), exit codes and the flight's
@@ -42,12 +46,15 @@ HUGE = 1e300
 CASE_SEED = 2_000_006
 """A 2-UAV swap case both UAVs of the shipped rltcw-sp networks win over ROS without fuzz (25 s
 of flight): what they should still do under it."""
+MAVLINK_CASE = ("random", 2_000_000)
+"""The ``autopilot`` case ``test_mavlink_backend.py`` flies on both backends (it completes there)."""
 TOPICS = ("/uav0/odom", "/uav1/odom", "/uav0/cmd_vel", "/uav1/cmd_vel", "/uav0/goal", "/uav0/sinr",
           "/uav1/sinr", "/gbs", "/world/outcomes", "/uav0/odom_origin", "/clock")
 """What the nodes subscribe to: odometry (policies as own and peer, cellular), commands (sim),
 goal, SINR, GBSs, outcomes and odom origins (policies, cellular for origins), /clock (every
 use_sim_time node's time source)."""
 SUMMARY_RE = re.compile(r"throttled reports at exit: (.*)$")
+SUMMARY_ITEM_RE = re.compile(r"(.+?) (\d+)(?:, |$)")
 REFUSED_RE = re.compile(r"ignored|refused")
 
 
@@ -343,9 +350,8 @@ def parse_summary(log: str) -> dict[str, int]:
     counts: Counter = Counter()
     for line in log.splitlines():
         m = SUMMARY_RE.search(line)
-        if m:
-            for item in m.group(1).split(", "):
-                key, _, n = item.rpartition(" ")
+        if m:  # "key n, key n": a key may hold ", " itself, never a count
+            for key, n in SUMMARY_ITEM_RE.findall(m.group(1)):
                 counts[key] += int(n)
     return dict(counts)
 
@@ -445,6 +451,84 @@ def fuzz(per_topic: int, seed: int, rate_hz: float, policy: str, run_dir: Path, 
     }
 
 
+def fuzz_mavlink(per_topic: int, seed: int, policy: str, run_dir: Path, duration_s: float,
+                 say: Callable[[str], None] = print) -> dict:
+    """The same fuzz over ``launch_sim --backend mavlink`` (two emulated vehicles, their MAVLink
+    bridges, the referee, the cellular and policy nodes): the findings, per node log."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    run_dir.mkdir(parents=True, exist_ok=True)
+    domain, lock = launch_sim.claim_domain()
+    env = launch_sim.isolated_env(domain)
+    port = launch_sim.MAVLINK_PORT_BASE + 32 * (domain - launch_sim.DOMAIN_RANGE.start)
+    cmd = [sys.executable, str(ROOT / "scripts" / "launch_sim.py"), "--uavs", "2", "--backend", "mavlink",
+           "--scenario", "autopilot", "--case", MAVLINK_CASE[0], "--seed", str(MAVLINK_CASE[1]), "--policy", policy,
+           "--no-isolate", "--domain-id", str(domain), "--mavlink-port", str(port), "--no-respawn",
+           "--run-dir", str(run_dir), "--timeout", "300"]
+    referee_log = run_dir / "logs" / "referee_node.log"
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain)
+    node = rclpy.create_node("fuzzer", context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    fuzzer = Fuzzer(node, seed)
+    started = time.monotonic()
+    alive_through: dict[str, bool] = {}
+    with open(run_dir / "launch_sim.log", "w") as out:
+        launcher = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=env, start_new_session=True)
+    try:
+        def spin(seconds: float) -> None:
+            end = time.monotonic() + seconds
+            while True:
+                executor.spin_once(timeout_sec=0.0)
+                if time.monotonic() >= end:
+                    return
+
+        deadline = time.monotonic() + 150
+        while time.monotonic() < deadline and launcher.poll() is None and not (
+                referee_log.is_file() and "the flight starts" in referee_log.read_text(errors="replace")):
+            spin(0.2)
+        if launcher.poll() is not None or time.monotonic() >= deadline:
+            raise RuntimeError(f"the flight never started; see {run_dir / 'launch_sim.log'}")
+        say(f"fuzz: flight started after {time.monotonic() - started:.1f} s; sending {per_topic} "
+            f"messages on each of {len(TOPICS)} topics over about {duration_s:g} s")
+        fuzz_start = time.monotonic()
+        for k in range(per_topic):
+            for topic in TOPICS:
+                fuzzer.send(topic)
+            spin(max(fuzz_start + duration_s * (k + 1) / per_topic - time.monotonic(), 0.0))
+        fuzz_wall = time.monotonic() - fuzz_start
+        alive_through = {"launch_sim": launcher.poll() is None}
+        say(f"fuzz: sent in {fuzz_wall:.1f} s; waiting for the flight to end")
+        end = time.monotonic() + 300
+        while launcher.poll() is None and time.monotonic() < end:
+            spin(0.2)
+    finally:
+        status = _stop(launcher, 30.0)
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=context)
+        lock.close()
+    texts = {log.stem: log.read_text(errors="replace") for log in sorted((run_dir / "logs").glob("*.log"))}
+    record_path = run_dir / "record.json"
+    record = json.loads(record_path.read_text()) if record_path.is_file() else {}
+    return {
+        "command": " ".join(sys.argv) if __name__ == "__main__" else None, "backend": "mavlink",
+        "per_topic": per_topic, "seed": seed, "policy": policy,
+        "fuzz_wall_s": round(fuzz_wall, 1), "total_wall_s": round(time.monotonic() - started, 1),
+        "sent": {t: dict(sorted(c.items())) for t, c in fuzzer.sent.items()},
+        "sent_total": {t: sum(c.values()) for t, c in fuzzer.sent.items()},
+        "reports_at_exit": {name: parse_summary(text) for name, text in texts.items()},
+        "refusal_log_lines": {name: sum(1 for line in text.splitlines() if REFUSED_RE.search(line))
+                              for name, text in texts.items()},
+        "tracebacks": {name: text.count("Traceback") for name, text in texts.items()},
+        "clock_guard_lines": {name: text.count("/clock: ignored") for name, text in texts.items()},
+        "alive_after_fuzz": alive_through, "exit_codes": {"launch_sim": status},
+        "outcomes": record.get("outcomes"),
+    }
+
+
 def _stop(proc: subprocess.Popen, timeout_s: float = 10.0) -> int:
     """SIGINT a node's process group and return its exit status (SIGKILL after ``timeout_s``)."""
     import os
@@ -469,12 +553,17 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--duration", type=float, default=50.0, help="wall s the messages are spread over")
     p.add_argument("--policy", default="rltcw-sp", help="policy variant of both policy nodes")
     p.add_argument("--run-dir", type=Path, default=ROOT / "runs" / f"fuzz-{time.strftime('%Y%m%d-%H%M%S')}")
+    p.add_argument("--backend", choices=("sim", "mavlink"), default="sim",
+                   help="mavlink: fuzz the referee and the MAVLink bridges (emulated vehicles) too")
     p.add_argument("--json", type=Path, help="write the findings here")
     args = p.parse_args(argv)
     if args.per_topic < 1 or args.rate_hz <= 0 or args.duration <= 0:
         print("fuzz_nodes: error: --per-topic must be >= 1, --rate-hz and --duration > 0", file=sys.stderr)
         return 2
-    result = fuzz(args.per_topic, args.seed, args.rate_hz, args.policy, args.run_dir, args.duration)
+    if args.backend == "mavlink":
+        result = fuzz_mavlink(args.per_topic, args.seed, args.policy, args.run_dir, args.duration)
+    else:
+        result = fuzz(args.per_topic, args.seed, args.rate_hz, args.policy, args.run_dir, args.duration)
     print(json.dumps(result, indent=1))
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)

@@ -5,7 +5,8 @@ A seeded slice of ``scripts/fuzz_nodes.py`` (the full 10,000 messages per topic:
 flight of real processes (simulator, cellular node, a policy node, a policy container). No node
 may crash or print a traceback, the flight must finish without a collision while commands keep
 coming, every node must have refused input on each of its topics, and the refusals must be
-logged throttled: a bounded number of lines, not one per message.
+logged throttled: a bounded number of lines, not one per message. The same fuzz goes into a flight
+of the MAVLink backend (emulated vehicles), for the nodes only it runs: the referee and the bridges.
 """
 
 from __future__ import annotations
@@ -70,3 +71,39 @@ def test_each_node_refuses_input_on_each_topic_and_logs_it_throttled(findings):
         assert lines[name] <= bound and lines[name] * 20 < refused, (name, lines[name], refused)
     for name in USE_SIM_TIME:  # the guarded time source refused the /clock it cannot represent
         assert 1 <= findings["clock_guard_lines"][name] <= findings["total_wall_s"] / 5 + 2
+
+
+MAVLINK_SUBSCRIBED = {  # the nodes only the MAVLink backend runs, and their keys
+    "referee_node": {"odom0", "odom1", "origin0", "sinr0", "sinr1"},
+    "bridge_uav0": {"cmd_vel"},
+    "bridge_uav1": {"cmd_vel"},
+}
+
+
+@pytest.fixture(scope="module")
+def mavlink_findings(tmp_path_factory):
+    return fuzz_nodes.fuzz_mavlink(PER_TOPIC, seed=0, policy="rltcw-sp",
+                                   run_dir=tmp_path_factory.mktemp("fuzz_mavlink"), duration_s=8.0,
+                                   say=lambda _text: None)
+
+
+def test_the_referee_and_the_mavlink_bridges_survive_the_fuzz_and_the_flight_ends(mavlink_findings):
+    """Before: an odometry or SINR stamped far ahead made the referee judge every step at once on
+    its extrapolation (both UAVs judged 'stuck', at 51 and 63 s of flight time, 8 s of wall time
+    after the start); each garbled frame id made a new throttle key, and so a log line, in a
+    bridge."""
+    found = mavlink_findings
+    assert not any(found["tracebacks"].values()), found["tracebacks"]
+    assert found["exit_codes"] == {"launch_sim": 0}, found
+    assert found["sent_total"] == {topic: PER_TOPIC for topic in fuzz_nodes.TOPICS}
+    outcomes = found["outcomes"]
+    assert outcomes and "flying" not in outcomes and "collision" not in outcomes, outcomes
+    reports, lines = found["reports_at_exit"], found["refusal_log_lines"]
+    for name, keys in MAVLINK_SUBSCRIBED.items():
+        assert keys <= set(reports[name]), (name, reports[name])
+        refused = sum(reports[name][k] for k in keys)
+        assert refused >= 0.25 * PER_TOPIC * len(keys), (name, reports[name])
+        bound = (len(reports[name]) + 1) * (found["total_wall_s"] / 5 + 2)
+        assert lines[name] <= bound and lines[name] * 20 < refused, (name, lines[name], refused)
+    for name in ("bridge_uav0", "bridge_uav1"):  # use_sim_time on the referee's /clock
+        assert 1 <= found["clock_guard_lines"][name] <= found["total_wall_s"] / 5 + 2

@@ -157,7 +157,9 @@ class MavlinkBridgeNode(Node):
             stamp, velocity = conversions.command_to_world(msg, self.ns, self.core.yaw_enu)
             check_stamp(stamp, self.now_s(), self.max_future, self.max_age, "cmd_vel")
         except BadMessage as exc:
-            self.throttle.report(f"cmd:{_kind(str(exc))}", f"cmd_vel ignored: {exc}")
+            # one key for the topic, as every node keeps: a key per refusal text would grow (and
+            # log a line) for every new garbled frame id a bad publisher sends
+            self.throttle.report("cmd_vel", f"cmd_vel ignored: {exc}")
             return
         now = time.monotonic()
         self.core.on_command(now, float(velocity[0]), float(velocity[1]))

@@ -34,7 +34,7 @@ from uav_msgs_py.node_main import declare_executor, run_nodes
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.outcomes import Outcome
 from uav_msgs_py.scenario import ScenarioError, load_scenario
-from uav_msgs_py.validation import BadMessage, Throttle
+from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
 from uav_sim_world.cases import KINDS, SPLITS, CaseError, CaseGenerator
 from uav_sim_world.referee import Referee
 from uav_sim_world.run_record import write_record
@@ -66,6 +66,10 @@ class RefereeNode(Node):
                                 "is judged on the last one, extrapolated", params.positive)
         ends_flight = params.declare(self, "disconnection_ends_flight", True,
                                      "a disconnection ends the UAV's flight (as in the paper)")
+        self.max_future = params.declare(self, "max_future", 1.0, "s: odometry and SINR stamped further "
+                                         "ahead of the node clock are refused", params.positive)
+        self.max_age = params.declare(self, "max_age", 2.0, "s: odometry and SINR stamped longer ago "
+                                      "(node clock) are refused", params.positive)
         self.record_path = params.declare(self, "record", "", "write the run record (JSON) here")
         self.exit_when_done = params.declare(self, "exit_when_done", True, "exit when every UAV has finished")
         try:
@@ -84,10 +88,11 @@ class RefereeNode(Node):
                          for j in range(uavs)]
         for j in range(uavs):
             self.origins.watch(j)
+            # raw: read from the serialized bytes (uav_msgs_py.cdr), without rclpy's message objects
             self.create_subscription(Odometry, topics.uav_topic(j, topics.ODOM),
-                                     lambda msg, j=j: self.on_odom(j, msg), qos.SENSOR_SUB)
+                                     lambda msg, j=j: self.on_odom(j, msg), qos.SENSOR_SUB, raw=True)
             self.create_subscription(DiagnosticArray, topics.uav_topic(j, topics.SINR),
-                                     lambda msg, j=j: self.on_sinr(j, msg), qos.SENSOR_SUB)
+                                     lambda msg, j=j: self.on_sinr(j, msg), qos.SENSOR_SUB, raw=True)
         self.ready_s: float | None = None   # when every UAV was first airborne with a policy
         self.window_s = self.scenario.timing.check_every * self.scenario.timing.step_s
         self.started_wall = time.monotonic()
@@ -100,18 +105,22 @@ class RefereeNode(Node):
     def now_s(self) -> float:
         return time.monotonic() - self.started_wall
 
-    def on_odom(self, j: int, msg: Odometry) -> None:
+    def on_odom(self, j: int, msg: Odometry | bytes) -> None:
         try:
             odom = conversions.odometry_to_state(msg, self.ns[j], self.origins.table)
+            # a track stamped ahead would let every step be judged at once on its extrapolation
+            check_stamp(odom.stamp_s, self.now_s(), self.max_future, self.max_age, "odometry")
         except BadMessage as exc:
             self.throttle.report(f"odom{j}", f"/{self.ns[j]}/odom: ignored: {exc}")
             return
         self.altitudes[j] = odom.altitude
         self.referee.add_odometry(j, odom.stamp_s, odom.position, odom.velocity)
 
-    def on_sinr(self, j: int, msg: DiagnosticArray) -> None:
+    def on_sinr(self, j: int, msg: DiagnosticArray | bytes) -> None:
         try:
             reading = conversions.sinr_from_msg(msg)
+            # one stamped ahead would hide every real measurement until the clock passed it
+            check_stamp(reading.stamp_s, self.now_s(), self.max_future, self.max_age, "sinr")
         except BadMessage as exc:
             self.throttle.report(f"sinr{j}", f"/{self.ns[j]}/sinr: ignored: {exc}")
             return
