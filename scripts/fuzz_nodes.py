@@ -356,15 +356,70 @@ def parse_summary(log: str) -> dict[str, int]:
     return dict(counts)
 
 
+class Session:
+    """The fuzzer: its own rclpy node on a claimed ROS domain, spun by hand between messages."""
+
+    def __init__(self, seed: int):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        self.domain, self.lock = launch_sim.claim_domain()
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=self.domain)
+        self.node = rclpy.create_node("fuzzer", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.fuzzer = Fuzzer(self.node, seed)
+
+    def spin(self, seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while True:
+            self.executor.spin_once(timeout_sec=0.0)
+            if time.monotonic() >= end:
+                return
+
+    def send_all(self, per_topic: int, duration_s: float) -> float:
+        """``per_topic`` messages on every topic, spread over ``duration_s``; the wall s it took."""
+        start = time.monotonic()
+        for k in range(per_topic):
+            for topic in TOPICS:
+                self.fuzzer.send(topic)
+            self.spin(max(start + duration_s * (k + 1) / per_topic - time.monotonic(), 0.0))
+        return time.monotonic() - start
+
+    def close(self) -> None:
+        import rclpy
+
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
+        self.lock.close()
+
+
+def findings(fuzzer: Fuzzer, texts: dict[str, str], run_dir: Path) -> dict:
+    """What was sent, and what each node's log says of it (``texts``: name -> log text)."""
+    record_path = run_dir / "record.json"
+    record = json.loads(record_path.read_text()) if record_path.is_file() else {}
+    return {
+        "command": " ".join(sys.argv) if __name__ == "__main__" else None,
+        "sent": {t: dict(sorted(c.items())) for t, c in fuzzer.sent.items()},
+        "sent_total": {t: sum(c.values()) for t, c in fuzzer.sent.items()},
+        "reports_at_exit": {name: parse_summary(text) for name, text in texts.items()},
+        "refusal_log_lines": {name: sum(1 for line in text.splitlines() if REFUSED_RE.search(line))
+                              for name, text in texts.items()},
+        "tracebacks": {name: text.count("Traceback") for name, text in texts.items()},
+        "clock_guard_lines": {name: text.count("/clock: ignored") for name, text in texts.items()},
+        "outcomes": record.get("outcomes"), "held_steps": record.get("held_steps"),
+        "steps": record.get("steps"),
+    }
+
+
 def fuzz(per_topic: int, seed: int, rate_hz: float, policy: str, run_dir: Path, duration_s: float,
          say: Callable[[str], None] = print) -> dict:
     """Fly one case with the fuzzer injecting ``per_topic`` messages per topic; the findings."""
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-
     run_dir.mkdir(parents=True, exist_ok=True)
-    domain, lock = launch_sim.claim_domain()
-    env = launch_sim.isolated_env(domain)
+    session = Session(seed)
+    env = launch_sim.isolated_env(session.domain)
     env.update(PYTHONUNBUFFERED="1", RCUTILS_COLORIZED_OUTPUT="0", OMP_NUM_THREADS="1",
                ROS_LOG_DIR=str(run_dir / "ros_log"))
     common = ["-p", "scenario:=paper"]
@@ -382,12 +437,6 @@ def fuzz(per_topic: int, seed: int, rate_hz: float, policy: str, run_dir: Path, 
     }
     procs: dict[str, subprocess.Popen] = {}
     logs = {name: run_dir / f"{name}.log" for name in specs}
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=domain)
-    node = rclpy.create_node("fuzzer", context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    fuzzer = Fuzzer(node, seed)
     started = time.monotonic()
     alive_through: dict[str, bool] = {}
     try:
@@ -395,138 +444,72 @@ def fuzz(per_topic: int, seed: int, rate_hz: float, policy: str, run_dir: Path, 
             with open(logs[name], "w") as out:
                 procs[name] = subprocess.Popen(launch_sim.node_command(pkg, exe, ros_args), stdout=out,
                                                stderr=subprocess.STDOUT, env=env, start_new_session=True)
-
-        def spin(seconds: float) -> None:
-            end = time.monotonic() + seconds
-            while True:
-                executor.spin_once(timeout_sec=0.0)
-                if time.monotonic() >= end:
-                    return
-
         deadline = time.monotonic() + 90
-        while fuzzer.now_s <= 0 and time.monotonic() < deadline:
-            spin(0.1)
-        if fuzzer.now_s <= 0:
+        while session.fuzzer.now_s <= 0 and time.monotonic() < deadline:
+            session.spin(0.1)
+        if session.fuzzer.now_s <= 0:
             raise RuntimeError("the flight never started")
         say(f"fuzz: flight started after {time.monotonic() - started:.1f} s; sending {per_topic} "
             f"messages on each of {len(TOPICS)} topics over about {duration_s:g} s")
-        fuzz_start = time.monotonic()
-        for k in range(per_topic):
-            for topic in TOPICS:
-                fuzzer.send(topic)
-            due = fuzz_start + duration_s * (k + 1) / per_topic
-            spin(max(due - time.monotonic(), 0.0))
-        fuzz_wall = time.monotonic() - fuzz_start
+        fuzz_wall = session.send_all(per_topic, duration_s)
         alive_through = {name: p.poll() is None for name, p in procs.items()}
         say(f"fuzz: sent in {fuzz_wall:.1f} s; waiting for the flight to end")
         end = time.monotonic() + 240
         while procs["sim"].poll() is None and time.monotonic() < end:
-            spin(0.2)
+            session.spin(0.2)
     finally:
         codes = {}
         for name in ("sim", "uav0", "uav1", "cellular"):
             if name in procs:
                 codes[name] = _stop(procs[name])
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.shutdown(context=context)
-        lock.close()
+        session.close()
     texts = {name: logs[name].read_text(errors="replace") for name in specs}
-    record_path = run_dir / "record.json"
-    record = json.loads(record_path.read_text()) if record_path.is_file() else {}
-    return {
-        "command": " ".join(sys.argv) if __name__ == "__main__" else None,
-        "per_topic": per_topic, "seed": seed, "rate_hz": rate_hz, "policy": policy,
-        "fuzz_wall_s": round(fuzz_wall, 1), "total_wall_s": round(time.monotonic() - started, 1),
-        "sent": {t: dict(sorted(c.items())) for t, c in fuzzer.sent.items()},
-        "sent_total": {t: sum(c.values()) for t, c in fuzzer.sent.items()},
-        "reports_at_exit": {name: parse_summary(text) for name, text in texts.items()},
-        "refusal_log_lines": {name: sum(1 for line in text.splitlines() if REFUSED_RE.search(line))
-                              for name, text in texts.items()},
-        "tracebacks": {name: text.count("Traceback") for name, text in texts.items()},
-        "clock_guard_lines": {name: text.count("/clock: ignored") for name, text in texts.items()},
-        "alive_after_fuzz": alive_through, "exit_codes": codes,
-        "outcomes": record.get("outcomes"), "held_steps": record.get("held_steps"),
-        "steps": record.get("steps"),
-    }
+    return {"per_topic": per_topic, "seed": seed, "rate_hz": rate_hz, "policy": policy,
+            "fuzz_wall_s": round(fuzz_wall, 1), "total_wall_s": round(time.monotonic() - started, 1),
+            **findings(session.fuzzer, texts, run_dir), "alive_after_fuzz": alive_through,
+            "exit_codes": codes}
 
 
 def fuzz_mavlink(per_topic: int, seed: int, policy: str, run_dir: Path, duration_s: float,
                  say: Callable[[str], None] = print) -> dict:
     """The same fuzz over ``launch_sim --backend mavlink`` (two emulated vehicles, their MAVLink
     bridges, the referee, the cellular and policy nodes): the findings, per node log."""
-    import rclpy
-    from rclpy.executors import SingleThreadedExecutor
-
     run_dir.mkdir(parents=True, exist_ok=True)
-    domain, lock = launch_sim.claim_domain()
-    env = launch_sim.isolated_env(domain)
-    port = launch_sim.MAVLINK_PORT_BASE + 32 * (domain - launch_sim.DOMAIN_RANGE.start)
+    session = Session(seed)
+    port = launch_sim.MAVLINK_PORT_BASE + 32 * (session.domain - launch_sim.DOMAIN_RANGE.start)
     cmd = [sys.executable, str(ROOT / "scripts" / "launch_sim.py"), "--uavs", "2", "--backend", "mavlink",
            "--scenario", "autopilot", "--case", MAVLINK_CASE[0], "--seed", str(MAVLINK_CASE[1]), "--policy", policy,
-           "--no-isolate", "--domain-id", str(domain), "--mavlink-port", str(port), "--no-respawn",
+           "--no-isolate", "--domain-id", str(session.domain), "--mavlink-port", str(port), "--no-respawn",
            "--run-dir", str(run_dir), "--timeout", "300"]
     referee_log = run_dir / "logs" / "referee_node.log"
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=domain)
-    node = rclpy.create_node("fuzzer", context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    fuzzer = Fuzzer(node, seed)
     started = time.monotonic()
     alive_through: dict[str, bool] = {}
     with open(run_dir / "launch_sim.log", "w") as out:
-        launcher = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=env, start_new_session=True)
+        launcher = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT,
+                                    env=launch_sim.isolated_env(session.domain), start_new_session=True)
     try:
-        def spin(seconds: float) -> None:
-            end = time.monotonic() + seconds
-            while True:
-                executor.spin_once(timeout_sec=0.0)
-                if time.monotonic() >= end:
-                    return
-
         deadline = time.monotonic() + 150
         while time.monotonic() < deadline and launcher.poll() is None and not (
                 referee_log.is_file() and "the flight starts" in referee_log.read_text(errors="replace")):
-            spin(0.2)
+            session.spin(0.2)
         if launcher.poll() is not None or time.monotonic() >= deadline:
             raise RuntimeError(f"the flight never started; see {run_dir / 'launch_sim.log'}")
         say(f"fuzz: flight started after {time.monotonic() - started:.1f} s; sending {per_topic} "
             f"messages on each of {len(TOPICS)} topics over about {duration_s:g} s")
-        fuzz_start = time.monotonic()
-        for k in range(per_topic):
-            for topic in TOPICS:
-                fuzzer.send(topic)
-            spin(max(fuzz_start + duration_s * (k + 1) / per_topic - time.monotonic(), 0.0))
-        fuzz_wall = time.monotonic() - fuzz_start
+        fuzz_wall = session.send_all(per_topic, duration_s)
         alive_through = {"launch_sim": launcher.poll() is None}
         say(f"fuzz: sent in {fuzz_wall:.1f} s; waiting for the flight to end")
         end = time.monotonic() + 300
         while launcher.poll() is None and time.monotonic() < end:
-            spin(0.2)
+            session.spin(0.2)
     finally:
         status = _stop(launcher, 30.0)
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.shutdown(context=context)
-        lock.close()
+        session.close()
     texts = {log.stem: log.read_text(errors="replace") for log in sorted((run_dir / "logs").glob("*.log"))}
-    record_path = run_dir / "record.json"
-    record = json.loads(record_path.read_text()) if record_path.is_file() else {}
-    return {
-        "command": " ".join(sys.argv) if __name__ == "__main__" else None, "backend": "mavlink",
-        "per_topic": per_topic, "seed": seed, "policy": policy,
-        "fuzz_wall_s": round(fuzz_wall, 1), "total_wall_s": round(time.monotonic() - started, 1),
-        "sent": {t: dict(sorted(c.items())) for t, c in fuzzer.sent.items()},
-        "sent_total": {t: sum(c.values()) for t, c in fuzzer.sent.items()},
-        "reports_at_exit": {name: parse_summary(text) for name, text in texts.items()},
-        "refusal_log_lines": {name: sum(1 for line in text.splitlines() if REFUSED_RE.search(line))
-                              for name, text in texts.items()},
-        "tracebacks": {name: text.count("Traceback") for name, text in texts.items()},
-        "clock_guard_lines": {name: text.count("/clock: ignored") for name, text in texts.items()},
-        "alive_after_fuzz": alive_through, "exit_codes": {"launch_sim": status},
-        "outcomes": record.get("outcomes"),
-    }
+    return {"backend": "mavlink", "per_topic": per_topic, "seed": seed, "policy": policy,
+            "fuzz_wall_s": round(fuzz_wall, 1), "total_wall_s": round(time.monotonic() - started, 1),
+            **findings(session.fuzzer, texts, run_dir), "alive_after_fuzz": alive_through,
+            "exit_codes": {"launch_sim": status}}
 
 
 def _stop(proc: subprocess.Popen, timeout_s: float = 10.0) -> int:
