@@ -57,6 +57,18 @@ def slice_obs(obs, b):
     return replace(obs, **kw)
 
 
+def decision_ms(decider: Decider, observations, gap_s: float = 0.0) -> np.ndarray:
+    """Wall ms of one decision on each observation, the thread asleep ``gap_s`` before each."""
+    out = []
+    for obs in observations:
+        if gap_s:
+            time.sleep(gap_s)
+        started = time.perf_counter()
+        decide_together([decider], [obs])
+        out.append(time.perf_counter() - started)
+    return np.array(out) * 1000.0
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--model", type=Path, default=None)
@@ -73,19 +85,8 @@ def main() -> None:
     observations = crowded_observations(scenario, args.decisions)
     for obs in observations[:50]:
         decide_together([single], [obs])
-    latencies = []
-    for obs in observations:
-        started = time.perf_counter()
-        decide_together([single], [obs])
-        latencies.append(time.perf_counter() - started)
-    lat = np.array(latencies) * 1000.0
-    spaced_s = []
-    for obs in observations[:args.spaced]:
-        time.sleep(args.gap_ms / 1000.0)
-        started = time.perf_counter()
-        decide_together([single], [obs])
-        spaced_s.append(time.perf_counter() - started)
-    spaced = np.array(spaced_s) * 1000.0
+    lat = decision_ms(single, observations)
+    spaced = decision_ms(single, observations[:args.spaced], args.gap_ms / 1000.0)
     cases = CaseGenerator(scenario).make_many("random", 2, SPLITS["test"][0], 256)
     world = BatchedWorld(scenario, cases)
     batched = RltcwPolicy(model, "rltcw-sp")

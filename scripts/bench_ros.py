@@ -273,7 +273,7 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     args.policy = args.policy or default_policy(args.uavs)
     base = Path(args.run_dir or ROOT / "runs" / time.strftime("bench-%Y%m%d-%H%M%S"))
-    runs = []
+    runs, interrupted = [], False
     for e in range(args.episodes):
         run_dir = base / f"n{args.uavs}-c{args.container}-e{e}"
         try:
@@ -281,6 +281,7 @@ def main(argv: list[str] | None = None) -> int:
         except KeyboardInterrupt:  # Ctrl-C between two runs, outside launch_sim's own handler
             run = {"status": launch_sim.INTERRUPTED}
         if run["status"] == launch_sim.INTERRUPTED:
+            interrupted = True
             if args.loop and "record" in run:  # a loop's figures up to the interruption
                 runs.append(run)
                 print("bench_ros: interrupted: the summary covers the loop flown so far", file=sys.stderr)
@@ -298,7 +299,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(summary, indent=2) + "\n")
-    if len(runs) < args.episodes or runs[-1]["status"] == launch_sim.INTERRUPTED:
+    if interrupted:
         return launch_sim.INTERRUPTED
     return 0 if all(r["status"] == 0 for r in runs) else 1
 

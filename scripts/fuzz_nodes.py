@@ -319,7 +319,7 @@ class Fuzzer:
 def valid(topic: str, msg, now_s: float) -> bool:
     """Whether ``msg`` passes the contract's checks (a real message, not a fuzzed one)."""
     from uav_msgs_py import conversions
-    from uav_msgs_py.validation import BadMessage, check_stamp
+    from uav_msgs_py.validation import MAX_AGE_S, MAX_FUTURE_S, BadMessage, check_stamp
 
     kind, ns = Fuzzer.kind_of(topic), topic.split("/")[1]
     try:
@@ -339,7 +339,7 @@ def valid(topic: str, msg, now_s: float) -> bool:
             return len(xy) >= 8 and bool(np.all(np.abs(xy) < 1e6))
         else:
             return False
-        check_stamp(stamp, now_s, 1.0, 2.0)
+        check_stamp(stamp, now_s, MAX_FUTURE_S, MAX_AGE_S)
     except BadMessage:
         return False
     return True

@@ -20,9 +20,9 @@ by default, at most ``--max-restarts`` times per node); its UAV holds meanwhile 
 simulator's command timeout. After a run in which a node was killed or restarted, the
 shared-memory files that Fast DDS processes left when they died are removed
 (``uav_bringup.dds_shm``, the rule of ``fastdds shm clean``). The per-UAV outcome table with
-SR, CR, DR and AMT is printed, with the restarts. Exit status: 0 on a completed run, 1 if a node failed (exited early without a
-restart left, or non-zero when stopped, other than a node still starting, which SIGINT
-ends), 124 on timeout, 130 on Ctrl-C, 2 on bad arguments.
+SR, CR, DR and AMT is printed, with the restarts. Exit status: 0 on a completed run, 1 if a node
+failed (exited early without a restart left, or non-zero when stopped, other than a node still
+starting, which SIGINT ends), 124 on timeout, 130 on Ctrl-C, 2 on bad arguments.
 """
 
 from __future__ import annotations

@@ -26,8 +26,8 @@ from rclpy.node import Node
 from visualization_msgs.msg import Marker, MarkerArray
 
 from uav_msgs_py import conversions, frames, params, qos, topics
-from uav_msgs_py.node_main import (clock_now_s, declare_executor, declare_scan_backoff, run_nodes,
-                                   uav_odometry_topics)
+from uav_msgs_py.node_main import (clock_now_s, declare_executor, declare_scan_backoff,
+                                   declare_stamp_window, run_nodes, uav_odometry_topics)
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.scenario import Scenario, ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
@@ -87,9 +87,7 @@ class CellularNode(Node):
                                    params.non_negative, fatal=True)
         resolution = params.declare(self, "coverage_resolution_m", 2.0, "coverage grid cell size",
                                     params.positive)
-        self.max_future = params.declare(self, "max_future", 1.0, "s ahead of the node clock",
-                                         params.positive)
-        self.max_age = params.declare(self, "max_age", 2.0, "s behind the node clock", params.positive)
+        self.max_future, self.max_age = declare_stamp_window(self, "odometry")
         self.scans = declare_scan_backoff(self, 0.5, "UAVs")
         batch_timeout = params.declare(self, "batch_timeout", 0.02, "wall s the first odometry of a "
                                        "stamp waits for the other UAVs' before they are measured",

@@ -28,7 +28,7 @@ from rclpy.node import Node
 from uav_mavlink_bridge import link, modes, safety, sequence, setpoints
 from uav_mavlink_bridge.bridge_core import MIN_TAKEOFF_HEIGHT_M, BridgeConfig, BridgeCore, OdomSample
 from uav_msgs_py import conversions, frames, params, qos, topics
-from uav_msgs_py.node_main import declare_executor, run_nodes
+from uav_msgs_py.node_main import declare_executor, declare_stamp_window, run_nodes
 from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
 
@@ -106,8 +106,7 @@ class MavlinkBridgeNode(Node):
                                           "odometry at every multiple of this on the node clock, s (default "
                                           "the scenario's Δt: one policy decision per step; 0: every "
                                           "LOCAL_POSITION_NED, stamped on arrival)", params.non_negative)
-        self.max_future = params.declare(self, "max_future", 1.0, "cmd_vel stamp check, s", params.positive)
-        self.max_age = params.declare(self, "max_age", 2.0, "cmd_vel stamp check, s", params.positive)
+        self.max_future, self.max_age = declare_stamp_window(self, "cmd_vel")
 
         if self.autopilot not in modes.AUTOPILOTS:
             raise SystemExit(f"{PROG}: error: parameter autopilot: {self.autopilot!r} unknown (px4 or ardupilot)")

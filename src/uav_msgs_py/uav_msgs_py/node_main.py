@@ -245,5 +245,18 @@ def declare_scan_backoff(node: Node, period_s: float, what: str) -> ScanBackoff:
     return ScanBackoff(period, longest)
 
 
+def declare_stamp_window(node: Node, what: str) -> tuple[float, float]:
+    """Declare ``max_future`` and ``max_age`` on ``node``, the window ``validation.check_stamp``
+    accepts ``what`` in; returns their values."""
+    from uav_msgs_py import params
+    from uav_msgs_py.validation import MAX_AGE_S, MAX_FUTURE_S
+
+    future = params.declare(node, "max_future", MAX_FUTURE_S,
+                            f"s: {what} stamped further ahead of the node clock is refused", params.positive)
+    age = params.declare(node, "max_age", MAX_AGE_S,
+                         f"s: {what} stamped longer ago (node clock) is refused", params.positive)
+    return future, age
+
+
 DISCOVERY_PERIOD_MAX_S = 4.0
 """A UAV that joins a settled fleet is found within this long (the scans speed up again then)."""

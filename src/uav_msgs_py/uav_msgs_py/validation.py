@@ -40,6 +40,12 @@ def require_bounded(what: str, limit: float, *values: float) -> None:
         raise BadMessage(f"{what}: value out of range (|v| <= {limit:g}) or not finite in {values!r}")
 
 
+MAX_FUTURE_S = 1.0
+"""Default of every node's ``max_future``: stamps further ahead of its clock are refused."""
+MAX_AGE_S = 2.0
+"""Default of every node's ``max_age``: stamps longer ago than this (its clock) are refused."""
+
+
 def check_stamp(stamp_s: float, now_s: float, max_future_s: float, max_age_s: float,
                 what: str = "stamp") -> None:
     """Raise BadMessage for a negative stamp, or one more than ``max_future_s`` ahead of, or

@@ -36,8 +36,8 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from uav_msgs_py import conversions, frames, params, qos, topics
-from uav_msgs_py.node_main import (clock_now_s, declare_executor, declare_scan_backoff, run_nodes,
-                                   uav_odometry_topics)
+from uav_msgs_py.node_main import (clock_now_s, declare_executor, declare_scan_backoff,
+                                   declare_stamp_window, run_nodes, uav_odometry_topics)
 from uav_msgs_py.observation import Observation, split_rows
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.scenario import ScenarioError, load_scenario
@@ -150,12 +150,7 @@ class PolicyNode(Node):
         self.wait_for_sinr = params.declare(self, "wait_for_sinr", self.online_learning,
                                             "a decision waits for the SINR measured at its stamp "
                                             "(default: online_sinr_learning; false: the latest)")
-        self.max_future = params.declare(self, "max_future", 1.0,
-                                         "s: stamps further ahead of the node clock are refused",
-                                         params.positive)
-        self.max_age = params.declare(self, "max_age", 2.0,
-                                      "s: stamps older than this (node clock) are refused",
-                                      params.positive)
+        self.max_future, self.max_age = declare_stamp_window(self, "odometry or SINR")
         self.scans = declare_scan_backoff(self, 0.5, "peers")
         diagnostics_period = params.declare(self, "diagnostics_period", 1.0,
                                             f"wall s between {topics.DIAGNOSTICS} reports", params.positive)

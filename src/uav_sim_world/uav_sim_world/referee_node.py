@@ -30,7 +30,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from uav_msgs_py import conversions, params, qos, topics
-from uav_msgs_py.node_main import declare_executor, run_nodes
+from uav_msgs_py.node_main import declare_executor, declare_stamp_window, run_nodes
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.outcomes import Outcome
 from uav_msgs_py.scenario import ScenarioError, load_scenario
@@ -66,10 +66,7 @@ class RefereeNode(Node):
                                 "is judged on the last one, extrapolated", params.positive)
         ends_flight = params.declare(self, "disconnection_ends_flight", True,
                                      "a disconnection ends the UAV's flight (as in the paper)")
-        self.max_future = params.declare(self, "max_future", 1.0, "s: odometry and SINR stamped further "
-                                         "ahead of the node clock are refused", params.positive)
-        self.max_age = params.declare(self, "max_age", 2.0, "s: odometry and SINR stamped longer ago "
-                                      "(node clock) are refused", params.positive)
+        self.max_future, self.max_age = declare_stamp_window(self, "odometry or SINR")
         self.record_path = params.declare(self, "record", "", "write the run record (JSON) here")
         self.exit_when_done = params.declare(self, "exit_when_done", True, "exit when every UAV has finished")
         try:
