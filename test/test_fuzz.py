@@ -59,9 +59,11 @@ def test_the_flight_goes_on_and_ends_without_collision(findings):
     assert max(findings["held_steps"]) <= findings["steps"] / 2, (findings["held_steps"], findings["steps"])
 
 
-def test_each_node_refuses_input_on_each_topic_and_logs_it_throttled(findings):
+def assert_refused_and_throttled(findings: dict, subscribed: dict[str, set[str]],
+                                 use_sim_time: tuple[str, ...]) -> None:
+    """Each node refused input under each of its keys, and logged it throttled."""
     reports, lines = findings["reports_at_exit"], findings["refusal_log_lines"]
-    for name, keys in SUBSCRIBED.items():
+    for name, keys in subscribed.items():
         assert keys <= set(reports[name]), (name, reports[name])
         # stale, reordered and duplicated copies are dropped unreported, best effort drops some
         refused = sum(n for k, n in reports[name].items() if k.split("-")[0] in keys)
@@ -69,8 +71,12 @@ def test_each_node_refuses_input_on_each_topic_and_logs_it_throttled(findings):
         # at most one line per key per 5 s period, plus the /clock guard's: bounded, not thousands
         bound = (len(reports[name]) + 1) * (findings["total_wall_s"] / 5 + 2)
         assert lines[name] <= bound and lines[name] * 20 < refused, (name, lines[name], refused)
-    for name in USE_SIM_TIME:  # the guarded time source refused the /clock it cannot represent
+    for name in use_sim_time:  # the guarded time source refused the /clock it cannot represent
         assert 1 <= findings["clock_guard_lines"][name] <= findings["total_wall_s"] / 5 + 2
+
+
+def test_each_node_refuses_input_on_each_topic_and_logs_it_throttled(findings):
+    assert_refused_and_throttled(findings, SUBSCRIBED, USE_SIM_TIME)
 
 
 MAVLINK_SUBSCRIBED = {  # the nodes only the MAVLink backend runs, and their keys
@@ -98,12 +104,5 @@ def test_the_referee_and_the_mavlink_bridges_survive_the_fuzz_and_the_flight_end
     assert found["sent_total"] == {topic: PER_TOPIC for topic in fuzz_nodes.TOPICS}
     outcomes = found["outcomes"]
     assert outcomes and "flying" not in outcomes and "collision" not in outcomes, outcomes
-    reports, lines = found["reports_at_exit"], found["refusal_log_lines"]
-    for name, keys in MAVLINK_SUBSCRIBED.items():
-        assert keys <= set(reports[name]), (name, reports[name])
-        refused = sum(reports[name][k] for k in keys)
-        assert refused >= 0.25 * PER_TOPIC * len(keys), (name, reports[name])
-        bound = (len(reports[name]) + 1) * (found["total_wall_s"] / 5 + 2)
-        assert lines[name] <= bound and lines[name] * 20 < refused, (name, lines[name], refused)
-    for name in ("bridge_uav0", "bridge_uav1"):  # use_sim_time on the referee's /clock
-        assert 1 <= found["clock_guard_lines"][name] <= found["total_wall_s"] / 5 + 2
+    # the bridges run use_sim_time on the referee's /clock
+    assert_refused_and_throttled(found, MAVLINK_SUBSCRIBED, ("bridge_uav0", "bridge_uav1"))
