@@ -29,6 +29,7 @@ setup(
     entry_points={
         'console_scripts': [
             'uav-coverage = uav_cellular_model.coverage_cli:main',
+            'uav-scenario = uav_cellular_model.scenario_cli:main',
             'cellular_node = uav_cellular_model.cellular_node:main',
         ],
     },

@@ -120,26 +120,35 @@ class BatchFading:
         return self._words[:, :, step % BLOCK_STEPS][which]
 
 
-def elevation_deg(horizontal_m: np.ndarray, gbs_height_m: float, uav_height_m: float) -> np.ndarray:
+def elevation_deg(horizontal_m: np.ndarray, gbs_height_m: float | np.ndarray,
+                  uav_height_m: float) -> np.ndarray:
     """theta = atan((H_B - H_V)/d) in degrees, as the GBS antenna sees the UAV."""
     return np.degrees(np.arctan2(gbs_height_m - uav_height_m, horizontal_m))
 
 
-def gbs_gain(horizontal_m: np.ndarray, radio: RadioConfig, uav_height_m: float) -> np.ndarray:
-    """Linear vertical gain G_B(d) of a down-tilted GBS antenna (3GPP TR 36.814)."""
-    theta = elevation_deg(horizontal_m, radio.gbs_height_m, uav_height_m)
-    attenuation_db = np.minimum(12.0 * ((theta - radio.tilt_deg) / radio.beamwidth_3db_deg) ** 2,
+def gbs_gain(horizontal_m: np.ndarray, radio: RadioConfig, uav_height_m: float,
+             gbs_height_m: float | np.ndarray | None = None,
+             tilt_deg: float | np.ndarray | None = None) -> np.ndarray:
+    """Linear vertical gain G_B(d) of a down-tilted GBS antenna (3GPP TR 36.814).
+
+    ``gbs_height_m`` and ``tilt_deg`` (K,) give each GBS its own mast and tilt, broadcasting over
+    the last axis of ``horizontal_m``; None takes the radio's."""
+    height = radio.gbs_height_m if gbs_height_m is None else gbs_height_m
+    tilt = radio.tilt_deg if tilt_deg is None else tilt_deg
+    theta = elevation_deg(horizontal_m, height, uav_height_m)
+    attenuation_db = np.minimum(12.0 * ((theta - tilt) / radio.beamwidth_3db_deg) ** 2,
                                 radio.max_attenuation_db)
     return 10.0 ** (-attenuation_db / 10.0)
 
 
-def uav_gain(horizontal_m: np.ndarray, gbs_height_m: float, uav_height_m: float) -> np.ndarray:
+def uav_gain(horizontal_m: np.ndarray, gbs_height_m: float | np.ndarray,
+             uav_height_m: float) -> np.ndarray:
     """Linear UAV antenna gain G_V(d) = sin(elevation) = |H_V - H_B| / sqrt(d^2 + (H_V - H_B)^2)."""
-    dh = abs(uav_height_m - gbs_height_m)
+    dh = np.abs(uav_height_m - gbs_height_m)
     return dh / np.sqrt(horizontal_m ** 2 + dh ** 2)
 
 
-def path_loss(horizontal_m: np.ndarray, gbs_height_m: float, uav_height_m: float,
+def path_loss(horizontal_m: np.ndarray, gbs_height_m: float | np.ndarray, uav_height_m: float,
               exponent: float) -> np.ndarray:
     """Linear path loss L(d) = (d^2 + (H_B - H_V)^2)^(alpha/2)."""
     return (horizontal_m ** 2 + (gbs_height_m - uav_height_m) ** 2) ** (exponent / 2.0)
@@ -153,12 +162,16 @@ def horizontal_distances(positions: np.ndarray, gbs_xy: np.ndarray) -> np.ndarra
 
 
 def received_power(positions: np.ndarray, gbs_xy: np.ndarray, radio: RadioConfig,
-                   uav_height_m: float) -> np.ndarray:
-    """Mean received power (..., K) in watts: P_k G_B(d) G_V(d) / L(d), no small-scale fading."""
+                   uav_height_m: float, gbs_height_m: np.ndarray | None = None,
+                   tilt_deg: np.ndarray | None = None) -> np.ndarray:
+    """Mean received power (..., K) in watts: P_k G_B(d) G_V(d) / L(d), no small-scale fading.
+
+    Per-GBS ``gbs_height_m`` / ``tilt_deg`` (K,) override the radio's single mast and tilt."""
     d = horizontal_distances(positions, gbs_xy)
-    return (radio.tx_power_w * gbs_gain(d, radio, uav_height_m)
-            * uav_gain(d, radio.gbs_height_m, uav_height_m)
-            / path_loss(d, radio.gbs_height_m, uav_height_m, radio.pathloss_exponent))
+    height = radio.gbs_height_m if gbs_height_m is None else gbs_height_m
+    return (radio.tx_power_w * gbs_gain(d, radio, uav_height_m, height, tilt_deg)
+            * uav_gain(d, height, uav_height_m)
+            / path_loss(d, height, uav_height_m, radio.pathloss_exponent))
 
 
 def sinr_per_gbs(power: np.ndarray, noise_w: float) -> np.ndarray:
@@ -188,6 +201,9 @@ class RadioModel:
         self.radio = scenario.radio
         self.altitude_m = scenario.uav.altitude_m if altitude_m is None else altitude_m
         self.gbs_xy = scenario.active_gbs_xy
+        uniform = scenario.gbs_height_m is None and scenario.gbs_tilt_deg is None
+        self.gbs_height_m = None if uniform else scenario.active_gbs_height_m
+        self.gbs_tilt_deg = None if uniform else scenario.active_gbs_tilt_deg
         self.noise_w = scenario.radio.noise_power_w
         self.threshold = scenario.radio.sinr_threshold_linear
         draws = scenario.radio.measurements * len(self.gbs_xy)
@@ -198,7 +214,7 @@ class RadioModel:
     def power(self, positions: np.ndarray) -> np.ndarray:
         """Mean received power (..., K_on) from every active GBS."""
         return received_power(np.asarray(positions, dtype=float), self.gbs_xy, self.radio,
-                              self.altitude_m)
+                              self.altitude_m, self.gbs_height_m, self.gbs_tilt_deg)
 
     def sinr(self, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """No-fading SINR (linear) to the serving GBS, and the serving GBS's active index."""

@@ -109,11 +109,30 @@ class Scenario:
     gbs_active: np.ndarray = field(repr=False)
     obstacles: np.ndarray = field(repr=False)
     min_start_goal_distance_m: float = 150.0
+    gbs_height_m: np.ndarray | None = field(default=None, repr=False)
+    """Per-GBS mast heights H_B (K,) where the file gives them (``gbs.heights_m``); None: all
+    masts at ``radio.gbs_height_m``."""
+    gbs_tilt_deg: np.ndarray | None = field(default=None, repr=False)
+    """Per-GBS down-tilts (K,) where the file gives them (``gbs.tilts_deg``); None: ``radio.tilt_deg``."""
 
     @property
     def active_gbs_xy(self) -> np.ndarray:
         """Positions (K_on, 2) of the GBSs that serve UAVs; switched-off ones are not broadcast."""
         return self.gbs_xy[self.gbs_active]
+
+    @property
+    def active_gbs_height_m(self) -> np.ndarray:
+        """Mast heights (K_on,) of the active GBSs (the radio's H_B where none are given)."""
+        heights = self.gbs_height_m if self.gbs_height_m is not None else np.full(
+            len(self.gbs_xy), self.radio.gbs_height_m)
+        return heights[self.gbs_active]
+
+    @property
+    def active_gbs_tilt_deg(self) -> np.ndarray:
+        """Down-tilts (K_on,) of the active GBSs (the radio's tilt where none are given)."""
+        tilts = self.gbs_tilt_deg if self.gbs_tilt_deg is not None else np.full(
+            len(self.gbs_xy), self.radio.tilt_deg)
+        return tilts[self.gbs_active]
 
 
 def available_scenarios() -> list[str]:
@@ -280,7 +299,10 @@ def _build(raw: dict, source: str) -> Scenario:
     if abs(ratio - round(ratio)) > 1e-9:
         raise t.fail("connectivity_window_s", "must be a whole multiple of timing.step_s (T_t = n_t Δt)")
 
-    gbs_xy, gbs_active = _build_gbs(top.sub("gbs"), area)
+    gbs_xy, gbs_active, heights, tilts = _build_gbs(top.sub("gbs"), area)
+    if heights is not None and np.any(heights == uav.altitude_m):
+        raise top.fail("gbs", f"GBS {int(np.argmax(heights == uav.altitude_m))}'s height equals "
+                              "uav.altitude_m (the UAV antenna gain is 0 there)")
     if radio.observed_gbs > int(gbs_active.sum()):
         raise r.fail("observed_gbs", f"exceeds the {int(gbs_active.sum())} active GBSs")
 
@@ -288,10 +310,27 @@ def _build(raw: dict, source: str) -> Scenario:
     min_dist = top.positive("min_start_goal_distance_m", 150.0)
     top.reject_unknown()
     return Scenario(name, source, description, area, radio, uav, timing, gbs_xy, gbs_active,
-                    obstacles, min_dist)
+                    obstacles, min_dist, heights, tilts)
 
 
-def _build_gbs(g: _Fields, area: Area) -> tuple[np.ndarray, np.ndarray]:
+def _per_gbs(g: _Fields, key: str, count: int, check: Callable[[float], bool],
+             rule: str) -> np.ndarray | None:
+    """An optional list of one number per GBS (``heights_m``, ``tilts_deg``), or None."""
+    values = g.get(key, None)
+    if values is None:
+        return None
+    if not isinstance(values, list) or len(values) != count:
+        raise g.fail(key, f"expected a list of {count} numbers, one per GBS")
+    for i, v in enumerate(values):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise g.fail(f"{key}[{i}]", f"expected a finite number, got {v!r}")
+        if not check(float(v)):
+            raise g.fail(f"{key}[{i}]", f"must be {rule}, got {v!r}")
+    return np.asarray(values, dtype=float)
+
+
+def _build_gbs(g: _Fields, area: Area
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
     has_grid, has_list = "grid" in g.data, "positions" in g.data
     if has_grid == has_list:
         raise g.fail("grid", "give exactly one of 'grid' or 'positions'")
@@ -329,13 +368,15 @@ def _build_gbs(g: _Fields, area: Area) -> tuple[np.ndarray, np.ndarray]:
         if not 0 <= i < len(xy):
             raise g.fail("switched_off", f"index {i} out of range 0..{len(xy) - 1}")
         active[i] = False
+    heights = _per_gbs(g, "heights_m", len(xy), lambda v: v >= 0, ">= 0")
+    tilts = _per_gbs(g, "tilts_deg", len(xy), lambda v: -90 <= v <= 90, "within [-90, 90]")
     g.reject_unknown()
     inside = ((xy[:, 0] >= area.x_min) & (xy[:, 0] <= area.x_max)
               & (xy[:, 1] >= area.y_min) & (xy[:, 1] <= area.y_max))
     if not inside.all():
         raise g.fail("positions" if "positions" in g.data else "grid",
                      f"GBS {int(np.argmin(inside))} lies outside the area")
-    return xy, active
+    return xy, active, heights, tilts
 
 
 def _build_obstacles(top: _Fields, area: Area) -> np.ndarray:
