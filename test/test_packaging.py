@@ -19,6 +19,7 @@ EXPECTED_EXECUTABLES = {
     'uav_msgs_py': {},
     'uav_cellular_model': {
         'uav-coverage': 'uav_cellular_model.coverage_cli:main',
+        'uav-scenario': 'uav_cellular_model.scenario_cli:main',
         'cellular_node': 'uav_cellular_model.cellular_node:main',
     },
     'uav_nav_policy': {

@@ -36,7 +36,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from uav_msgs_py.geometry import first_contact_time, min_distance_in_step, velocity_response
-from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation
+from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation, nearest_gbs
 from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.levels import DISCONNECTED, SinrLevels
 from uav_cellular_model.radio import received_power, serving_sinr
@@ -44,11 +44,16 @@ from uav_nav_policy.actions import ActionSpace
 from uav_nav_policy.features import FeatureLayout, sinr_features, value_features
 from uav_nav_policy.networks import RltcwModel, forward_numpy
 from uav_nav_policy.reward import RewardConfig, collision_reward, sinr_reward
+from uav_nav_policy.routing import RouteFields, predicted_routes
 from uav_nav_policy.value import state_value
 from uav_nav_policy.velocity_filter import BatchedVelocityFilter, FilterConfig, NeighbourTracker
 
 VARIANTS = ("rltcw-sp", "rltcw-aw", "rltcw", "cadrl")
 COLLISION_HORIZON_S = 1.0
+STALL_WINDOWS = 1.5
+"""Connectivity windows without progress after which a UAV commits to its route (see ``Progress``)."""
+PROGRESS_M = 1.0
+"""Route cost a UAV must shed to count as making progress."""
 
 
 def layout_for(scenario: Scenario, variant: str) -> FeatureLayout:
@@ -87,6 +92,35 @@ class TrackerFilter:
         return out
 
 
+class Progress:
+    """Per-UAV progress along its route, and the commitment that keeps it from hovering for ever.
+
+    A UAV whose remaining route cost has not dropped by ``PROGRESS_M`` for ``STALL_WINDOWS``
+    connectivity windows commits, at the next check instant, to one window of flight in which
+    the lookahead drops its connectivity terms: it then flies its route (and avoids collisions)
+    across the gap it predicted it could not cross. Where the prediction was pessimistic it
+    arrives; where it was right the flight ends as a disconnection instead of a stuck UAV.
+    """
+
+    def __init__(self, batch: int, agents: int, check_every: int):
+        self.best = np.full((batch, agents), np.inf)
+        self.stalled = np.zeros((batch, agents), dtype=np.int64)
+        self.committed_until = np.full((batch, agents), -1, dtype=np.int64)
+        self.check_every = check_every
+        self.patience = int(np.ceil(STALL_WINDOWS * check_every))
+
+    def committed(self, step: int, remaining: np.ndarray, active: np.ndarray) -> np.ndarray:
+        """Which UAVs (B, J) fly this step blind to connectivity, given their remaining route
+        cost (B, J)."""
+        better = remaining < self.best - PROGRESS_M
+        self.best = np.where(better, remaining, np.minimum(self.best, remaining))
+        self.stalled = np.where(better | ~active, 0, self.stalled + 1)
+        start = (self.stalled >= self.patience) & (step % self.check_every == 0) & active
+        self.committed_until = np.where(start, step + self.check_every, self.committed_until)
+        self.stalled = np.where(start, 0, self.stalled)
+        return step < self.committed_until
+
+
 class RltcwPolicy:
     """The learned navigator; ``epsilon`` > 0 makes it ε-greedy (training)."""
 
@@ -94,8 +128,10 @@ class RltcwPolicy:
                  epsilon: float = 0.0, seed: int = 0, filter_backend: str = "batched",
                  filter_config: FilterConfig = FilterConfig(), speeds: int = 5, headings: int = 9,
                  project_to_check: bool | None = None, learned_value: bool = True,
-                 collision_horizon_s: float | None = None):
-        """Reward terms, γ, the R_s projection and R_c's horizon default to the model's training."""
+                 collision_horizon_s: float | None = None, route_guidance: bool | None = None):
+        """Reward terms, γ, the R_s projection and R_c's horizon default to the model's training;
+        ``route_guidance`` (default: on for the SINR-aware variants) steers the value toward the
+        point a route over the UAV's own predicted coverage leads to."""
         if variant not in VARIANTS:
             raise ValueError(f"unknown variant {variant!r}; choose from {', '.join(VARIANTS)}")
         if model.layout.include_gbs != (variant != "cadrl"):
@@ -118,6 +154,10 @@ class RltcwPolicy:
         self.learned_value = learned_value
         self.collision_horizon_s = float(decision.get("collision_horizon_s", COLLISION_HORIZON_S)
                                          if collision_horizon_s is None else collision_horizon_s)
+        self.route_guidance = (variant in ("rltcw-sp", "rltcw-aw") if route_guidance is None
+                               else route_guidance)
+        self._routes: RouteFields | None = None
+        self._routes_key: tuple | None = None
 
     def reset(self, scenario: Scenario, batch: int, agents: int) -> None:
         self.scenario = scenario
@@ -133,6 +173,7 @@ class RltcwPolicy:
             self.filter = TrackerFilter(batch, agents, self.filter_config)
         else:
             self.filter = BatchedVelocityFilter(batch, agents, max(agents, 1), self.filter_config)
+        self.progress = Progress(batch, agents, self.check_every)
 
     def filtered_velocity(self, obs: Observation) -> np.ndarray:
         """Filtered velocities (B, J, S, 2) of the observed neighbours; obstacles are at rest."""
@@ -171,6 +212,37 @@ class RltcwPolicy:
         """The most likely SINR level at positions (..., 2)."""
         return self.level_probabilities(position, gbs_xy).argmax(axis=-1)
 
+    def routes(self) -> RouteFields:
+        """Route fields over the coverage this policy predicts from the scenario's GBS positions,
+        rebuilt when the GBSs or the SINR network (an online update swaps it) change."""
+        gbs = self.scenario.active_gbs_xy
+        key = (id(self.scenario), id(self.model.sinr_net), gbs.tobytes())
+        if key != self._routes_key:
+            count = self.model.layout.gbs
+
+            def disconnected(xy: np.ndarray) -> np.ndarray:
+                return self.level_probabilities(xy, nearest_gbs(xy, gbs, count))[:, DISCONNECTED]
+
+            self._routes = predicted_routes(self.scenario.area, disconnected, float(
+                self.scenario.uav.max_speed_mps), self.scenario.timing.connectivity_window_s)
+            self._routes_key = key
+        return self._routes
+
+    def value_goal(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
+        """The destination (B, J, 2) the value network is asked about, and the remaining route
+        cost (B, J): with route guidance the point each UAV's predicted-coverage route leads to
+        (the goal itself where the straight line is the route) and that route's cost; without,
+        the goal and the straight distance to it."""
+        if not self.route_guidance:
+            return obs.goal, np.hypot(*np.moveaxis(obs.goal - obs.position, -1, 0))
+        out = obs.goal.copy()
+        remaining = np.full(obs.active.shape, np.inf)
+        flying = obs.active
+        if flying.any():
+            out[flying], remaining[flying] = self.routes().guide(obs.position[flying],
+                                                                 obs.goal[flying])
+        return out, remaining
+
     def values(self, features: np.ndarray) -> np.ndarray:
         """V for feature rows (..., F): V_sl plus the network's correction, in one forward pass."""
         return state_value(features, self.model.value_net if self.learned_value else None, self.reward,
@@ -188,7 +260,9 @@ class RltcwPolicy:
                        neighbour_position=np.array([obs.neighbour_position,
                                                     obs.neighbour_position + v_hat * self.dt]))
         to_check = self.check_every - np.array([[obs.step], [obs.step + 1]]) % self.check_every
-        look = self.one_step(both, v_hat, to_check)
+        goal, remaining = self.value_goal(obs)
+        blind = self.progress.committed(obs.step, remaining, obs.active)
+        look = self.one_step(both, v_hat, to_check, goal, blind)
         now = Lookahead(look.velocity, look.reward[0], look.terminal[0], look.next_value[0],
                         look.score[0])
         after = look.score[1, ..., :-1].max(axis=-1)
@@ -197,12 +271,14 @@ class RltcwPolicy:
         now.next_value[..., -1] = after
         return now
 
-    def one_step(self, obs: Observation, v_hat: np.ndarray, to_check: np.ndarray) -> Lookahead:
+    def one_step(self, obs: Observation, v_hat: np.ndarray, to_check: np.ndarray,
+                 value_goal: np.ndarray | None = None, blind: np.ndarray | None = None) -> Lookahead:
         """R + γ^Δt V(ŝ') of every candidate, each held for one step. Fields of ``obs`` may carry
         leading axes (the lookahead's situations) over which the others broadcast; ``to_check``
         (..., B) is the number of steps to the next connectivity check of each episode row. A
         candidate moves the UAV by the scenario's velocity response from its present velocity
-        (τ = 0: the candidate)."""
+        (τ = 0: the candidate). V is asked about ``value_goal`` (default: the goal); arrival and
+        its reward are always the goal's. UAVs ``blind`` (B, J) score no connectivity terms."""
         cfg = self.reward
         vel, head = self.actions.candidates(obs.heading, obs.max_speed)
         pos = obs.position[..., None, :]
@@ -231,12 +307,15 @@ class RltcwPolicy:
             at_check = pos + velocity_response(own, vel, self.tau, until)[0] * until
             probs = self.level_probabilities(at_check, obs.gbs_position[..., None, :, :])
             expected = probs @ self.level_reward
-            reward = reward + np.where(arrived | ~scored, 0.0, expected)
-            terminal |= at_check_now & (probs.argmax(axis=-1) == DISCONNECTED)
+            sighted = ~scored if blind is None else ~scored | blind[..., None]
+            reward = reward + np.where(arrived | sighted, 0.0, expected)
+            lost = at_check_now & (probs.argmax(axis=-1) == DISCONNECTED)
+            terminal |= lost if blind is None else lost & ~blind[..., None]
         reward = reward + cfg.per_step
         nb_next = obs.neighbour_position + v_hat * self.dt
+        target = obs.goal if value_goal is None else value_goal
         feats = value_features(
-            nxt, head, obs.goal[..., None, :], radius, obs.max_speed[..., None],
+            nxt, head, target[..., None, :], radius, obs.max_speed[..., None],
             nb_next[..., None, :, :], v_hat[..., None, :, :], obs.neighbour_radius[..., None, :],
             obs.neighbour_mask[..., None, :], obs.gbs_position[..., None, :, :], self.model.layout)
         next_value = self.values(feats)

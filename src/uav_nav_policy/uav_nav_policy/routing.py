@@ -1,0 +1,213 @@
+"""Routes over a coverage raster: Dijkstra cost-to-go fields and the point a route leads to.
+
+A raster of per-cell costs (1 a metre in coverage, more near its edge and in gaps) over the
+passable cells (coverage grown by what a UAV crosses between two connectivity checks) becomes an
+8-connected grid graph. ``RouteFields.guide`` turns a UAV's position and destination into the
+point its route leads to: the destination itself where the straight line is as cheap as the
+route, else a point along the route's first stretch that the UAV can fly straight to. The
+privileged oracle runs it on the true coverage map (``uav_harness.planner``); the learned
+navigator runs it on the coverage its own SINR network predicts from the GBS positions
+(``rltcw.RouteGuide``), so it steers round the holes it believes in instead of hovering at them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.sparse import coo_matrix, csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+GAP_COST = 6.0
+"""Cost per metre outside coverage relative to inside: routes cross gaps only where they must."""
+EDGE_COST = 2.0
+"""Cost per metre near the threshold (the caller says which cells): routes keep off borders."""
+STRAIGHT_SLACK = 1.02
+"""The straight line counts as the route where its cost is within 2 % (plus two cells) of it."""
+TRACE_M = 80.0
+"""How far along the route the guide point may lie."""
+MAX_FIELDS = 512
+"""Cost-to-go fields kept per raster (one per destination); the oldest go first."""
+NEIGHBOURS = np.array([(0, 1), (1, 0), (0, -1), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1)])
+
+
+@dataclass(frozen=True)
+class Raster:
+    """A grid over the area; cell (row, col) is centred at (x0 + col * res, y0 + row * res)."""
+
+    x0: float
+    y0: float
+    resolution_m: float
+    rows: int
+    cols: int
+
+    @classmethod
+    def over(cls, x_min: float, x_max: float, y_min: float, y_max: float,
+             resolution_m: float) -> "Raster":
+        cols = max(1, int(np.ceil((x_max - x_min) / resolution_m)))
+        rows = max(1, int(np.ceil((y_max - y_min) / resolution_m)))
+        return cls(x_min + resolution_m / 2, y_min + resolution_m / 2, resolution_m, rows, cols)
+
+    def centres(self) -> np.ndarray:
+        """Cell centres (rows, cols, 2)."""
+        xs = self.x0 + self.resolution_m * np.arange(self.cols)
+        ys = self.y0 + self.resolution_m * np.arange(self.rows)
+        return np.stack(np.meshgrid(xs, ys), axis=-1)
+
+    def cell_of(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Row and column (...) of the cell holding each position (..., 2), clipped to the raster."""
+        col = np.clip(np.rint((xy[..., 0] - self.x0) / self.resolution_m).astype(np.int64), 0,
+                      self.cols - 1)
+        row = np.clip(np.rint((xy[..., 1] - self.y0) / self.resolution_m).astype(np.int64), 0,
+                      self.rows - 1)
+        return row, col
+
+    def centre_of(self, row: np.ndarray, col: np.ndarray) -> np.ndarray:
+        return np.stack([self.x0 + self.resolution_m * col, self.y0 + self.resolution_m * row], axis=-1)
+
+
+def cell_costs(margin_db: np.ndarray, edge_margin_db: float) -> np.ndarray:
+    """Per-cell cost a metre from the SINR margin over the threshold: gaps, borders, inside."""
+    return np.where(margin_db < 0, GAP_COST, np.where(margin_db < edge_margin_db, EDGE_COST, 1.0))
+
+
+def grid_graph(cost: np.ndarray, passable: np.ndarray, resolution_m: float
+               ) -> tuple[csr_matrix, np.ndarray]:
+    """The 8-connected graph of the passable cells (edge weight: mean cell cost x length) and the
+    node index of every cell (-1 where impassable)."""
+    rows, cols = passable.shape
+    index = -np.ones(passable.shape, dtype=np.int64)
+    index[passable] = np.arange(int(passable.sum()))
+    src, dst, weight = [], [], []
+    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        r0, r1 = max(0, -dr), rows - max(0, dr)
+        c0, c1 = max(0, -dc), cols - max(0, dc)
+        a = index[r0:r1, c0:c1]
+        b = index[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
+        both = (a >= 0) & (b >= 0)
+        mean = 0.5 * (cost[r0:r1, c0:c1] + cost[r0 + dr:r1 + dr, c0 + dc:c1 + dc])
+        src.append(a[both])
+        dst.append(b[both])
+        weight.append(mean[both] * resolution_m * np.hypot(dr, dc))
+    src, dst, weight = np.concatenate(src), np.concatenate(dst), np.concatenate(weight)
+    n = int(passable.sum())
+    graph = coo_matrix((np.concatenate([weight, weight]),
+                        (np.concatenate([src, dst]), np.concatenate([dst, src]))), shape=(n, n))
+    return graph.tocsr(), index
+
+
+class RouteFields:
+    """Cost-to-go fields over one raster's passable cells, one per destination (cached)."""
+
+    def __init__(self, raster: Raster, cost: np.ndarray, passable: np.ndarray):
+        self.raster, self.cost, self.passable = raster, cost, passable
+        self.graph, self.index = grid_graph(cost, passable, raster.resolution_m)
+        self._cells = np.argwhere(passable)
+        self._fields: dict[tuple[float, float], np.ndarray] = {}
+
+    def field(self, goal: np.ndarray) -> np.ndarray:
+        """Route cost (rows, cols) from every cell to ``goal`` (2,); inf where no route exists.
+
+        A destination outside the passable cells is reached from the passable cell nearest it."""
+        key = (round(float(goal[0]), 2), round(float(goal[1]), 2))
+        if key in self._fields:
+            return self._fields[key]
+        out = np.full(self.passable.shape, np.inf, dtype=np.float32)
+        if len(self._cells):
+            row, col = self.raster.cell_of(np.asarray(goal, dtype=float))
+            offset = 0.0
+            if not self.passable[row, col]:
+                gap = np.hypot(*(self._cells - [row, col]).T)
+                row, col = self._cells[int(np.argmin(gap))]
+                offset = float(gap.min()) * self.raster.resolution_m * GAP_COST
+            out[self.passable] = dijkstra(self.graph, indices=int(self.index[row, col])) + offset
+        if len(self._fields) >= MAX_FIELDS:
+            self._fields.pop(next(iter(self._fields)))
+        self._fields[key] = out
+        return out
+
+    def line_cost(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+        """Cost (M,) of flying straight from ``start`` to ``end`` (M, 2) over the cell costs
+        (inf through impassable cells)."""
+        length = np.hypot(*(end - start).T)
+        samples = max(2, int(np.ceil(length.max(initial=0.0) / self.raster.resolution_m)) + 1)
+        t = np.linspace(0.0, 1.0, samples)
+        points = start[:, None] + t[None, :, None] * (end - start)[:, None]
+        row, col = self.raster.cell_of(points)
+        cost = np.where(self.passable[row, col], self.cost[row, col], np.inf)
+        return cost.mean(axis=1) * length
+
+    def guide(self, position: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The point (M, 2) each UAV's route leads to from ``position`` toward ``goal`` (M, 2),
+        and the route's remaining cost (M,) (inf where no route is known).
+
+        The goal where flying straight costs no more than the route (or no route is known);
+        otherwise the farthest point of the route's next ``TRACE_M`` that the UAV can fly straight
+        to at the route's cost, pushed out along that line to the route's remaining cost so that
+        the distance a value network reads stays the route's."""
+        out = np.array(goal, dtype=float, copy=True)
+        res = self.raster.resolution_m
+        fields = [self.field(g) for g in goal]
+        row, col = self.raster.cell_of(position)
+        here = np.array([f[r, c] for f, r, c in zip(fields, row, col)], dtype=float)
+        straight = self.line_cost(position, goal)
+        detour = np.isfinite(here) & (straight > STRAIGHT_SLACK * here + 2 * res)
+        for m in np.flatnonzero(detour):
+            out[m] = self._pursue(position[m], fields[m], int(row[m]), int(col[m]), here[m])
+        return out, here
+
+    def _pursue(self, position: np.ndarray, field: np.ndarray, row: int, col: int,
+                here: float) -> np.ndarray:
+        """Follow the field downhill for up to TRACE_M and aim at the farthest point in sight."""
+        res = self.raster.resolution_m
+        path = []
+        for _ in range(int(TRACE_M / res)):
+            r = np.clip(row + NEIGHBOURS[:, 0], 0, self.raster.rows - 1)
+            c = np.clip(col + NEIGHBOURS[:, 1], 0, self.raster.cols - 1)
+            best = int(np.argmin(field[r, c]))
+            if not field[r[best], c[best]] < field[row, col]:
+                break
+            row, col = int(r[best]), int(c[best])
+            path.append((row, col))
+        if not path:
+            return position
+        cells = np.array(path)
+        points = self.raster.centre_of(cells[:, 0], cells[:, 1])
+        remaining = field[cells[:, 0], cells[:, 1]].astype(float)
+        direct = self.line_cost(np.repeat(position[None], len(points), axis=0), points)
+        in_sight = direct <= STRAIGHT_SLACK * (here - remaining) + 2 * res
+        k = int(np.flatnonzero(in_sight)[-1]) if in_sight.any() else 0
+        step = points[k] - position
+        length = float(np.hypot(*step))
+        if length < 1e-9:
+            return points[k]
+        return position + step / length * (length + remaining[k])
+
+
+PREDICTED_CELLS = 40_000
+"""Cells of the raster a navigator predicts coverage on (5 m cells on the paper's area)."""
+MIN_RESOLUTION_M = 5.0
+EDGE_PROBABILITY = 0.2
+"""Cells whose predicted P(disconnected) reaches this (but not 0.5) are coverage borders."""
+CROSSABLE_FRACTION = 0.45
+"""Gaps within this fraction of v_max T_t of coverage are passable (as the case generator's)."""
+
+
+def predicted_routes(area, disconnected: Callable[[np.ndarray], np.ndarray], max_speed_mps: float,
+                     window_s: float) -> RouteFields:
+    """Route fields over the coverage a navigator predicts: ``disconnected`` maps positions
+    (N, 2) to P(SINR below the threshold) (N,); cells above 0.5 are gaps, crossable within
+    ``CROSSABLE_FRACTION`` x v_max T_t of predicted coverage."""
+    from scipy import ndimage
+
+    width, height = area.x_max - area.x_min, area.y_max - area.y_min
+    res = max(MIN_RESOLUTION_M, float(np.sqrt(width * height / PREDICTED_CELLS)))
+    raster = Raster.over(area.x_min, area.x_max, area.y_min, area.y_max, res)
+    p_off = disconnected(raster.centres().reshape(-1, 2)).reshape(raster.rows, raster.cols)
+    covered = p_off < 0.5
+    cost = np.where(covered, np.where(p_off >= EDGE_PROBABILITY, EDGE_COST, 1.0), GAP_COST)
+    to_cover = ndimage.distance_transform_edt(~covered) * res if covered.any() else np.full(
+        covered.shape, np.inf)
+    passable = to_cover <= CROSSABLE_FRACTION * max_speed_mps * window_s
+    return RouteFields(raster, cost, passable)
