@@ -33,6 +33,7 @@ EXPECTED_EXECUTABLES = {
     'uav_harness': {
         'uav-eval': 'uav_harness.eval_cli:main',
         'uav-train': 'uav_harness.train_cli:main',
+        'uav-adapt': 'uav_harness.adapt_cli:main',
     },
     'uav_bringup': {},
     'uav_flight_data': {

@@ -11,6 +11,7 @@
   <exec_depend>uav_cellular_model</exec_depend>
   <exec_depend>uav_sim_world</exec_depend>
   <exec_depend>uav_nav_policy</exec_depend>
+  <exec_depend>uav_flight_data</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

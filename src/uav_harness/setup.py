@@ -21,6 +21,7 @@ setup(
         'console_scripts': [
             'uav-eval = uav_harness.eval_cli:main',
             'uav-train = uav_harness.train_cli:main',
+            'uav-adapt = uav_harness.adapt_cli:main',
         ],
     },
 )

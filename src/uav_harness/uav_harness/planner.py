@@ -11,19 +11,16 @@ knows the coverage map, so no UAV policy may use it.
 from __future__ import annotations
 
 import numpy as np
-from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from uav_msgs_py.observation import Observation
+from uav_nav_policy.routing import cell_costs, grid_graph
 from uav_sim_world.cases import CaseGenerator
 
 LOOKAHEAD_M = 10.0
 DIRECTIONS = 24
-GAP_COST = 6.0
-"""Cost per metre outside coverage relative to inside: routes cross gaps only where they must."""
 EDGE_MARGIN_DB = 1.0
-EDGE_COST = 2.0
-"""Cost per metre within EDGE_MARGIN_DB of the threshold: routes keep off coverage borders."""
+"""Cells within this margin over the threshold cost ``routing.EDGE_COST``: routes keep off borders."""
 
 
 class RoutePlanner:
@@ -34,29 +31,9 @@ class RoutePlanner:
         self.check_every = timing.check_every
         self.cov = generator.cov
         self.passable = generator.labels > 0
-        rows, cols = self.passable.shape
-        index = -np.ones(self.passable.shape, dtype=np.int64)
-        index[self.passable] = np.arange(int(self.passable.sum()))
-        self.index = index
         res = self.cov.resolution_m
-        margin = self.cov.sinr_db - self.cov.threshold_db
-        cell_cost = np.where(margin < 0, GAP_COST, np.where(margin < EDGE_MARGIN_DB, EDGE_COST, 1.0))
-        src, dst, weight = [], [], []
-        for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
-            r0, r1 = max(0, -dr), rows - max(0, dr)
-            c0, c1 = max(0, -dc), cols - max(0, dc)
-            a = index[r0:r1, c0:c1]
-            b = index[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
-            both = (a >= 0) & (b >= 0)
-            cost = 0.5 * (cell_cost[r0:r1, c0:c1] + cell_cost[r0 + dr:r1 + dr, c0 + dc:c1 + dc])
-            src.append(a[both])
-            dst.append(b[both])
-            weight.append(cost[both] * res * np.hypot(dr, dc))
-        src, dst, weight = np.concatenate(src), np.concatenate(dst), np.concatenate(weight)
-        n = int(self.passable.sum())
-        self.graph = coo_matrix((np.concatenate([weight, weight]),
-                                 (np.concatenate([src, dst]), np.concatenate([dst, src]))),
-                                shape=(n, n)).tocsr()
+        cost = cell_costs(self.cov.sinr_db - self.cov.threshold_db, EDGE_MARGIN_DB)
+        self.graph, self.index = grid_graph(cost, self.passable, res)
         self._fields: dict[tuple[float, float], np.ndarray] = {}
 
     def field(self, goal: np.ndarray) -> np.ndarray:

@@ -59,7 +59,9 @@ class SimEpisodeSource:
                 scenario, generator = random_layout(self.scenario, rng)
             count = min(WARMUP_BATCH, self.cfg.warmup_cases - start)
             cases = generator.make_many("random", self.cfg.agents, first + start, count)
-            yield BatchedWorld(scenario, cases, disconnection_ends_flight=self.cfg.variant != "cadrl")
+            # a refit's flights go on through a disconnection: they measure the holes they find
+            ends = self.cfg.variant != "cadrl" and not self.cfg.refit_sinr
+            yield BatchedWorld(scenario, cases, disconnection_ends_flight=ends)
 
     def training_world(self, episode: int) -> BatchedWorld:
         n = self.cfg.cases_per_episode

@@ -85,6 +85,9 @@ class TrainConfig:
     collision_horizon_s: float = COLLISION_HORIZON_S
     init_model: str = ""
     """Warm start: a model file whose networks replace the warm-up's SINR fit (e.g. 2 -> 5 UAVs)."""
+    refit_sinr: bool = False
+    """After a warm start, fly the warm-up cases with the loaded networks and refit the SINR
+    network on what they measured (adapting a model to another radio); ``uav-adapt`` sets it."""
     torch_threads: int = 1
     value_hidden: tuple[int, ...] = VALUE_HIDDEN
     sinr_hidden: tuple[int, ...] = SINR_HIDDEN
@@ -203,6 +206,8 @@ class Trainer:
             self.best_path.unlink(missing_ok=True)
             if self.cfg.init_model:
                 self.warm_start(Path(self.cfg.init_model))
+                if self.cfg.refit_sinr:
+                    self.refit_sinr()
             else:
                 self.warm_up()
             with log_path.open("w", newline="") as f:
@@ -273,6 +278,25 @@ class Trainer:
         self.target.load_state_dict(source.value_net.state_dict())
         self.model.sinr_net.load_state_dict(source.sinr_net.state_dict())
         self.warmup = {"warm_start": str(path)}
+        write_json(self.out / "warmup.json", self.warmup)
+
+    def refit_sinr(self) -> None:
+        """Fly the warm-up cases with the warm-started networks and refit the SINR network (its
+        standardisation included) on their measurements: the paper's D_w, gathered in the new world."""
+        policy = self.policy(self.cfg.epsilon_start)
+        sx, sy = [], []
+        for world in self.source.warmup_worlds():
+            policy.reset(world.scenario, *world.outcome.shape)
+            roll = fly(world, policy, self.target_values)
+            sx.append(roll.sinr_x)
+            sy.append(roll.sinr_level)
+        sx, sy = np.concatenate(sx), np.concatenate(sy)
+        before = self.sinr_accuracy(sx, sy)
+        self.model.sinr_net.standardise.fit(sx)
+        self.sinr_memory.add(sx, sy)
+        self.fit_sinr(max(1, self.cfg.sinr_warmup_epochs * len(sx) // self.cfg.batch_size))
+        self.warmup = {**self.warmup, "sinr_pairs": len(sx), "sinr_accuracy_before": before,
+                       "sinr_accuracy_after": self.sinr_accuracy(sx, sy)}
         write_json(self.out / "warmup.json", self.warmup)
 
     # ----- pieces ------------------------------------------------------------------------------

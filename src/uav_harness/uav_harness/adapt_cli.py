@@ -1,0 +1,193 @@
+"""``uav-adapt``: fit a shipped (or given) navigator to one deployment.
+
+    uav-adapt --scenario FILE --out DIR [--model M] [--agents J] [--episodes N] [--evaluate N]
+    uav-adapt --bags BAG [BAG ...] --out DIR [--model M] [--agents J] [--scenario FILE]
+
+``--scenario``: warm-start from the model, fly the warm-up cases in the deployment (on through
+disconnections, so they measure its holes), refit the SINR network on what they measured, then
+fine-tune the value network for N episodes of Algorithm 1 there (the trainer's own loop,
+validation cases and model selection). ``--bags``: refit only the SINR network on the SINR
+measured along recorded flights (the recorder's bags, from the simulator or a real vehicle
+through the MAVLink backend), as the paper learns it; the value network is kept. Both write
+``DIR/model.pt`` and its model card ``DIR/model.md``; ``--evaluate N`` (with a scenario) also
+measures the result on N test cases.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import shlex
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from uav_msgs_py.scenario import ScenarioError, load_scenario
+from uav_nav_policy.networks import ModelFileError, RltcwModel
+from uav_nav_policy.registry import shipped_model
+from uav_nav_policy.rltcw import layout_for
+from uav_nav_policy.trainer import TrainConfig, Trainer
+from uav_sim_world.cases import CaseError
+from uav_harness.train_cli import SimEpisodeSource
+
+PROG = "uav-adapt"
+ADAPT_EPISODES = 10
+ADAPT_VALIDATION_CASES = 100
+BAG_EPOCHS = 40
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    src = p.add_mutually_exclusive_group(required=False)
+    src.add_argument("--bags", type=Path, nargs="+", metavar="BAG",
+                     help="recorded flights whose measured SINR the SINR network is refitted on")
+    p.add_argument("--scenario", metavar="FILE",
+                   help="the deployment (a scenario file or name); required without --bags")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="where model.pt and its card go")
+    p.add_argument("--model", type=Path, help="model to adapt (default: the shipped rltcw-sp one)")
+    p.add_argument("--agents", type=int, default=2, help="fleet size (picks the shipped model; default 2)")
+    p.add_argument("--episodes", type=int, default=ADAPT_EPISODES,
+                   help=f"fine-tuning episodes with --scenario (default {ADAPT_EPISODES})")
+    p.add_argument("--warmup-cases", type=int, default=None, metavar="N",
+                   help="cases flown to measure the deployment before the refit (default: the "
+                        "model's warm-up count)")
+    p.add_argument("--validation-cases", type=int, default=ADAPT_VALIDATION_CASES, metavar="N",
+                   help=f"validation cases for model selection (default {ADAPT_VALIDATION_CASES})")
+    p.add_argument("--evaluate", type=int, default=0, metavar="N",
+                   help="measure the adapted model on N test cases of the scenario")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    return p
+
+
+def _error(message: str) -> int:
+    print(f"{PROG}: error: {message}", file=sys.stderr)
+    return 2
+
+
+def adapt_config(base: RltcwModel, base_path: Path, scenario: str, args: argparse.Namespace) -> TrainConfig:
+    """The base model's own training config, pointed at the deployment and warm-started from it."""
+    known = {f.name for f in dataclasses.fields(TrainConfig)}
+    saved = {k: v for k, v in (base.training.get("config") or {}).items() if k in known}
+    cfg = TrainConfig.from_dict(saved, source=str(base_path))
+    return dataclasses.replace(
+        cfg, scenario=scenario, init_model=str(base_path), refit_sinr=True, randomise_gbs=False,
+        agents=args.agents, episodes=args.episodes, seed=args.seed,
+        validation_cases=args.validation_cases,
+        warmup_cases=cfg.warmup_cases if args.warmup_cases is None else args.warmup_cases)
+
+
+def adapt_to_scenario(args: argparse.Namespace, base_path: Path) -> int:
+    try:
+        base = RltcwModel.load(base_path)
+        cfg = adapt_config(base, base_path, args.scenario, args)
+        scenario = load_scenario(cfg.scenario)
+        RltcwModel.load(base_path, expect=layout_for(scenario, cfg.variant))
+        source = SimEpisodeSource(scenario, cfg)
+    except (ValueError, ScenarioError, CaseError, ModelFileError, TypeError) as exc:
+        return _error(str(exc))
+    started = time.perf_counter()
+    trainer = Trainer(cfg, source, args.out)
+    model = trainer.run(progress=not args.no_progress, resume=False)
+    model.training["command"] = f"{PROG} " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    model.training["adapted_from"] = str(base_path)
+    model.training["refit"] = trainer.warmup
+    path = model.save(args.out / "model.pt")
+    (args.out / "config.json").write_text(json.dumps(cfg.as_dict(), indent=2) + "\n")
+    print(f"{PROG}: {cfg.episodes} episodes, SINR accuracy on the warm-up flights "
+          f"{trainer.warmup['sinr_accuracy_before']:.3f} -> {trainer.warmup['sinr_accuracy_after']:.3f}, "
+          f"{time.perf_counter() - started:.0f} s; model written to {path}")
+    if args.evaluate:
+        from uav_harness.model_card import evaluate_and_write_card
+
+        card = evaluate_and_write_card(path, cfg, args.evaluate, log=args.out / "train_log.csv")
+        print(f"{PROG}: model card written to {card}")
+    return 0
+
+
+def adapt_to_bags(args: argparse.Namespace, base_path: Path) -> int:
+    from uav_flight_data.flight import BagError, read_flight
+    from uav_nav_policy.sinr_refit import measured_pairs, refit_sinr_network
+
+    try:
+        model = RltcwModel.load(base_path)
+    except ModelFileError as exc:
+        return _error(str(exc))
+    xs, ys, flights = [], [], 0
+    for bag in args.bags:
+        try:
+            flight = read_flight(bag)
+        except BagError as exc:
+            return _error(str(exc))
+        if len(flight.gbs) < model.layout.gbs:
+            return _error(f"{bag}: the bag holds {len(flight.gbs)} GBS positions (/gbs); the model "
+                          f"observes {model.layout.gbs}")
+        for track in flight.tracks.values():
+            keep = np.isfinite(track.sinr_db)
+            if len(track.t) < 2 or not keep.any():
+                continue
+            at = track.sinr_t[keep]
+            xy = np.stack([np.interp(at, track.t, track.xy[:, k]) for k in (0, 1)], axis=-1)
+            x, y = measured_pairs(model, xy, flight.gbs, track.sinr_db[keep])
+            xs.append(x)
+            ys.append(y)
+        flights += 1
+    if not xs:
+        return _error("the bags hold no SINR measurements with odometry (/uav<i>/sinr, /uav<i>/odom)")
+    report = refit_sinr_network(model, np.concatenate(xs), np.concatenate(ys), epochs=BAG_EPOCHS,
+                                seed=args.seed)
+    model.training = {**model.training, "adapted_from": str(base_path),
+                      "command": f"{PROG} " + " ".join(shlex.quote(a) for a in sys.argv[1:]),
+                      "bags": [str(b) for b in args.bags], "sinr_refit": dataclasses.asdict(report)}
+    path = model.save(args.out / "model.pt")
+    write_bag_card(path, base_path, args, report, flights)
+    print(f"{PROG}: {report.pairs} measurements from {flights} bag(s); SINR accuracy on "
+          f"{report.held_out} held-out ones {report.accuracy_before:.3f} -> {report.accuracy_after:.3f}; "
+          f"model written to {path}")
+    return 0
+
+
+def write_bag_card(path: Path, base_path: Path, args: argparse.Namespace, report, flights: int) -> Path:
+    """The card of a model whose SINR network was refitted on recorded flights."""
+    card = path.with_suffix(".md")
+    lines = [
+        f"# Model card: `{path.name}`",
+        "",
+        f"`{base_path}` with its SINR-prediction network refitted on the SINR measured in "
+        f"{flights} recorded flight(s); the value network is the base model's, unchanged.",
+        "",
+        f"- command: `{PROG} " + " ".join(shlex.quote(a) for a in sys.argv[1:]) + "`",
+        f"- measurements: {report.pairs} (position, measured SINR) pairs; {report.held_out} held out",
+        f"- SINR level accuracy on the held-out pairs: {report.accuracy_before:.3f} before, "
+        f"{report.accuracy_after:.3f} after ({report.updates} minibatch updates, seed {args.seed})",
+        f"- bags: {', '.join(f'`{b}`' for b in args.bags)}",
+    ]
+    card.write_text("\n".join(lines) + "\n")
+    return card
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:
+        return int(exc.code) if isinstance(exc.code, int) else 2
+    if args.bags is None and args.scenario is None:
+        return _error("give --scenario FILE or --bags BAG ...")
+    if (args.agents < 1 or args.episodes < 0 or args.evaluate < 0 or args.validation_cases < 1
+            or (args.warmup_cases is not None and args.warmup_cases < 1)):
+        return _error("--agents, --warmup-cases and --validation-cases must be >= 1, "
+                      "--episodes and --evaluate >= 0")
+    base_path = args.model or shipped_model("rltcw-sp", args.agents)
+    args.out.mkdir(parents=True, exist_ok=True)
+    if args.bags is not None:
+        return adapt_to_bags(args, base_path)
+    return adapt_to_scenario(args, base_path)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

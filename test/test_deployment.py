@@ -1,0 +1,198 @@
+"""Flying deployments the navigator never saw: routes over its own predicted coverage, no UAV
+hovering for ever, and ``uav-adapt`` from a scenario file or from recorded bags."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from uav_msgs_py import conversions, qos
+from uav_msgs_py.scenario import load_scenario
+from uav_cellular_model.radio import RadioModel, to_db
+from uav_nav_policy.networks import RltcwModel
+from uav_nav_policy.registry import make_policy, shipped_model
+from uav_nav_policy.rltcw import Progress
+from uav_nav_policy.routing import GAP_COST, Raster, RouteFields
+from uav_sim_world.cases import SPLITS, CaseGenerator
+from uav_harness.adapt_cli import main as adapt_main
+from uav_harness.evaluate import run_policy
+
+OUTAGE = """extends: paper
+name: outage-test
+gbs:
+  grid: {rows: 3, cols: 4, spacing_m: 100.0, origin_xy: [50.0, 50.0], jitter_m: 30.0, seed: 11}
+  switched_off: [2, 5, 9]
+"""
+RADIO = """extends: paper
+name: radio-test
+radio: {tilt_deg: 8.0, beamwidth_3db_deg: 25.0, sinr_threshold_db: -3.5}
+uav: {altitude_m: 75.0}
+"""
+
+
+def wall_with_gate(gate_row: int) -> RouteFields:
+    """A 40 x 40 raster of 5 m cells cut by an impassable wall at column 20 but one gate."""
+    raster = Raster.over(0.0, 200.0, 0.0, 200.0, 5.0)
+    passable = np.ones((raster.rows, raster.cols), dtype=bool)
+    passable[:, 20] = False
+    passable[gate_row, 20] = True
+    return RouteFields(raster, np.ones(passable.shape), passable)
+
+
+def test_the_guide_is_the_goal_on_a_clear_line_and_leads_through_the_gate_otherwise():
+    routes = wall_with_gate(gate_row=35)
+    start, same_side, across = np.array([[20.0, 100.0]]), np.array([[60.0, 40.0]]), np.array([[180.0, 100.0]])
+    point, cost = routes.guide(start, same_side)
+    assert np.array_equal(point, same_side) and math.isfinite(cost[0])
+    point, _ = routes.guide(start, across)
+    gate = routes.raster.centre_of(np.array(35), np.array(20))
+    heading = (point[0] - start[0]) / np.linalg.norm(point[0] - start[0])
+    to_gate = (gate - start[0]) / np.linalg.norm(gate - start[0])
+    assert heading @ to_gate > 0.95       # toward the gate, not straight at the wall
+
+
+def test_a_goal_off_the_passable_cells_is_reached_from_the_nearest_one():
+    routes = wall_with_gate(gate_row=35)
+    wall_goal = np.array([102.5, 100.0])   # inside the wall
+    field = routes.field(wall_goal)
+    assert np.isfinite(field).sum() == routes.passable.sum()       # every passable cell has a route
+    assert field.min() == pytest.approx(GAP_COST * 5.0)            # one 5 m cell off, at the gap cost
+
+
+def test_progress_commits_at_a_check_instant_after_the_patience_and_for_one_window():
+    progress = Progress(batch=1, agents=2, check_every=8)
+    active = np.ones((1, 2), dtype=bool)
+    blind_steps = []
+    for step in range(40):
+        remaining = np.array([[100.0, 100.0 - 5 * step]])   # uav0 hovers, uav1 makes progress
+        blind = progress.committed(step, remaining, active)
+        assert not blind[0, 1]
+        if blind[0, 0]:
+            blind_steps.append(step)
+    assert blind_steps[:8] == list(range(16, 24))            # patience 12 steps, then the check at 16
+
+
+@pytest.fixture(scope="module")
+def outage(tmp_path_factory):
+    path = tmp_path_factory.mktemp("outage") / "outage.yaml"
+    path.write_text(OUTAGE)
+    return load_scenario(path)
+
+
+def test_no_uav_hovers_for_ever_where_three_gbss_are_off(outage):
+    cases = CaseGenerator(outage).make_many("random", 2, SPLITS["validation"][0], 24)
+    guided = run_policy(outage, make_policy("rltcw-sp", agents=2), cases).metrics
+    unguided = run_policy(outage, make_policy("rltcw-sp", agents=2, route_guidance=False), cases).metrics
+    print(f"\nguided SR {guided.success_rate:.3f} stuck {guided.stuck_rate:.3f}; "
+          f"unguided SR {unguided.success_rate:.3f}")
+    assert guided.stuck_rate == 0.0
+    assert guided.success_rate >= unguided.success_rate
+
+
+def test_route_guidance_leaves_the_paper_world_as_it_flew():
+    scenario = load_scenario("paper")
+    cases = CaseGenerator(scenario).make_many("random", 2, SPLITS["validation"][0], 40)
+    metrics = run_policy(scenario, make_policy("rltcw-sp", agents=2), cases).metrics
+    assert metrics.success_rate >= 0.975 and metrics.stuck_rate == 0.0
+
+
+def test_uav_adapt_scenario_writes_a_model_and_its_card(tmp_path, capsys):
+    scenario = tmp_path / "radio.yaml"
+    scenario.write_text(RADIO)
+    out = tmp_path / "adapted"
+    code = adapt_main(["--scenario", str(scenario), "--out", str(out), "--episodes", "1",
+                       "--warmup-cases", "30", "--validation-cases", "20", "--evaluate", "10",
+                       "--no-progress"])
+    printed = capsys.readouterr().out
+    assert code == 0
+    model = RltcwModel.load(out / "model.pt")
+    assert model.layout.altitude_m == 75.0            # features at the deployment's altitude
+    assert model.training["adapted_from"].endswith("rltcw_sp_2uav.pt")
+    assert model.training["refit"]["sinr_accuracy_after"] > model.training["refit"]["sinr_accuracy_before"]
+    assert (out / "model.md").read_text().count("| `") == 2
+    assert "SINR accuracy on the warm-up flights" in printed
+
+
+def test_uav_adapt_needs_a_scenario_or_bags(tmp_path, capsys):
+    assert adapt_main(["--out", str(tmp_path)]) == 2
+    assert "give --scenario FILE or --bags" in capsys.readouterr().err
+    assert adapt_main(["--scenario", str(tmp_path / "none.yaml"), "--out", str(tmp_path)]) == 2
+    assert "scenario file not found" in capsys.readouterr().err
+
+
+def write_flight_bag(path: Path, scenario, seed: int) -> None:
+    """A recorded flight as the stack writes it: GBSs, and per UAV odometry and measured SINR
+    along a straight line across the area, SINR from the deployment's own radio."""
+    from rclpy.serialization import serialize_message
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    from uav_flight_data.qos_map import bag_qos
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+    writer.open()
+    conns = {}
+
+    def put(topic, msgtype, msg, t_s, profile=qos.SENSOR_PUB):
+        if topic not in conns:
+            conns[topic] = writer.add_connection(topic, msgtype, typestore=store,
+                                                 offered_qos_profiles=[bag_qos(profile)])
+        writer.write(conns[topic], int(t_s * 1e9) + 1, serialize_message(msg))
+
+    put("/gbs", "geometry_msgs/msg/PoseArray",
+        conversions.gbs_msg(0.0, scenario.active_gbs_xy, scenario.radio.gbs_height_m), 0, qos.LATCHED)
+    radio = RadioModel(scenario)
+    rng = np.random.default_rng(seed)
+    a = scenario.area
+    for j in range(3):
+        start = rng.uniform([a.x_min, a.y_min], [a.x_max, a.y_max])
+        end = rng.uniform([a.x_min, a.y_min], [a.x_max, a.y_max])
+        for k in range(60):
+            t = 0.5 * k
+            xy = start + (end - start) * k / 59
+            sinr, serving = radio.measure(xy[None], rng)
+            put(f"/uav{j}/odom", "nav_msgs/msg/Odometry",
+                conversions.odometry_msg(f"uav{j}", t, xy, scenario.uav.altitude_m, 0.0, (1.0, 0.0)), t)
+            put(f"/uav{j}/sinr", "diagnostic_msgs/msg/DiagnosticArray",
+                conversions.sinr_msg(f"uav{j}", t, float(to_db(sinr[0])), int(serving[0]),
+                                     tuple(scenario.active_gbs_xy[int(serving[0])]),
+                                     scenario.radio.sinr_threshold_db, -2.0, 5, k), t)
+    writer.close()
+
+
+def test_uav_adapt_bags_refits_the_sinr_network_and_keeps_the_value_network(tmp_path, capsys):
+    scenario = tmp_path / "radio.yaml"
+    scenario.write_text(RADIO)
+    deployment = load_scenario(scenario)
+    bags = [tmp_path / f"flight{i}" for i in range(4)]
+    for i, bag in enumerate(bags):
+        write_flight_bag(bag, deployment, seed=i)
+    out = tmp_path / "from_bags"
+    assert adapt_main(["--bags", *map(str, bags), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    base, adapted = RltcwModel.load(shipped_model("rltcw-sp", 2)), RltcwModel.load(out / "model.pt")
+    for key, value in base.value_net.state_dict().items():
+        assert torch.equal(value, adapted.value_net.state_dict()[key])
+    report = adapted.training["sinr_refit"]
+    assert report["pairs"] == 4 * 3 * 60
+    assert report["accuracy_after"] > report["accuracy_before"]
+    assert "measurements from 4 bag(s)" in printed and (out / "model.md").is_file()
+
+
+def test_uav_adapt_bags_names_a_path_that_is_not_a_bag(tmp_path, capsys):
+    assert adapt_main(["--bags", str(tmp_path / "missing"), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "missing" in err[0]
+
+
+def test_per_gbs_heights_change_the_coverage_a_scenario_file_states(tmp_path):
+    base = load_scenario("paper")
+    tall = dataclasses.replace(base, gbs_height_m=np.full(len(base.gbs_xy), 45.0))
+    probe = np.array([[200.0, 150.0]])
+    assert not np.allclose(RadioModel(base).power(probe), RadioModel(tall).power(probe))
