@@ -192,6 +192,10 @@ EDGE_PROBABILITY = 0.2
 """Cells whose predicted P(disconnected) reaches this (but not 0.5) are coverage borders."""
 CROSSABLE_FRACTION = 0.45
 """Gaps within this fraction of v_max T_t of coverage are passable (as the case generator's)."""
+PREDICTED_GAP_COST = 20.0
+"""A navigator's gap cost: it crosses a gap it predicts only to save 20 times the gap's length.
+A crossing needs the check instants timed to a step and the prediction to be right; a detour
+costs only time (the oracle, which knows the map and its timing, uses GAP_COST)."""
 
 
 def predicted_routes(area, disconnected: Callable[[np.ndarray], np.ndarray], max_speed_mps: float,
@@ -206,7 +210,7 @@ def predicted_routes(area, disconnected: Callable[[np.ndarray], np.ndarray], max
     raster = Raster.over(area.x_min, area.x_max, area.y_min, area.y_max, res)
     p_off = disconnected(raster.centres().reshape(-1, 2)).reshape(raster.rows, raster.cols)
     covered = p_off < 0.5
-    cost = np.where(covered, np.where(p_off >= EDGE_PROBABILITY, EDGE_COST, 1.0), GAP_COST)
+    cost = np.where(covered, np.where(p_off >= EDGE_PROBABILITY, EDGE_COST, 1.0), PREDICTED_GAP_COST)
     to_cover = ndimage.distance_transform_edt(~covered) * res if covered.any() else np.full(
         covered.shape, np.inf)
     passable = to_cover <= CROSSABLE_FRACTION * max_speed_mps * window_s
