@@ -196,3 +196,40 @@ def test_per_gbs_heights_change_the_coverage_a_scenario_file_states(tmp_path):
     tall = dataclasses.replace(base, gbs_height_m=np.full(len(base.gbs_xy), 45.0))
     probe = np.array([[200.0, 150.0]])
     assert not np.allclose(RadioModel(base).power(probe), RadioModel(tall).power(probe))
+
+
+def test_family_members_are_seeded_within_the_ranges_and_pins_hold(tmp_path, capsys):
+    from uav_msgs_py.scenario import scenario_from_mapping
+    from uav_cellular_model import deployments as fam
+    from uav_cellular_model.scenario_cli import main as scenario_main
+
+    assert fam.sample_deployment("paper", 2_000_001, radio=True) == fam.sample_deployment(
+        "paper", 2_000_001, radio=True)
+    for seed in range(2_000_000, 2_000_012):
+        member = scenario_from_mapping(fam.sample_deployment("paper", seed, radio=True), f"m{seed}")
+        assert fam.ALTITUDE_M[0] <= member.uav.altitude_m <= fam.ALTITUDE_M[1]
+        assert fam.TILT_DEG[0] <= member.radio.tilt_deg <= fam.TILT_DEG[1]
+        assert fam.BEAMWIDTH_DEG[0] <= member.radio.beamwidth_3db_deg <= fam.BEAMWIDTH_DEG[1]
+        assert fam.THRESHOLD_DB[0] <= member.radio.sinr_threshold_db <= fam.THRESHOLD_DB[1]
+        assert fam.TAU_S[0] <= member.uav.velocity_time_constant_s <= fam.TAU_S[1]
+        assert (~member.gbs_active).sum() <= fam.MAX_OUTAGES
+        assert member.gbs_active.sum() >= member.radio.observed_gbs
+    city = scenario_from_mapping(fam.sample_deployment("paper", 7, size_m=(3000, 2000), gbs=100,
+                                                       outages=3, layout="hexagonal"), "city")
+    assert city.area.size == (3000.0, 2000.0) and (~city.gbs_active).sum() == 3
+    assert 80 <= len(city.gbs_xy) <= 120
+    out = tmp_path / "member.yaml"
+    assert scenario_main(["sample", "--seed", "2000002", "--outages", "3", "--out", str(out)]) == 0
+    assert (~load_scenario(out).gbs_active).sum() == 3 and out.with_suffix(".png").is_file()
+
+
+def test_training_draws_flyable_family_members_from_training_seeds():
+    from uav_nav_policy.trainer import TrainConfig
+    from uav_harness.train_cli import family_member
+
+    cfg = TrainConfig(deployment_family="full")
+    scenario, generator = family_member(load_scenario("paper"), cfg, seed=100_000)
+    case = generator.make("random", 2, 100_000)
+    assert scenario.name == "family-100000" and case.agents == 2
+    with pytest.raises(ValueError, match="deployment_family"):
+        TrainConfig.from_dict({"deployment_family": "everything"})

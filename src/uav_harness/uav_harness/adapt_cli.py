@@ -75,7 +75,7 @@ def adapt_config(base: RltcwModel, base_path: Path, scenario: str, args: argpars
     saved = {k: v for k, v in (base.training.get("config") or {}).items() if k in known}
     cfg = TrainConfig.from_dict(saved, source=str(base_path))
     return dataclasses.replace(
-        cfg, scenario=scenario, init_model=str(base_path), refit_sinr=True, randomise_gbs=False,
+        cfg, scenario=scenario, init_model=str(base_path), refit_sinr=True, deployment_family="none",
         agents=args.agents, episodes=args.episodes, seed=args.seed,
         validation_cases=args.validation_cases,
         warmup_cases=cfg.warmup_cases if args.warmup_cases is None else args.warmup_cases)
@@ -132,7 +132,8 @@ def adapt_to_bags(args: argparse.Namespace, base_path: Path) -> int:
                 continue
             at = track.sinr_t[keep]
             xy = np.stack([np.interp(at, track.t, track.xy[:, k]) for k in (0, 1)], axis=-1)
-            x, y = measured_pairs(model, xy, flight.gbs, track.sinr_db[keep])
+            altitude = float(np.median(track.altitude))
+            x, y = measured_pairs(model, xy, flight.gbs, track.sinr_db[keep], altitude)
             xs.append(x)
             ys.append(y)
         flights += 1

@@ -52,8 +52,9 @@ def evaluate_and_write_card(model_path: Path, cfg: TrainConfig, episodes: int, l
         "## How it was made",
         "",
         f"- command: `{training.get('command', 'uav-train --config ...')}`",
-        f"- seed: {cfg.seed}; training scenario: `{cfg.scenario}`; random GBS layouts: "
-        f"{'yes' if cfg.randomise_gbs else 'no'}",
+        f"- seed: {cfg.seed}; training scenario: `{cfg.scenario}`; deployment family: "
+        f"`{cfg.deployment_family}`" + (f"; warm start: `{cfg.init_model}`" if cfg.init_model else "")
+        + ("; SINR network refitted on the warm-up flights" if cfg.refit_sinr else ""),
         f"- episodes: {training.get('episodes')} x {cfg.cases_per_episode} cases; "
         f"wall time on this machine: {training.get('wall_time_s')} s "
         f"({platform.processor() or platform.machine()}, torch threads {cfg.torch_threads})",

@@ -1,8 +1,8 @@
 """``uav-train --config FILE``: train RLTCW networks (Algorithm 1) on the batched world.
 
 The learning algorithm lives in ``uav_nav_policy.trainer`` and never imports the simulator;
-this module only hands it worlds: warm-up and training episodes (optionally on randomly re-drawn
-GBS layouts) and the fixed validation set, all from the training and validation seed ranges. After training it saves the model and, with ``--evaluate``, measures it on test cases and
+this module only hands it worlds: warm-up and training episodes (optionally in deployments drawn
+from the family of ``uav_cellular_model.deployments``) and the fixed validation set, all from the training and validation seed ranges. After training it saves the model and, with ``--evaluate``, measures it on test cases and
 writes a model card.
 """
 
@@ -20,7 +20,8 @@ from typing import Iterator
 import numpy as np
 import yaml
 
-from uav_msgs_py.scenario import Scenario, ScenarioError, load_scenario
+from uav_msgs_py.scenario import Scenario, ScenarioError, load_scenario, scenario_from_mapping
+from uav_cellular_model.deployments import sample_deployment
 from uav_nav_policy.networks import RltcwModel
 from uav_nav_policy.rltcw import layout_for
 from uav_nav_policy.trainer import TrainConfig, Trainer
@@ -29,9 +30,10 @@ from uav_sim_world.world import BatchedWorld
 
 TRAIN_FIRST_EPISODE_SEED = 100_000
 """Training episodes draw case seeds from here on (the warm-up flights use the seeds below)."""
-LAYOUT_JITTER_M = (20.0, 45.0)
-MAX_SWITCHED_OFF = 2
 WARMUP_BATCH = 100
+FAMILY_REDRAWS = 20
+FAMILY_SEED_STRIDE = 7_919
+"""A redrawn deployment's seed steps by this prime (still in the train range)."""
 
 
 class SimEpisodeSource:
@@ -55,8 +57,8 @@ class SimEpisodeSource:
         rng = np.random.default_rng((self.cfg.seed, 23))
         for start in range(0, self.cfg.warmup_cases, WARMUP_BATCH):
             scenario, generator = self.scenario, self.generator
-            if self.cfg.randomise_gbs:
-                scenario, generator = random_layout(self.scenario, rng)
+            if self.cfg.deployment_family != "none":
+                scenario, generator = family_member(self.scenario, self.cfg, first + start)
             count = min(WARMUP_BATCH, self.cfg.warmup_cases - start)
             cases = generator.make_many("random", self.cfg.agents, first + start, count)
             # a refit's flights go on through a disconnection: they measure the holes they find
@@ -70,8 +72,8 @@ class SimEpisodeSource:
             raise ValueError("training ran out of seeds in the train range")
         rng = np.random.default_rng((self.cfg.seed, episode, 17))
         scenario, generator = self.scenario, self.generator
-        if self.cfg.randomise_gbs:
-            scenario, generator = random_layout(self.scenario, rng)
+        if self.cfg.deployment_family != "none":
+            scenario, generator = family_member(self.scenario, self.cfg, first)
         cases = [generator.make(kind, self.cfg.agents, first + i)
                  for i, kind in enumerate(self._kinds(rng, n))]
         return BatchedWorld(scenario, cases,
@@ -82,21 +84,18 @@ class SimEpisodeSource:
                             disconnection_ends_flight=self.cfg.variant != "cadrl")
 
 
-def random_layout(base: Scenario, rng: np.random.Generator) -> tuple[Scenario, CaseGenerator]:
-    """A re-drawn deployment: the base grid shifted, re-jittered, with up to two GBSs switched off."""
-    for _ in range(20):
-        jitter = rng.uniform(*LAYOUT_JITTER_M)
-        xy = base.gbs_xy + rng.uniform(-jitter, jitter, base.gbs_xy.shape) + rng.uniform(-15, 15, 2)
-        a = base.area
-        xy = np.clip(xy, [a.x_min + 5, a.y_min + 5], [a.x_max - 5, a.y_max - 5])
-        active = np.ones(len(xy), dtype=bool)
-        active[rng.choice(len(xy), size=rng.integers(0, MAX_SWITCHED_OFF + 1), replace=False)] = False
-        scenario = dataclasses.replace(base, name=f"{base.name}-random", gbs_xy=xy, gbs_active=active)
+def family_member(base: Scenario, cfg: TrainConfig, seed: int) -> tuple[Scenario, CaseGenerator]:
+    """A deployment of the family ``cfg.deployment_family`` drawn from ``seed`` (a training seed);
+    a draw no case can be flown in is redrawn from the next seed."""
+    for attempt in range(FAMILY_REDRAWS):
+        document = sample_deployment(base.source, seed + attempt * FAMILY_SEED_STRIDE,
+                                     radio=cfg.deployment_family == "full")
+        scenario = scenario_from_mapping(document, f"{base.name} family member {seed}")
         try:
             return scenario, CaseGenerator(scenario)
         except CaseError:
             continue
-    raise CaseError("could not draw a usable random GBS layout")
+    raise CaseError(f"no flyable deployment in {FAMILY_REDRAWS} draws from seed {seed}")
 
 
 def load_config(path: Path) -> TrainConfig:

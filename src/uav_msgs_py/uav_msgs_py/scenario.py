@@ -147,6 +147,19 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     return _build(raw, source)
 
 
+def scenario_from_mapping(raw: dict, source: str) -> Scenario:
+    """A scenario from a mapping as a file would hold it (``extends`` included); ``source``
+    names it in errors. Lets tools build scenarios (``deployments.py``) without a file."""
+    raw = copy.deepcopy(raw)
+    parent = raw.pop("extends", None)
+    if parent is not None:
+        if not isinstance(parent, str):
+            raise ScenarioError(f"{source}: field 'extends': expected a scenario name or path")
+        base, _ = _read_with_extends(parent, seen=(source,))
+        raw = _deep_merge(base, raw)
+    return _build(raw, source)
+
+
 def _resolve(name_or_path: str) -> Path:
     path = Path(name_or_path)
     if path.suffix in (".yaml", ".yml") or path.exists():

@@ -37,8 +37,10 @@ class OnlineSinrLearner:
     def __init__(self, model, observed_gbs: int, capacity: int = 20_000, batch_size: int = 64,
                  updates: int = 20, update_every: int = 20, min_samples: int = 100,
                  learning_rate: float = 1e-3, seed: int = 0,
-                 report: Callable[[str], None] = print):
+                 report: Callable[[str], None] = print, layout=None):
+        """``layout``: the features' layout as the policy builds them (default: the model's)."""
         self.model = model
+        self.layout = layout or model.layout
         self.observed_gbs = observed_gbs
         self.levels = SinrLevels(tuple(model.level_edges_linear))
         self.memory = Memory(capacity, model.layout.sinr_size, target_dtype=np.int64)
@@ -65,14 +67,14 @@ class OnlineSinrLearner:
         if model is None or not isinstance(getattr(model, "sinr_net", None), nn.Module) \
                 or getattr(policy, "variant", "") != "rltcw-sp":
             return None
-        return cls(model, scenario.radio.observed_gbs, **options)
+        return cls(model, scenario.radio.observed_gbs, layout=getattr(policy, "layout", None), **options)
 
     # --- control thread ----------------------------------------------------------------------
     def add(self, position: np.ndarray, gbs_xy: np.ndarray, sinr_db: float) -> None:
         """One measurement at ``position`` (map frame) with the GBSs known then."""
         position = np.asarray(position, dtype=float)
         gbs = nearest_gbs(position[None], np.asarray(gbs_xy, dtype=float), self.observed_gbs)
-        x = sinr_features(position[None], gbs, self.model.layout).astype(np.float32)
+        x = sinr_features(position[None], gbs, self.layout).astype(np.float32)
         y = self.levels.quantise(np.array([10.0 ** (sinr_db / 10.0)]))
         with self.lock:
             self.memory.add(x, y)

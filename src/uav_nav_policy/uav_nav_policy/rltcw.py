@@ -174,6 +174,8 @@ class RltcwPolicy:
         else:
             self.filter = BatchedVelocityFilter(batch, agents, max(agents, 1), self.filter_config)
         self.progress = Progress(batch, agents, self.check_every)
+        self.layout = replace(self.model.layout, altitude_m=scenario.uav.altitude_m)
+        """The model's feature layout at the altitude flown: a UAV knows its own height."""
 
     def filtered_velocity(self, obs: Observation) -> np.ndarray:
         """Filtered velocities (B, J, S, 2) of the observed neighbours; obstacles are at rest."""
@@ -201,7 +203,7 @@ class RltcwPolicy:
             power = received_power(position, gbs_xy, self.scenario.radio, self.scenario.uav.altitude_m)
             sinr, _ = serving_sinr(power, self.scenario.radio.noise_power_w)
             return np.eye(self.levels.count)[self.levels.quantise(sinr)]
-        x = sinr_features(position, gbs_xy, self.model.layout)
+        x = sinr_features(position, gbs_xy, self.layout)
         logits = forward_numpy(self.model.sinr_net.net, x.reshape(-1, x.shape[-1])).astype(float)
         logits -= logits.max(axis=-1, keepdims=True)
         probs = np.exp(logits)
@@ -317,7 +319,7 @@ class RltcwPolicy:
         feats = value_features(
             nxt, head, target[..., None, :], radius, obs.max_speed[..., None],
             nb_next[..., None, :, :], v_hat[..., None, :, :], obs.neighbour_radius[..., None, :],
-            obs.neighbour_mask[..., None, :], obs.gbs_position[..., None, :, :], self.model.layout)
+            obs.neighbour_mask[..., None, :], obs.gbs_position[..., None, :, :], self.layout)
         next_value = self.values(feats)
         score = reward + np.where(terminal, 0.0, self.discount * next_value)
         return Lookahead(vel, reward, terminal, next_value, score)
@@ -338,4 +340,4 @@ class RltcwPolicy:
         return value_features(obs.position, obs.heading, obs.goal, obs.radius,
                               obs.max_speed, obs.neighbour_position, obs.neighbour_velocity,
                               obs.neighbour_radius, obs.neighbour_mask, obs.gbs_position,
-                              self.model.layout)
+                              self.layout)

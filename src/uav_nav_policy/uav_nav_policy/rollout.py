@@ -94,7 +94,7 @@ def fly(world: World, policy: RltcwPolicy, target_values: Callable[[np.ndarray],
 
     ``target_values`` maps feature rows to V (the trainer passes its target network).
     """
-    levels, layout, cfg = policy.levels, policy.model.layout, policy.reward
+    levels, layout, cfg = policy.levels, policy.layout, policy.reward
     xs, rewards, terminals, actives, sinr_x, sinr_y = [], [], [], [], [], []
 
     def measure(obs: Observation, who: np.ndarray) -> None:

@@ -40,6 +40,9 @@ from uav_nav_policy.rollout import World, fly, summary
 from uav_nav_policy.value import state_value
 
 
+DEPLOYMENT_FAMILIES = ("none", "layouts", "full")
+
+
 class EpisodeSource(Protocol):
     """Where worlds come from: warm-up and training episodes and the fixed validation set."""
 
@@ -79,7 +82,10 @@ class TrainConfig:
     validate_every: int = 5
     validation_cases: int = 200
     checkpoint_every: int = 5
-    randomise_gbs: bool = False
+    deployment_family: str = "none"
+    """Where training episodes fly: ``none`` (the scenario), ``layouts`` (family members with the
+    scenario's radio: layouts, GBS counts, outages, areas, vehicle lags) or ``full`` (the radio
+    drawn too); validation stays on the scenario. See ``uav_cellular_model.deployments``."""
     td_lambda: float = 0.5
     project_to_check: bool = True
     collision_horizon_s: float = COLLISION_HORIZON_S
@@ -111,6 +117,9 @@ class TrainConfig:
         config = cls(**data, reward=RewardConfig(**reward))
         _check_fields(config, source)
         _check_fields(config.reward, source, "reward.")
+        if config.deployment_family not in DEPLOYMENT_FAMILIES:
+            raise ValueError(f"{source}: field 'deployment_family': expected one of "
+                             f"{', '.join(DEPLOYMENT_FAMILIES)}, got {config.deployment_family!r}")
         if config.variant not in VARIANTS:
             raise ValueError(f"{source}: field 'variant': unknown variant {config.variant!r}; "
                              f"choose from {', '.join(VARIANTS)}")
