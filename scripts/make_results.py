@@ -101,6 +101,40 @@ def other_rows(results: Path) -> list[str]:
     return lines
 
 
+GENERALISATION_ROWS = [  # (row, label, paper's SR in % where it has one)
+    ("de1", "de1 (shipped, never trained on)", PAPER_T2[("rltcw-sp", "de1")][0]),
+    ("de2", "de2 (shipped, never trained on)", PAPER_T2[("rltcw-sp", "de2")][0]),
+    ("de3", "de3 (shipped, never trained on)", PAPER_T2[("rltcw-sp", "de3")][0]),
+    ("layout", "a family layout not in the repo (seed 2,000,101)", None),
+    ("outages", "a jittered grid with 3 GBSs off, not in the repo (seed 2,000,102)", None),
+    ("cells", "imported from the example cell list (`uav-scenario from-cells`)", None),
+    ("h100", "h100 (UAVs at 100 m, T_s -4 dB)", None),
+    ("tilt15", "tilt15 (tilt 15°, 3 dB beam 35°)", None),
+    ("radio", "a family radio not in the repo (seed 2,000,103)", None),
+    ("autopilot", "autopilot (velocity lag τ = 0.3 s)", None),
+    ("autopilot5", "autopilot, 5 UAVs", None),
+    ("city", "a 3000 x 2000 m city with 100 GBSs, 64 UAVs, not in the repo (seed 2,000,104)", None),
+]
+
+
+def generalisation_table(results: Path) -> list[str]:
+    lines = ["| deployment | UAVs | cases | SR out of the box | stuck | CR | SR after `uav-adapt --scenario` "
+             "| SR after `uav-adapt --bags` (8 flights) | SR `oracle` | SR paper |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for row, label, paper in GENERALISATION_ROWS:
+        sp = load(results, f"gen_{row}_rltcw-sp")
+        if sp is None:
+            continue
+        adapted = load(results, f"gen_{row}_adapt") or {}
+        bags = load(results, f"gen_{row}_bags") or {}
+        oracle = load(results, f"gen_{row}_oracle") or {}
+        lines.append(f"| {label} | {sp['agents']} | {sp['episodes']} | {pct(sp['success_rate'])} | "
+                     f"{pct(sp['stuck_rate'])} | {pct(sp['collision_rate'])} | "
+                     f"{pct(adapted.get('success_rate'))} | {pct(bags.get('success_rate'))} | "
+                     f"{pct(oracle.get('success_rate'))} | {'—' if paper is None else paper} |")
+    return lines
+
+
 def training_section(log: Path, image: Path) -> list[str]:
     if not log.is_file():
         return [f"(no training log at `{log.relative_to(ROOT)}`)"]
@@ -148,6 +182,14 @@ def main() -> None:
              "## Table III: more UAVs (rltcw-sp)", "", *table3(args.results), "",
              "## AMT comparisons (Section VI-B), baselines and other settings (VI-D, VI-E)", "",
              *other_rows(args.results), "",
+             "## Generalisation: deployments the navigator never trained on (`scripts/generalisation.sh`)", "",
+             "The shipped `rltcw-sp` networks (trained on `paper` alone) out of the box, after "
+             "`uav-adapt --scenario` (about 2 minutes here: the SINR network refitted on warm-up flights "
+             "in the deployment, then 10 episodes of Algorithm 1), and after `uav-adapt --bags` on 8 "
+             "recorded 3-UAV lockstep flights of the out-of-the-box navigator there (SINR network only), "
+             "beside the privileged oracle on the same test cases. Deployments not in the repository are "
+             "drawn from the deployment family (`uav-scenario sample`) with test-range seeds.", "",
+             *generalisation_table(args.results), "",
              "## Training of the shipped 2-UAV model (Fig. 4, Table I)", "",
              *training_section(MODELS / "rltcw_sp_2uav.train_log.csv", ROOT / "docs/img/training_rltcw_sp_2uav.png"), ""]
     for image in sorted((ROOT / "docs/img").glob("traj_rltcw-sp_*.png")):

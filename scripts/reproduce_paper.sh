@@ -31,6 +31,9 @@ cell() {  # cell NAME uav-eval-args...
     uav-eval --episodes "$EPISODES" --seed "$SEED" --no-progress --json "$OUT/$name.json" "$@"
 }
 
+# Deployments never trained on, and adaptation to them (issue 21).
+bash scripts/generalisation.sh --episodes "$EPISODES"
+
 # Table II: three variants x four environments, 2 UAVs, beside the straight-line-value baseline
 # (no learned value) and the privileged oracle (the world's ceiling).
 for scenario in paper de1 de2 de3; do

@@ -84,14 +84,31 @@ def outage(tmp_path_factory):
     return load_scenario(path)
 
 
+def longest_hover(track: np.ndarray, radius_m: float = 2.0) -> int:
+    """The most consecutive steps (T, 2) a UAV stays within ``radius_m`` of where they began."""
+    longest = start = 0
+    for k in range(1, len(track)):
+        if np.hypot(*(track[k] - track[start])) > radius_m:
+            start = k
+        longest = max(longest, k - start)
+    return longest
+
+
 def test_no_uav_hovers_for_ever_where_three_gbss_are_off(outage):
     cases = CaseGenerator(outage).make_many("random", 2, SPLITS["validation"][0], 24)
-    guided = run_policy(outage, make_policy("rltcw-sp", agents=2), cases).metrics
+    guided = run_policy(outage, make_policy("rltcw-sp", agents=2), cases, record=len(cases))
     unguided = run_policy(outage, make_policy("rltcw-sp", agents=2, route_guidance=False), cases).metrics
-    print(f"\nguided SR {guided.success_rate:.3f} stuck {guided.stuck_rate:.3f}; "
-          f"unguided SR {unguided.success_rate:.3f}")
-    assert guided.stuck_rate == 0.0
-    assert guided.success_rate >= unguided.success_rate
+    print(f"\nguided SR {guided.metrics.success_rate:.3f} stuck {guided.metrics.stuck_rate:.3f}; "
+          f"unguided SR {unguided.success_rate:.3f} stuck {unguided.stuck_rate:.3f}")
+    assert guided.metrics.success_rate > unguided.success_rate
+    n_t = outage.timing.check_every
+    patience = Progress(1, 1, n_t).patience
+    for trajectory, outcome in zip(guided.trajectories, guided.outcome):
+        for j in range(trajectory.shape[1]):
+            flown = trajectory[:, j]
+            flown = flown[: np.flatnonzero(np.any(np.diff(flown, axis=0) != 0, axis=1))[-1] + 2]
+            # a stall is noticed after the patience and ends by the next check instant at the latest
+            assert longest_hover(flown) <= patience + n_t + 1, (outcome, j)
 
 
 def test_route_guidance_leaves_the_paper_world_as_it_flew():
@@ -225,11 +242,11 @@ def test_family_members_are_seeded_within_the_ranges_and_pins_hold(tmp_path, cap
 
 def test_training_draws_flyable_family_members_from_training_seeds():
     from uav_nav_policy.trainer import TrainConfig
-    from uav_harness.train_cli import family_member
+    from uav_harness.train_cli import family_cases
 
     cfg = TrainConfig(deployment_family="full")
-    scenario, generator = family_member(load_scenario("paper"), cfg, seed=100_000)
-    case = generator.make("random", 2, 100_000)
-    assert scenario.name == "family-100000" and case.agents == 2
+    scenario, cases = family_cases(load_scenario("paper"), cfg, 100_000,
+                                   lambda generator: generator.make_many("random", 2, 100_000, 3))
+    assert scenario.name.startswith("family-") and [c.agents for c in cases] == [2, 2, 2]
     with pytest.raises(ValueError, match="deployment_family"):
         TrainConfig.from_dict({"deployment_family": "everything"})

@@ -13,6 +13,7 @@ from uav_nav_policy.networks import ModelFileError
 from uav_nav_policy.registry import make_policy, policy_names, register
 from uav_sim_world.cases import KINDS, SPLITS, CaseError, CaseGenerator
 from uav_harness.evaluate import EvalResult, run_policy
+from uav_harness.online_eval import BatchSinrLearning
 from uav_harness.oracle import OraclePolicy
 from uav_sim_world.plotting import save_trajectory_png
 
@@ -39,6 +40,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", type=Path, help="write the metrics as JSON here")
     p.add_argument("--plot", type=Path, help="draw the first episodes' trajectories to this PNG")
     p.add_argument("--plot-episodes", type=int, default=6, help="episodes drawn by --plot")
+    p.add_argument("--online-sinr", action="store_true",
+                   help="refit the SINR network on everything measured after each --batch of "
+                        "episodes (the node's online learning, pooled) and report SR by batch")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     return p
 
@@ -73,16 +77,28 @@ def main(argv: list[str] | None = None) -> int:
     except (ScenarioError, CaseError, ValueError, FileNotFoundError, ModelFileError) as exc:
         print(f"uav-eval: error: {exc}", file=sys.stderr)
         return 2
+    learner = None
+    if args.online_sinr:
+        try:
+            learner = BatchSinrLearning(policy, seed=args.seed)
+        except ValueError as exc:
+            print(f"uav-eval: error: {exc}", file=sys.stderr)
+            return 2
     started = time.perf_counter()
     result = run_policy(scenario, policy, cases, batch_size=args.batch,
                         record=args.plot_episodes if args.plot else 0,
                         progress=not args.no_progress and sys.stderr.isatty(),
-                        disconnection_ends_flight=not args.ignore_connectivity)
+                        disconnection_ends_flight=not args.ignore_connectivity, learner=learner)
     row = report(result, args, time.perf_counter() - started)
     print_table(row)
+    document = {k: row[k] for k in JSON_KEYS}
+    if learner is not None:
+        print("online SINR learning, SR by batch of " f"{args.batch}: "
+              + " ".join(f"{b['success_rate']:.3f}" for b in learner.batches))
+        document["online_sinr_batches"] = learner.batches
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps({k: row[k] for k in JSON_KEYS}, indent=2) + "\n")
+        args.json.write_text(json.dumps(document, indent=2) + "\n")
     if args.plot:
         save_trajectory_png(scenario, cases, result.trajectories, args.plot,
                             title=f"{args.policy} on {scenario.name}, {args.agents} UAVs")

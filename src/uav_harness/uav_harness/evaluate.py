@@ -29,10 +29,12 @@ class EvalResult:
 
 def run_policy(scenario: Scenario, policy: Policy, cases: list[Case], batch_size: int = 256,
                record: int = 0, progress: bool = False,
-               disconnection_ends_flight: bool = True) -> EvalResult:
+               disconnection_ends_flight: bool = True, learner=None) -> EvalResult:
     """Fly ``policy`` on every case, ``batch_size`` episodes at a time; record the first ``record``.
 
     ``disconnection_ends_flight=False`` measures collision avoidance alone (CADRL's setting).
+    ``learner`` (``online_eval.BatchSinrLearning``) sees every observation and learns after
+    each batch.
     """
     parts: dict[str, list[np.ndarray]] = {k: [] for k in ("outcome", "end", "straight", "sep")}
     trajectories: list[np.ndarray] = []
@@ -44,7 +46,12 @@ def run_policy(scenario: Scenario, policy: Policy, cases: list[Case], batch_size
                              disconnection_ends_flight=disconnection_ends_flight)
         policy.reset(scenario, *world.shape)
         while not world.done:
-            world.step(policy.act(world.observe()))
+            obs = world.observe()
+            if learner is not None:
+                learner.observe(obs)
+            world.step(policy.act(obs))
+        if learner is not None:
+            learner.end_batch(world.outcome)
         parts["outcome"].append(world.outcome)
         parts["end"].append(world.end_time)
         parts["straight"].append(world.straight_time)

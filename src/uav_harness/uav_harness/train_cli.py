@@ -15,7 +15,7 @@ import shlex
 import sys
 import time
 from pathlib import Path
-from typing import Iterator
+from typing import Callable, Iterator
 
 import numpy as np
 import yaml
@@ -25,7 +25,7 @@ from uav_cellular_model.deployments import sample_deployment
 from uav_nav_policy.networks import RltcwModel
 from uav_nav_policy.rltcw import layout_for
 from uav_nav_policy.trainer import TrainConfig, Trainer
-from uav_sim_world.cases import SPLITS, CaseError, CaseGenerator
+from uav_sim_world.cases import SPLITS, Case, CaseError, CaseGenerator
 from uav_sim_world.world import BatchedWorld
 
 TRAIN_FIRST_EPISODE_SEED = 100_000
@@ -54,13 +54,13 @@ class SimEpisodeSource:
     def warmup_worlds(self) -> Iterator[BatchedWorld]:
         """Worlds of ``warmup_cases`` random cases, 100 a world, from the train seeds."""
         first = SPLITS["train"][0] + self.cfg.seed * 10_000
-        rng = np.random.default_rng((self.cfg.seed, 23))
         for start in range(0, self.cfg.warmup_cases, WARMUP_BATCH):
-            scenario, generator = self.scenario, self.generator
-            if self.cfg.deployment_family != "none":
-                scenario, generator = family_member(self.scenario, self.cfg, first + start)
             count = min(WARMUP_BATCH, self.cfg.warmup_cases - start)
-            cases = generator.make_many("random", self.cfg.agents, first + start, count)
+
+            def draw(generator: CaseGenerator, seed: int = first + start, count: int = count):
+                return generator.make_many("random", self.cfg.agents, seed, count)
+
+            scenario, cases = self.deployment(first + start, draw)
             # a refit's flights go on through a disconnection: they measure the holes they find
             ends = self.cfg.variant != "cadrl" and not self.cfg.refit_sinr
             yield BatchedWorld(scenario, cases, disconnection_ends_flight=ends)
@@ -70,29 +70,37 @@ class SimEpisodeSource:
         first = TRAIN_FIRST_EPISODE_SEED + (self.cfg.seed * 5000 + episode) * n
         if first + n > SPLITS["train"][1]:
             raise ValueError("training ran out of seeds in the train range")
-        rng = np.random.default_rng((self.cfg.seed, episode, 17))
-        scenario, generator = self.scenario, self.generator
-        if self.cfg.deployment_family != "none":
-            scenario, generator = family_member(self.scenario, self.cfg, first)
-        cases = [generator.make(kind, self.cfg.agents, first + i)
-                 for i, kind in enumerate(self._kinds(rng, n))]
+        kinds = self._kinds(np.random.default_rng((self.cfg.seed, episode, 17)), n)
+        scenario, cases = self.deployment(
+            first, lambda generator: [generator.make(kind, self.cfg.agents, first + i)
+                                      for i, kind in enumerate(kinds)])
         return BatchedWorld(scenario, cases,
                             disconnection_ends_flight=self.cfg.variant != "cadrl")
+
+    def deployment(self, seed: int, draw: Callable[[CaseGenerator], list[Case]]
+                   ) -> tuple[Scenario, list[Case]]:
+        """The scenario an episode flies (the training one, or a family member drawn from
+        ``seed``) and the cases ``draw`` makes in it."""
+        if self.cfg.deployment_family == "none":
+            return self.scenario, draw(self.generator)
+        return family_cases(self.scenario, self.cfg, seed, draw)
 
     def validation_world(self) -> BatchedWorld:
         return BatchedWorld(self.scenario, self._validation,
                             disconnection_ends_flight=self.cfg.variant != "cadrl")
 
 
-def family_member(base: Scenario, cfg: TrainConfig, seed: int) -> tuple[Scenario, CaseGenerator]:
-    """A deployment of the family ``cfg.deployment_family`` drawn from ``seed`` (a training seed);
-    a draw no case can be flown in is redrawn from the next seed."""
+def family_cases(base: Scenario, cfg: TrainConfig, seed: int,
+                 draw: Callable[[CaseGenerator], list[Case]]) -> tuple[Scenario, list[Case]]:
+    """A deployment of the family ``cfg.deployment_family`` drawn from ``seed`` (a training seed)
+    and the cases ``draw`` makes in it; a deployment in which they cannot all be placed is
+    redrawn from the next seed."""
     for attempt in range(FAMILY_REDRAWS):
         document = sample_deployment(base.source, seed + attempt * FAMILY_SEED_STRIDE,
                                      radio=cfg.deployment_family == "full")
         scenario = scenario_from_mapping(document, f"{base.name} family member {seed}")
         try:
-            return scenario, CaseGenerator(scenario)
+            return scenario, draw(CaseGenerator(scenario))
         except CaseError:
             continue
     raise CaseError(f"no flyable deployment in {FAMILY_REDRAWS} draws from seed {seed}")

@@ -17,7 +17,7 @@ import numpy as np
 
 from uav_msgs_py.observation import Observation, stack_rows
 from uav_nav_policy.decider import Decider
-from uav_nav_policy.rltcw import RltcwPolicy, TrackerFilter
+from uav_nav_policy.rltcw import Progress, RltcwPolicy, TrackerFilter
 from uav_nav_policy.tracker_batch import StackedTrackers
 from uav_nav_policy.velocity_filter import NeighbourTracker
 
@@ -43,15 +43,18 @@ def _alone(decider: Decider, obs: Observation) -> np.ndarray | Exception:
 def _batched(deciders: Sequence[Decider], observations: Sequence[Observation]) -> list:
     """Commands (or exceptions) of several batchable deciders from one call of the first's policy."""
     engine = deciders[0].policy
-    own = engine.filter
+    own, own_progress = engine.filter, engine.progress
+    rows = [d.policy.progress for d in deciders]
     engine.filter = StackedTrackers([filter_row(d) for d in deciders], engine.filter_config)
+    engine.progress = Progress.stacked(rows)
     try:
         stacked = observations[0] if len(observations) == 1 else stack_rows(observations)
         commands = np.asarray(engine.act(stacked), dtype=float)[:, 0]
     except Exception as exc:  # noqa: BLE001 - every UAV of the call holds, as alone it would
         return [exc] * len(deciders)
     finally:
-        engine.filter = own
+        engine.progress.scatter(rows)
+        engine.filter, engine.progress = own, own_progress
     out: list = []
     for decider, command in zip(deciders, commands):
         try:

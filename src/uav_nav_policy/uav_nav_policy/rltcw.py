@@ -95,27 +95,51 @@ class TrackerFilter:
 class Progress:
     """Per-UAV progress along its route, and the commitment that keeps it from hovering for ever.
 
-    A UAV whose remaining route cost has not dropped by ``PROGRESS_M`` for ``STALL_WINDOWS``
-    connectivity windows commits, at the next check instant, to one window of flight in which
-    the lookahead drops its connectivity terms: it then flies its route (and avoids collisions)
-    across the gap it predicted it could not cross. Where the prediction was pessimistic it
-    arrives; where it was right the flight ends as a disconnection instead of a stuck UAV.
+    A UAV whose remaining route cost has not dropped ``PROGRESS_M`` below its last mark for
+    ``STALL_WINDOWS`` connectivity windows commits, at the next check instant, to one window of
+    flight in which the lookahead drops its connectivity terms: it then flies its route (and
+    avoids collisions) across the gap it predicted it could not cross. Where the prediction was
+    pessimistic it arrives; where it was right the flight ends as a disconnection instead of a
+    stuck UAV. A step is counted once per UAV however often it decides in it (a node may decide
+    again when a late message arrives).
     """
 
+    FIELDS = ("mark", "stalled", "committed_until", "seen")
+
     def __init__(self, batch: int, agents: int, check_every: int):
-        self.best = np.full((batch, agents), np.inf)
+        self.mark = np.full((batch, agents), np.inf)
         self.stalled = np.zeros((batch, agents), dtype=np.int64)
         self.committed_until = np.full((batch, agents), -1, dtype=np.int64)
+        self.seen = np.full((batch, agents), -1, dtype=np.int64)
         self.check_every = check_every
         self.patience = int(np.ceil(STALL_WINDOWS * check_every))
+
+    @classmethod
+    def stacked(cls, parts: list["Progress"]) -> "Progress":
+        """One Progress whose rows are those of ``parts`` in order (a policy container's call)."""
+        out = cls(0, 1, parts[0].check_every)
+        for name in cls.FIELDS:
+            setattr(out, name, np.concatenate([getattr(p, name) for p in parts]))
+        return out
+
+    def scatter(self, parts: list["Progress"]) -> None:
+        """Write the rows back to the ``parts`` they were stacked from."""
+        first = 0
+        for part in parts:
+            rows = slice(first, first + len(part.mark))
+            for name in self.FIELDS:
+                getattr(part, name)[...] = getattr(self, name)[rows]
+            first = rows.stop
 
     def committed(self, step: int, remaining: np.ndarray, active: np.ndarray) -> np.ndarray:
         """Which UAVs (B, J) fly this step blind to connectivity, given their remaining route
         cost (B, J)."""
-        better = remaining < self.best - PROGRESS_M
-        self.best = np.where(better, remaining, np.minimum(self.best, remaining))
-        self.stalled = np.where(better | ~active, 0, self.stalled + 1)
-        start = (self.stalled >= self.patience) & (step % self.check_every == 0) & active
+        new = self.seen != step
+        self.seen[new] = step
+        better = new & (remaining < self.mark - PROGRESS_M)
+        self.mark = np.where(better, remaining, self.mark)
+        self.stalled = np.where(new, np.where(better | ~active, 0, self.stalled + 1), self.stalled)
+        start = new & (self.stalled >= self.patience) & (step % self.check_every == 0) & active
         self.committed_until = np.where(start, step + self.check_every, self.committed_until)
         self.stalled = np.where(start, 0, self.stalled)
         return step < self.committed_until
@@ -176,6 +200,7 @@ class RltcwPolicy:
         self.progress = Progress(batch, agents, self.check_every)
         self.layout = replace(self.model.layout, altitude_m=scenario.uav.altitude_m)
         """The model's feature layout at the altitude flown: a UAV knows its own height."""
+        self._routes_key = None  # the SINR network may have learned since the last flights
 
     def filtered_velocity(self, obs: Observation) -> np.ndarray:
         """Filtered velocities (B, J, S, 2) of the observed neighbours; obstacles are at rest."""

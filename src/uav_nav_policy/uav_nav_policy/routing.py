@@ -129,14 +129,17 @@ class RouteFields:
 
     def line_cost(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
         """Cost (M,) of flying straight from ``start`` to ``end`` (M, 2) over the cell costs
-        (inf through impassable cells)."""
+        (inf through impassable cells), each line sampled every cell on its own (so a row's cost
+        does not depend on the rows it is computed with)."""
         length = np.hypot(*(end - start).T)
-        samples = max(2, int(np.ceil(length.max(initial=0.0) / self.raster.resolution_m)) + 1)
-        t = np.linspace(0.0, 1.0, samples)
-        points = start[:, None] + t[None, :, None] * (end - start)[:, None]
+        count = np.ceil(length / self.raster.resolution_m).astype(np.int64) + 1   # samples a line
+        k = np.arange(int(count.max(initial=1)))
+        t = np.minimum(k[None, :] / np.maximum(count[:, None] - 1, 1), 1.0)
+        points = start[:, None] + t[..., None] * (end - start)[:, None]
         row, col = self.raster.cell_of(points)
         cost = np.where(self.passable[row, col], self.cost[row, col], np.inf)
-        return cost.mean(axis=1) * length
+        used = k[None, :] < count[:, None]
+        return np.where(used, cost, 0.0).sum(axis=1) / count * length
 
     def guide(self, position: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The point (M, 2) each UAV's route leads to from ``position`` toward ``goal`` (M, 2),
