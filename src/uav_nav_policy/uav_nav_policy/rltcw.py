@@ -97,8 +97,9 @@ class Progress:
 
     A UAV whose remaining route cost has not dropped ``PROGRESS_M`` below its last mark for
     ``STALL_WINDOWS`` connectivity windows commits, at the next check instant, to one window of
-    flight in which the lookahead drops its connectivity terms: it then flies its route (and
-    avoids collisions) across the gap it predicted it could not cross. Where the prediction was
+    flight in which the lookahead drops its connectivity terms and, where some move is free of
+    collisions, the stop action: it then flies its route (and avoids collisions) across the gap
+    it predicted it could not cross, whatever its value network has learned of hovering. Where the prediction was
     pessimistic it arrives; where it was right the flight ends as a disconnection instead of a
     stuck UAV. A step is counted once per UAV however often it decides in it (a node may decide
     again when a late message arrives).
@@ -296,6 +297,9 @@ class RltcwPolicy:
         now.score[..., -1] = now.reward[..., -1] + np.where(now.terminal[..., -1], 0.0,
                                                             self.discount * after)
         now.next_value[..., -1] = after
+        if blind.any():  # a committed UAV moves: stop is dropped where a move is collision-free
+            free = now.reward[..., :-1] > self.reward.collision + self.reward.per_step
+            now.score[..., -1] = np.where(blind & free.any(axis=-1), -np.inf, now.score[..., -1])
         return now
 
     def one_step(self, obs: Observation, v_hat: np.ndarray, to_check: np.ndarray,
