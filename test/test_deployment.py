@@ -4,6 +4,7 @@ hovering for ever, and ``uav-adapt`` from a scenario file or from recorded bags.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from pathlib import Path
 
@@ -250,3 +251,18 @@ def test_training_draws_flyable_family_members_from_training_seeds():
     assert scenario.name.startswith("family-") and [c.agents for c in cases] == [2, 2, 2]
     with pytest.raises(ValueError, match="deployment_family"):
         TrainConfig.from_dict({"deployment_family": "everything"})
+
+
+def test_uav_eval_online_sinr_reports_sr_by_batch(tmp_path, capsys):
+    from uav_harness.eval_cli import main as eval_main
+
+    scenario = tmp_path / "radio.yaml"
+    scenario.write_text(RADIO)
+    out = tmp_path / "online.json"
+    assert eval_main(["--scenario", str(scenario), "--policy", "rltcw-sp", "--episodes", "8",
+                      "--batch", "4", "--online-sinr", "--no-progress", "--json", str(out)]) == 0
+    assert "SR by batch of 4:" in capsys.readouterr().out
+    batches = json.loads(out.read_text())["online_sinr_batches"]
+    assert [b["episodes"] for b in batches] == [4, 4]
+    assert batches[1]["measurements"] > batches[0]["measurements"] > 0
+    assert eval_main(["--policy", "orca", "--episodes", "2", "--online-sinr", "--no-progress"]) == 2

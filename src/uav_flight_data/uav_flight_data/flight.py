@@ -43,7 +43,7 @@ class Series:
 
 @dataclass(frozen=True)
 class Track:
-    """One UAV: odometry (t, x, y, yaw, vx, vy in map; altitude) and SINR (t, dB, serving, threshold)."""
+    """One UAV: odometry (t, x, y, yaw, vx, vy in map) and SINR (t, dB, serving, threshold)."""
 
     uav: int
     t: np.ndarray
@@ -55,14 +55,13 @@ class Track:
     serving: np.ndarray
     threshold_db: float
     goal: np.ndarray | None
-    altitude: np.ndarray = field(default_factory=lambda: np.empty(0))
 
     def window(self, start_s: float, end_s: float) -> Track:
         """The samples stamped in [start_s, end_s) (one case of a loop run)."""
         o = (self.t >= start_s) & (self.t < end_s)
         s = (self.sinr_t >= start_s) & (self.sinr_t < end_s)
         return Track(self.uav, self.t[o], self.xy[o], self.yaw[o], self.velocity[o], self.sinr_t[s],
-                     self.sinr_db[s], self.serving[s], self.threshold_db, self.goal, self.altitude[o])
+                     self.sinr_db[s], self.serving[s], self.threshold_db, self.goal)
 
 
 @dataclass(frozen=True)
@@ -126,8 +125,7 @@ def _decode(path: Path, bag: AnyReader) -> Flight:
                     origins[frame] = origin
                 elif uav is not None and name == topics.ODOM:
                     s = conversions.odometry_to_state(msg, topics.uav_ns(uav), origins)
-                    odom.setdefault(uav, Series()).add(s.stamp_s, *s.position, s.yaw, *s.velocity,
-                                                       s.altitude)
+                    odom.setdefault(uav, Series()).add(s.stamp_s, *s.position, s.yaw, *s.velocity)
                 elif uav is not None and name == topics.SINR:
                     r = conversions.sinr_from_msg(msg)
                     values = {kv.key: kv.value for kv in msg.status[0].values}
@@ -146,10 +144,10 @@ def _decode(path: Path, bag: AnyReader) -> Flight:
                 bad += 1
     tracks = {}
     for uav in sorted(set(odom) | set(sinr)):
-        t, o = odom.get(uav, Series()).arrays(6)
+        t, o = odom.get(uav, Series()).arrays(5)
         st, sv = sinr.get(uav, Series()).arrays(2)
         tracks[uav] = Track(uav, t, o[:, 0:2], o[:, 2], o[:, 3:5], st, sv[:, 0], sv[:, 1].astype(int),
-                            thresholds.get(uav, float("nan")), goals.get(uav), o[:, 5])
+                            thresholds.get(uav, float("nan")), goals.get(uav))
     outcome_log.sort(key=lambda entry: entry[0])
     return Flight(path, tracks, outcome_log, gbs, coverage, bag.duration / 1e9 if bag.message_count else 0.0,
                   _custom_data(path), bad)

@@ -132,8 +132,7 @@ def adapt_to_bags(args: argparse.Namespace, base_path: Path) -> int:
                 continue
             at = track.sinr_t[keep]
             xy = np.stack([np.interp(at, track.t, track.xy[:, k]) for k in (0, 1)], axis=-1)
-            altitude = float(np.median(track.altitude))
-            x, y = measured_pairs(model, xy, flight.gbs, track.sinr_db[keep], altitude)
+            x, y = measured_pairs(model, xy, flight.gbs, track.sinr_db[keep])
             xs.append(x)
             ys.append(y)
         flights += 1

@@ -35,8 +35,7 @@ class BatchSinrLearning:
         measured = obs.active & np.isfinite(obs.sinr_db)
         if measured.any():
             x, y = measured_pairs(self.policy.model, obs.position[measured],
-                                  self.policy.scenario.active_gbs_xy, obs.sinr_db[measured],
-                                  self.policy.layout.altitude_m)
+                                  self.policy.scenario.active_gbs_xy, obs.sinr_db[measured])
             self.x.append(x)
             self.y.append(y)
 

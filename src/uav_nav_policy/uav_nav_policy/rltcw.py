@@ -199,8 +199,9 @@ class RltcwPolicy:
         else:
             self.filter = BatchedVelocityFilter(batch, agents, max(agents, 1), self.filter_config)
         self.progress = Progress(batch, agents, self.check_every)
-        self.layout = replace(self.model.layout, altitude_m=scenario.uav.altitude_m)
-        """The model's feature layout at the altitude flown: a UAV knows its own height."""
+        self.layout = self.model.layout
+        """The features' layout, as trained. At another altitude too: measured on h100, the paper
+        model fed its training altitude flies 0.655 SR, fed the flown one 0.375 (100 test cases)."""
         self._routes_key = None  # the SINR network may have learned since the last flights
 
     def filtered_velocity(self, obs: Observation) -> np.ndarray:

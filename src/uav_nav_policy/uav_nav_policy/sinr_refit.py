@@ -9,7 +9,7 @@ optimiser settings, reporting its accuracy on held-out pairs before and after.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 import torch
@@ -35,12 +35,11 @@ class RefitReport:
 
 
 def measured_pairs(model: RltcwModel, positions: np.ndarray, gbs_xy: np.ndarray,
-                   sinr_db: np.ndarray, altitude_m: float) -> tuple[np.ndarray, np.ndarray]:
+                   sinr_db: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """SINR-network inputs (N, F) float32 and level labels (N,) of measurements at positions
-    (N, 2) flown at ``altitude_m`` (the features' layout as the policy builds it there)."""
-    layout = replace(model.layout, altitude_m=altitude_m)
-    gbs = nearest_gbs(positions, gbs_xy, layout.gbs)
-    x = sinr_features(positions, gbs, layout).astype(np.float32)
+    (N, 2), in the model's feature layout (as the policy builds them)."""
+    gbs = nearest_gbs(positions, gbs_xy, model.layout.gbs)
+    x = sinr_features(positions, gbs, model.layout).astype(np.float32)
     levels = SinrLevels(model.level_edges_linear).quantise(10.0 ** (np.asarray(sinr_db) / 10.0))
     return x, levels.astype(np.int64)
 
