@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Reproduce the paper's tables with the shipped models and regenerate docs/results.md.
 #
-#   bash scripts/reproduce_paper.sh [--episodes N]     (default 500 test cases per cell)
+#   bash scripts/reproduce_paper.sh [--episodes N] [--no-generalisation]
+#       (default 500 test cases per cell; --no-generalisation keeps the gen_*.json cells that
+#       scripts/generalisation.sh wrote, so the two can run side by side on two cores)
 #
 # Every cell is one `uav-eval ... --json` run on test-range seeds (disjoint from training);
 # scripts/make_results.py then writes docs/results.md from those JSON files, the training logs
@@ -10,10 +12,12 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 EPISODES=500
+GENERALISATION=1
 while [ $# -gt 0 ]; do
     case "$1" in
         --episodes) EPISODES="$2"; shift 2 ;;
-        *) echo "usage: $0 [--episodes N]" >&2; exit 2 ;;
+        --no-generalisation) GENERALISATION=0; shift ;;
+        *) echo "usage: $0 [--episodes N] [--no-generalisation]" >&2; exit 2 ;;
     esac
 done
 bash scripts/bootstrap.sh
@@ -32,7 +36,7 @@ cell() {  # cell NAME uav-eval-args...
 }
 
 # Deployments never trained on, and adaptation to them (issue 21).
-bash scripts/generalisation.sh --episodes "$EPISODES"
+[ "$GENERALISATION" = 1 ] && bash scripts/generalisation.sh --episodes "$EPISODES"
 
 # Table II: three variants x four environments, 2 UAVs, beside the straight-line-value baseline
 # (no learned value) and the privileged oracle (the world's ceiling).
