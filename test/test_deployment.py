@@ -199,6 +199,8 @@ def test_uav_adapt_bags_refits_the_sinr_network_and_keeps_the_value_network(tmp_
         assert torch.equal(value, adapted.value_net.state_dict()[key])
     report = adapted.training["sinr_refit"]
     assert report["pairs"] == 4 * 3 * 60
+    # the levels are the flights' threshold (-3.5 dB, carried by their SINR messages)
+    assert adapted.level_edges_linear[0] == pytest.approx(10 ** -0.35)
     assert report["accuracy_after"] > report["accuracy_before"]
     assert "measurements from 4 bag(s)" in printed and (out / "model.md").is_file()
 

@@ -26,10 +26,20 @@ class SinrLevels:
 
     @classmethod
     def from_radio(cls, radio: RadioConfig) -> "SinrLevels":
-        threshold = radio.sinr_threshold_linear
-        marginal_top = threshold + radio.margin_linear
+        return cls.for_threshold(radio.sinr_threshold_db, radio.margin_linear)
+
+    @classmethod
+    def for_threshold(cls, threshold_db: float, margin_linear: float) -> "SinrLevels":
+        """The levels of a threshold T_s (dB) and the reward's marginal band width (linear)."""
+        threshold = 10.0 ** (threshold_db / 10.0)
+        marginal_top = threshold + margin_linear
         upper = tuple(10.0 ** (e / 10.0) for e in UPPER_EDGES_DB if 10.0 ** (e / 10.0) > marginal_top)
         return cls((threshold, marginal_top) + upper)
+
+    @property
+    def margin_linear(self) -> float:
+        """Width of the marginal band, T_s to T_s + margin (linear)."""
+        return self.edges_linear[1] - self.edges_linear[0]
 
     @property
     def count(self) -> int:

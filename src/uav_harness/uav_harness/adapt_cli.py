@@ -115,14 +115,12 @@ def adapt_to_bags(args: argparse.Namespace, base_path: Path) -> int:
 
     try:
         model = RltcwModel.load(base_path)
-    except ModelFileError as exc:
+        flights = [read_flight(bag) for bag in args.bags]
+        relevel(model, flights)
+    except (ModelFileError, BagError, ValueError) as exc:
         return _error(str(exc))
-    xs, ys, flights = [], [], 0
-    for bag in args.bags:
-        try:
-            flight = read_flight(bag)
-        except BagError as exc:
-            return _error(str(exc))
+    xs, ys = [], []
+    for bag, flight in zip(args.bags, flights):
         if len(flight.gbs) < model.layout.gbs:
             return _error(f"{bag}: the bag holds {len(flight.gbs)} GBS positions (/gbs); the model "
                           f"observes {model.layout.gbs}")
@@ -135,7 +133,6 @@ def adapt_to_bags(args: argparse.Namespace, base_path: Path) -> int:
             x, y = measured_pairs(model, xy, flight.gbs, track.sinr_db[keep])
             xs.append(x)
             ys.append(y)
-        flights += 1
     if not xs:
         return _error("the bags hold no SINR measurements with odometry (/uav<i>/sinr, /uav<i>/odom)")
     report = refit_sinr_network(model, np.concatenate(xs), np.concatenate(ys), epochs=BAG_EPOCHS,
@@ -144,11 +141,31 @@ def adapt_to_bags(args: argparse.Namespace, base_path: Path) -> int:
                       "command": f"{PROG} " + " ".join(shlex.quote(a) for a in sys.argv[1:]),
                       "bags": [str(b) for b in args.bags], "sinr_refit": dataclasses.asdict(report)}
     path = model.save(args.out / "model.pt")
-    write_bag_card(path, base_path, args, report, flights)
-    print(f"{PROG}: {report.pairs} measurements from {flights} bag(s); SINR accuracy on "
+    write_bag_card(path, base_path, args, report, len(flights))
+    print(f"{PROG}: {report.pairs} measurements from {len(flights)} bag(s); SINR accuracy on "
           f"{report.held_out} held-out ones {report.accuracy_before:.3f} -> {report.accuracy_after:.3f}; "
           f"model written to {path}")
     return 0
+
+
+def relevel(model: RltcwModel, flights: list) -> None:
+    """Give the model the SINR levels of the flights' threshold T_s (their SINR messages carry
+    it): the deployment's connectivity requirement, not an antenna parameter. Raises ValueError
+    where the flights disagree or the levels would not fit the network's outputs."""
+    from uav_cellular_model.levels import SinrLevels
+
+    thresholds = {round(t.threshold_db, 6) for f in flights for t in f.tracks.values()
+                  if np.isfinite(t.threshold_db)}
+    if not thresholds:
+        return
+    if len(thresholds) > 1:
+        raise ValueError(f"the bags' SINR messages give different thresholds {sorted(thresholds)} dB")
+    current = SinrLevels(tuple(model.level_edges_linear))
+    levels = SinrLevels.for_threshold(thresholds.pop(), current.margin_linear)
+    if levels.count != current.count:
+        raise ValueError(f"threshold {levels.edges_db[0]:g} dB gives {levels.count} SINR levels; "
+                         f"the model's network predicts {current.count}")
+    model.level_edges_linear = levels.edges_linear
 
 
 def write_bag_card(path: Path, base_path: Path, args: argparse.Namespace, report, flights: int) -> Path:
