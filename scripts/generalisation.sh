@@ -36,7 +36,7 @@ BAG_FLIGHTS=8
 uav-scenario sample --seed 2000101 --out "$GEN/deploy/layout.yaml" >/dev/null
 uav-scenario sample --seed 2000102 --outages 3 --layout grid --no-lag --out "$GEN/deploy/outages.yaml" >/dev/null
 uav-scenario sample --seed 2000103 --radio --no-lag --out "$GEN/deploy/radio.yaml" >/dev/null
-uav-scenario sample --seed 2000104 --size 3000x2000 --gbs 100 --no-lag --out "$GEN/deploy/city.yaml" >/dev/null
+uav-scenario sample --seed 2000104 --size 2000x1500 --gbs 100 --no-lag --out "$GEN/deploy/city.yaml" >/dev/null
 uav-scenario from-cells examples/cells/example_opencellid.csv --center 48.1374,11.5755 \
     --size 1000x800 --radio LTE,NR --out "$GEN/deploy/cells.yaml" >/dev/null
 

@@ -113,7 +113,7 @@ GENERALISATION_ROWS = [  # (row, label, paper's SR in % where it has one)
     ("radio", "a family radio not in the repo (seed 2,000,103)", None),
     ("autopilot", "autopilot (velocity lag τ = 0.3 s)", None),
     ("autopilot5", "autopilot, 5 UAVs", None),
-    ("city", "a 3000 x 2000 m city with 100 GBSs, 64 UAVs, not in the repo (seed 2,000,104)", None),
+    ("city", "a 2000 x 1500 m city with 108 GBSs, 64 UAVs, not in the repo (seed 2,000,104)", None),
 ]
 
 
