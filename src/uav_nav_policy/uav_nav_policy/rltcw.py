@@ -201,7 +201,7 @@ class RltcwPolicy:
         self.progress = Progress(batch, agents, self.check_every)
         self.layout = self.model.layout
         """The features' layout, as trained. At another altitude too: measured on h100, the paper
-        model fed its training altitude flies 0.655 SR, fed the flown one 0.375 (100 test cases)."""
+        model fed its training altitude flies 0.650 SR, fed the flown one 0.375 (100 test cases)."""
         self._routes_key = None  # the SINR network may have learned since the last flights
 
     def filtered_velocity(self, obs: Observation) -> np.ndarray:
