@@ -9,6 +9,10 @@ import numpy as np
 from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.radio import RadioModel, to_db
 
+CROSSABLE_FRACTION = 0.45
+"""Cells within this fraction of v_max T_t of coverage are passable: a gap up to 0.9 v_max T_t
+wide is crossed between two connectivity checks, with a little to spare."""
+
 
 @dataclass(frozen=True)
 class CoverageMap:
@@ -54,3 +58,16 @@ def coverage_map(scenario: Scenario, altitude_m: float | None = None,
     grid = np.stack(np.meshgrid(xs, ys), axis=-1)
     sinr, _ = RadioModel(scenario, altitude_m).sinr(grid)
     return CoverageMap(xs, ys, to_db(sinr), scenario.radio.sinr_threshold_db, resolution_m)
+
+
+def crossable(covered: np.ndarray, resolution_m: float, max_speed_mps: float,
+              window_s: float) -> np.ndarray:
+    """The cells (rows, cols) a UAV may pass: covered ones, and gap cells within
+    ``CROSSABLE_FRACTION`` x v_max T_t of coverage (the case generator's winnability and every
+    route planner use the same rule)."""
+    from scipy import ndimage  # only the generator and planners need it, not the cellular node
+
+    if not covered.any():
+        return np.zeros(covered.shape, dtype=bool)
+    to_cover = ndimage.distance_transform_edt(~covered) * resolution_m
+    return to_cover <= CROSSABLE_FRACTION * max_speed_mps * window_s

@@ -2,12 +2,13 @@
 
 A raster of per-cell costs (1 a metre in coverage, more near its edge and in gaps) over the
 passable cells (coverage grown by what a UAV crosses between two connectivity checks) becomes an
-8-connected grid graph. ``RouteFields.guide`` turns a UAV's position and destination into the
-point its route leads to: the destination itself where the straight line is as cheap as the
-route, else a point along the route's first stretch that the UAV can fly straight to. The
-privileged oracle runs it on the true coverage map (``uav_harness.planner``); the learned
-navigator runs it on the coverage its own SINR network predicts from the GBS positions
-(``rltcw.RouteGuide``), so it steers round the holes it believes in instead of hovering at them.
+8-connected grid graph (``grid_graph``, which the privileged oracle's planner builds on the true
+coverage map, ``uav_harness.planner``). ``RouteFields.guide`` turns a UAV's position and
+destination into the point its route leads to: the destination itself where the straight line
+is as cheap as the route, else a point along the route's first stretch that the UAV can fly
+straight to. The learned navigator runs it on the coverage its own SINR network predicts from
+the GBS positions (``predicted_routes``, used by ``RltcwPolicy.routes``), so it steers round the
+holes it believes in instead of hovering at them.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ from typing import Callable
 import numpy as np
 from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import dijkstra
+
+from uav_cellular_model.coverage import crossable
 
 GAP_COST = 6.0
 """Cost per metre outside coverage relative to inside: routes cross gaps only where they must."""
@@ -193,8 +196,6 @@ PREDICTED_CELLS = 40_000
 MIN_RESOLUTION_M = 5.0
 EDGE_PROBABILITY = 0.2
 """Cells whose predicted P(disconnected) reaches this (but not 0.5) are coverage borders."""
-CROSSABLE_FRACTION = 0.45
-"""Gaps within this fraction of v_max T_t of coverage are passable (as the case generator's)."""
 PREDICTED_GAP_COST = 20.0
 """A navigator's gap cost: it crosses a gap it predicts only to save 20 times the gap's length.
 A crossing needs the check instants timed to a step and the prediction to be right; a detour
@@ -204,17 +205,12 @@ costs only time (the oracle, which knows the map and its timing, uses GAP_COST).
 def predicted_routes(area, disconnected: Callable[[np.ndarray], np.ndarray], max_speed_mps: float,
                      window_s: float) -> RouteFields:
     """Route fields over the coverage a navigator predicts: ``disconnected`` maps positions
-    (N, 2) to P(SINR below the threshold) (N,); cells above 0.5 are gaps, crossable within
-    ``CROSSABLE_FRACTION`` x v_max T_t of predicted coverage."""
-    from scipy import ndimage
-
+    (N, 2) to P(SINR below the threshold) (N,); cells above 0.5 are gaps, crossable as the
+    case generator's are (``coverage.crossable``)."""
     width, height = area.x_max - area.x_min, area.y_max - area.y_min
     res = max(MIN_RESOLUTION_M, float(np.sqrt(width * height / PREDICTED_CELLS)))
     raster = Raster.over(area.x_min, area.x_max, area.y_min, area.y_max, res)
     p_off = disconnected(raster.centres().reshape(-1, 2)).reshape(raster.rows, raster.cols)
     covered = p_off < 0.5
     cost = np.where(covered, np.where(p_off >= EDGE_PROBABILITY, EDGE_COST, 1.0), PREDICTED_GAP_COST)
-    to_cover = ndimage.distance_transform_edt(~covered) * res if covered.any() else np.full(
-        covered.shape, np.inf)
-    passable = to_cover <= CROSSABLE_FRACTION * max_speed_mps * window_s
-    return RouteFields(raster, cost, passable)
+    return RouteFields(raster, cost, crossable(covered, res, max_speed_mps, window_s))

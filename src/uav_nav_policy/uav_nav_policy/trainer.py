@@ -261,15 +261,9 @@ class Trainer:
 
     def warm_up(self) -> None:
         """Straight-line-value flights: standardisation statistics and the first SINR fit."""
-        policy = self.policy(self.cfg.epsilon_start)
-        rows, sx, sy = [], [], []
-        for world in self.source.warmup_worlds():
-            policy.reset(world.scenario, *world.outcome.shape)
-            roll = fly(world, policy, self.target_values)
-            rows.append(roll.state_x)
-            sx.append(roll.sinr_x)
-            sy.append(roll.sinr_level)
-        x, sx, sy = np.concatenate(rows), np.concatenate(sx), np.concatenate(sy)
+        rolls = self.fly_warmup()
+        x, sx, sy = (np.concatenate([getattr(r, k) for r in rolls])
+                     for k in ("state_x", "sinr_x", "sinr_level"))
         self.model.value_net.standardise.fit(x)
         self.target.standardise.fit(x)
         self.model.sinr_net.standardise.fit(sx)
@@ -292,14 +286,8 @@ class Trainer:
     def refit_sinr(self) -> None:
         """Fly the warm-up cases with the warm-started networks and refit the SINR network (its
         standardisation included) on their measurements: the paper's D_w, gathered in the new world."""
-        policy = self.policy(self.cfg.epsilon_start)
-        sx, sy = [], []
-        for world in self.source.warmup_worlds():
-            policy.reset(world.scenario, *world.outcome.shape)
-            roll = fly(world, policy, self.target_values)
-            sx.append(roll.sinr_x)
-            sy.append(roll.sinr_level)
-        sx, sy = np.concatenate(sx), np.concatenate(sy)
+        rolls = self.fly_warmup()
+        sx, sy = (np.concatenate([getattr(r, k) for r in rolls]) for k in ("sinr_x", "sinr_level"))
         before = self.sinr_accuracy(sx, sy)
         self.model.sinr_net.standardise.fit(sx)
         self.sinr_memory.add(sx, sy)
@@ -309,6 +297,15 @@ class Trainer:
         write_json(self.out / "warmup.json", self.warmup)
 
     # ----- pieces ------------------------------------------------------------------------------
+    def fly_warmup(self) -> list:
+        """The warm-up cases flown with the current networks (ε at its start), one rollout a world."""
+        policy = self.policy(self.cfg.epsilon_start)
+        rolls = []
+        for world in self.source.warmup_worlds():
+            policy.reset(world.scenario, *world.outcome.shape)
+            rolls.append(fly(world, policy, self.target_values))
+        return rolls
+
     def policy(self, epsilon: float) -> RltcwPolicy:
         return RltcwPolicy(self.model, self.cfg.variant, self.cfg.reward, epsilon=epsilon,
                            seed=int(self.rng.integers(2 ** 31)),

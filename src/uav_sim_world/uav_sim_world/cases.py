@@ -14,7 +14,7 @@ import numpy as np
 from scipy import ndimage
 
 from uav_msgs_py.scenario import Scenario
-from uav_cellular_model.coverage import coverage_map
+from uav_cellular_model.coverage import coverage_map, crossable
 
 SPLITS: dict[str, tuple[int, int]] = {
     "train": (0, 1_000_000),
@@ -71,9 +71,8 @@ class CaseGenerator:
         free = np.ones(self.cov.covered.shape, dtype=bool)
         for x, y, radius in scenario.obstacles:
             free &= np.hypot(grid_xy[..., 0] - x, grid_xy[..., 1] - y) > radius + uav.radius_m
-        half_gap = 0.45 * uav.max_speed_mps * scenario.timing.connectivity_window_s
-        to_cover = ndimage.distance_transform_edt(~self.cov.covered) * resolution_m
-        passable = (to_cover <= half_gap) & free
+        passable = crossable(self.cov.covered, resolution_m, uav.max_speed_mps,
+                             scenario.timing.connectivity_window_s) & free
         self.labels, _ = ndimage.label(passable)
         margin = np.hypot(grid_xy[..., 0] - np.clip(grid_xy[..., 0], scenario.area.x_min + self.clearance,
                                                     scenario.area.x_max - self.clearance),
