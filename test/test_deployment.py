@@ -141,6 +141,8 @@ def test_uav_adapt_needs_a_scenario_or_bags(tmp_path, capsys):
     assert "give --scenario FILE or --bags" in capsys.readouterr().err
     assert adapt_main(["--scenario", str(tmp_path / "none.yaml"), "--out", str(tmp_path)]) == 2
     assert "scenario file not found" in capsys.readouterr().err
+    assert adapt_main(["--scenario", "paper", "--out", str(tmp_path), "--survey-points", "-1"]) == 2
+    assert "--survey-points >= 0" in capsys.readouterr().err
 
 
 def write_flight_bag(path: Path, scenario, seed: int) -> None:
@@ -253,6 +255,31 @@ def test_training_draws_flyable_family_members_from_training_seeds():
     assert scenario.name.startswith("family-") and [c.agents for c in cases] == [2, 2, 2]
     with pytest.raises(ValueError, match="deployment_family"):
         TrainConfig.from_dict({"deployment_family": "everything"})
+
+
+def test_surveys_start_the_sinr_memory_with_the_deployment_and_family_members(tmp_path):
+    from uav_nav_policy.trainer import TrainConfig, Trainer
+    from uav_harness.train_cli import SimEpisodeSource
+    from uav_sim_world.survey import survey
+
+    paper = load_scenario("paper")
+    once = survey(paper, 300, 900_000)
+    assert np.array_equal(once.sinr_db, survey(paper, 300, 900_000).sinr_db)     # seeded
+    area = paper.area
+    assert ((once.positions >= [area.x_min, area.y_min]) & (once.positions <= [area.x_max, area.y_max])).all()
+    power = RadioModel(paper).power(once.positions)
+    assert np.corrcoef(to_db(power.max(axis=-1)), once.sinr_db)[0, 1] > 0.3       # a measurement, not noise
+    cfg = TrainConfig(episodes=0, warmup_cases=10, validation_cases=4, sinr_survey_points=400,
+                      sinr_survey_members=4)
+    source = SimEpisodeSource(paper, cfg)
+    surveys = list(source.surveys())
+    assert [len(s.positions) for s in surveys] == [400, 100, 100, 100, 100]
+    assert len({s.gbs_xy.tobytes() for s in surveys}) == 5            # four other layouts
+    trainer = Trainer(cfg, source, tmp_path)
+    trainer.run(progress=False)
+    assert trainer.warmup["survey_pairs"] == 800
+    assert trainer.sinr_memory.size == 800 + trainer.warmup["sinr_pairs"]
+    assert list(SimEpisodeSource(paper, TrainConfig()).surveys()) == []     # off by default
 
 
 def test_uav_eval_online_sinr_reports_sr_by_batch(tmp_path, capsys):

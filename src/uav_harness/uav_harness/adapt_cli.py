@@ -4,7 +4,9 @@
     uav-adapt --bags BAG [BAG ...] --out DIR [--model M] [--agents J] [--scenario FILE]
 
 ``--scenario``: warm-start from the model, fly the warm-up cases in the deployment (on through
-disconnections, so they measure its holes), refit the SINR network on what they measured, then
+disconnections, so they measure its holes), optionally survey it (``--survey-points``
+measurements spread over its area), refit the SINR network on what they
+measured, then
 fine-tune the value network for N episodes of Algorithm 1 there (the trainer's own loop,
 validation cases and model selection). ``--bags``: refit only the SINR network on the SINR
 measured along recorded flights (the recorder's bags, from the simulator or a real vehicle
@@ -55,6 +57,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--warmup-cases", type=int, default=None, metavar="N",
                    help="cases flown to measure the deployment before the refit (default: the "
                         "model's warm-up count)")
+    p.add_argument("--survey-points", type=int, default=0, metavar="N",
+                   help="survey measurements spread over the deployment, added to the refit "
+                        "(default 0: the warm-up flights alone; 30,000 measured no better on tilt15)")
     p.add_argument("--validation-cases", type=int, default=ADAPT_VALIDATION_CASES, metavar="N",
                    help=f"validation cases for model selection (default {ADAPT_VALIDATION_CASES})")
     p.add_argument("--evaluate", type=int, default=0, metavar="N",
@@ -77,6 +82,7 @@ def adapt_config(base: RltcwModel, base_path: Path, scenario: str, args: argpars
     return dataclasses.replace(
         cfg, scenario=scenario, init_model=str(base_path), refit_sinr=True, deployment_family="none",
         agents=args.agents, episodes=args.episodes, seed=args.seed,
+        sinr_survey_points=args.survey_points, sinr_survey_members=0,
         validation_cases=args.validation_cases,
         warmup_cases=cfg.warmup_cases if args.warmup_cases is None else args.warmup_cases)
 
@@ -111,7 +117,8 @@ def adapt_to_scenario(args: argparse.Namespace, base_path: Path) -> int:
 
 def adapt_to_bags(args: argparse.Namespace, base_path: Path) -> int:
     from uav_flight_data.flight import BagError, read_flight
-    from uav_nav_policy.sinr_refit import measured_pairs, refit_sinr_network
+    from uav_nav_policy.sinr_pairs import measured_pairs
+    from uav_nav_policy.sinr_refit import refit_sinr_network
 
     try:
         model = RltcwModel.load(base_path)
@@ -196,9 +203,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.bags is None and args.scenario is None:
         return _error("give --scenario FILE or --bags BAG ...")
     if (args.agents < 1 or args.episodes < 0 or args.evaluate < 0 or args.validation_cases < 1
+            or args.survey_points < 0
             or (args.warmup_cases is not None and args.warmup_cases < 1)):
         return _error("--agents, --warmup-cases and --validation-cases must be >= 1, "
-                      "--episodes and --evaluate >= 0")
+                      "--episodes, --evaluate and --survey-points >= 0")
     base_path = args.model or shipped_model("rltcw-sp", args.agents)
     args.out.mkdir(parents=True, exist_ok=True)
     if args.bags is not None:

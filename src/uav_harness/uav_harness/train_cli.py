@@ -26,11 +26,14 @@ from uav_nav_policy.networks import RltcwModel
 from uav_nav_policy.rltcw import layout_for
 from uav_nav_policy.trainer import TrainConfig, Trainer
 from uav_sim_world.cases import SPLITS, Case, CaseError, CaseGenerator
+from uav_sim_world.survey import Survey, survey
 from uav_sim_world.world import BatchedWorld
 
 TRAIN_FIRST_EPISODE_SEED = 100_000
 """Training episodes draw case seeds from here on (the warm-up flights use the seeds below)."""
 WARMUP_BATCH = 100
+SURVEY_FIRST_SEED = 900_000
+"""Surveys (and the family members they survey) draw their seeds from here on (train range)."""
 FAMILY_REDRAWS = 20
 FAMILY_SEED_STRIDE = 7_919
 """A redrawn deployment's seed steps by this prime (still in the train range)."""
@@ -64,6 +67,19 @@ class SimEpisodeSource:
             # a refit's flights go on through a disconnection: they measure the holes they find
             ends = self.cfg.variant != "cadrl" and not self.cfg.refit_sinr
             yield BatchedWorld(scenario, cases, disconnection_ends_flight=ends)
+
+    def surveys(self) -> Iterator[Survey]:
+        """Survey measurements of the scenario (``sinr_survey_points``) and of
+        ``sinr_survey_members`` layout-family members sharing as many points, from train seeds."""
+        points, members = self.cfg.sinr_survey_points, self.cfg.sinr_survey_members
+        if points == 0:
+            return
+        first = SURVEY_FIRST_SEED + self.cfg.seed * 1000
+        yield survey(self.scenario, points, first)
+        for k in range(members):
+            document = sample_deployment(self.scenario.source, first + 1 + k)
+            member = scenario_from_mapping(document, f"{self.scenario.name} family member {first + 1 + k}")
+            yield survey(member, max(1, points // members), first + 1 + k)
 
     def training_world(self, episode: int) -> BatchedWorld:
         n = self.cfg.cases_per_episode

@@ -1,8 +1,8 @@
 """Refit a model's SINR-prediction network on measured (position, SINR) pairs; the value network stays.
 
 The paper learns its SINR network from the SINR a UAV measures where it flies. Given positions,
-the GBS positions and measured SINRs (from recorded bags, say), ``measured_pairs`` builds the
-network's inputs and level labels exactly as the trainer's D_w holds them, and
+the GBS positions and measured SINRs (from recorded bags, say), ``sinr_pairs.measured_pairs``
+builds the network's inputs and level labels exactly as the trainer's D_w holds them, and
 ``refit_sinr_network`` refits the network with the trainer's
 optimiser settings, reporting its accuracy on held-out pairs before and after.
 """
@@ -15,9 +15,6 @@ import numpy as np
 import torch
 from torch import nn
 
-from uav_msgs_py.observation import nearest_gbs
-from uav_cellular_model.levels import SinrLevels
-from uav_nav_policy.features import sinr_features
 from uav_nav_policy.networks import RltcwModel
 from uav_nav_policy.replay import Memory
 from uav_nav_policy.trainer import _fit
@@ -32,16 +29,6 @@ class RefitReport:
     accuracy_before: float
     accuracy_after: float
     updates: int
-
-
-def measured_pairs(model: RltcwModel, positions: np.ndarray, gbs_xy: np.ndarray,
-                   sinr_db: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """SINR-network inputs (N, F) float32 and level labels (N,) of measurements at positions
-    (N, 2), in the model's feature layout (as the policy builds them)."""
-    gbs = nearest_gbs(positions, gbs_xy, model.layout.gbs)
-    x = sinr_features(positions, gbs, model.layout).astype(np.float32)
-    levels = SinrLevels(model.level_edges_linear).quantise(10.0 ** (np.asarray(sinr_db) / 10.0))
-    return x, levels.astype(np.int64)
 
 
 def _accuracy(model: RltcwModel, x: np.ndarray, y: np.ndarray) -> float:

@@ -37,18 +37,30 @@ from uav_nav_policy.replay import Memory
 from uav_nav_policy.reward import RewardConfig
 from uav_nav_policy.rltcw import COLLISION_HORIZON_S, VARIANTS, RltcwPolicy, layout_for
 from uav_nav_policy.rollout import World, fly, summary
+from uav_nav_policy.sinr_pairs import measured_pairs
 from uav_nav_policy.value import state_value
 
 
 DEPLOYMENT_FAMILIES = ("none", "layouts", "full")
 
 
+class Measurements(Protocol):
+    """SINR (dB) measured at positions (N, 2) with a deployment's active GBSs (K, 2)."""
+
+    positions: np.ndarray
+    sinr_db: np.ndarray
+    gbs_xy: np.ndarray
+
+
 class EpisodeSource(Protocol):
-    """Where worlds come from: warm-up and training episodes and the fixed validation set."""
+    """Where worlds come from: warm-up and training episodes, the fixed validation set, and the
+    surveys whose measurements start D_w (``sinr_survey_points``)."""
 
     scenario: Scenario
 
     def warmup_worlds(self) -> Iterable[World]: ...
+
+    def surveys(self) -> Iterable[Measurements]: ...
 
     def training_world(self, episode: int) -> World: ...
 
@@ -94,6 +106,12 @@ class TrainConfig:
     refit_sinr: bool = False
     """After a warm start, fly the warm-up cases with the loaded networks and refit the SINR
     network on what they measured (adapting a model to another radio); ``uav-adapt`` sets it."""
+    sinr_survey_points: int = 0
+    """Survey measurements of the training deployment that start D_w: evenly spread over the
+    area, they teach the SINR network the holes the flights' lines miss (``uav_sim_world.survey``)."""
+    sinr_survey_members: int = 0
+    """Members of the layout family (the scenario's radio) surveyed too, as many points in all
+    as the deployment's, so the SINR network reads coverage from GBS geometry, not one layout."""
     torch_threads: int = 1
     value_hidden: tuple[int, ...] = VALUE_HIDDEN
     sinr_hidden: tuple[int, ...] = SINR_HIDDEN
@@ -266,13 +284,8 @@ class Trainer:
                      for k in ("state_x", "sinr_x", "sinr_level"))
         self.model.value_net.standardise.fit(x)
         self.target.standardise.fit(x)
-        self.model.sinr_net.standardise.fit(sx)
-        self.sinr_memory.add(sx, sy)
-        before = self.sinr_accuracy(sx, sy)
-        self.fit_sinr(max(1, self.cfg.sinr_warmup_epochs * len(sx) // self.cfg.batch_size))
-        self.warmup = {"state_rows": len(x), "sinr_pairs": len(sx),
-                       "sinr_accuracy_before": before, "sinr_accuracy_after": self.sinr_accuracy(sx, sy)}
-        write_json(self.out / "warmup.json", self.warmup)
+        self.warmup = {"state_rows": len(x)}
+        self.fit_sinr_on(sx, sy)
 
     def warm_start(self, path: Path) -> None:
         """Start from another model's networks (e.g. the 2-UAV ones for the multi-UAV model)."""
@@ -281,6 +294,10 @@ class Trainer:
         self.target.load_state_dict(source.value_net.state_dict())
         self.model.sinr_net.load_state_dict(source.sinr_net.state_dict())
         self.warmup = {"warm_start": str(path)}
+        if not self.cfg.refit_sinr:  # the surveys stay in D_w, so training keeps what they taught
+            x, y = self.survey_pairs()
+            self.sinr_memory.add(x, y)
+            self.warmup["survey_pairs"] = len(x)
         write_json(self.out / "warmup.json", self.warmup)
 
     def refit_sinr(self) -> None:
@@ -288,13 +305,29 @@ class Trainer:
         standardisation included) on their measurements: the paper's D_w, gathered in the new world."""
         rolls = self.fly_warmup()
         sx, sy = (np.concatenate([getattr(r, k) for r in rolls]) for k in ("sinr_x", "sinr_level"))
+        self.fit_sinr_on(sx, sy)
+
+    def fit_sinr_on(self, sx: np.ndarray, sy: np.ndarray) -> None:
+        """Start D_w with the warm-up flights' pairs (sx, sy) and the surveys', and fit the SINR
+        network (its standardisation included) on them; accuracies are the flights'."""
         before = self.sinr_accuracy(sx, sy)
-        self.model.sinr_net.standardise.fit(sx)
-        self.sinr_memory.add(sx, sy)
-        self.fit_sinr(max(1, self.cfg.sinr_warmup_epochs * len(sx) // self.cfg.batch_size))
-        self.warmup = {**self.warmup, "sinr_pairs": len(sx), "sinr_accuracy_before": before,
-                       "sinr_accuracy_after": self.sinr_accuracy(sx, sy)}
+        vx, vy = self.survey_pairs()
+        x, y = np.concatenate([sx, vx]), np.concatenate([sy, vy])
+        self.model.sinr_net.standardise.fit(x)
+        self.sinr_memory.add(x, y)
+        self.fit_sinr(max(1, self.cfg.sinr_warmup_epochs * len(x) // self.cfg.batch_size))
+        self.warmup = {**self.warmup, "sinr_pairs": len(sx), "survey_pairs": len(vx),
+                       "sinr_accuracy_before": before, "sinr_accuracy_after": self.sinr_accuracy(sx, sy)}
         write_json(self.out / "warmup.json", self.warmup)
+
+    def survey_pairs(self) -> tuple[np.ndarray, np.ndarray]:
+        """D_w rows (x, y) of the source's surveys (none unless ``sinr_survey_points``)."""
+        pairs = [measured_pairs(self.model, s.positions, s.gbs_xy, s.sinr_db)
+                 for s in self.source.surveys()]
+        if not pairs:
+            return (np.zeros((0, self.model.layout.sinr_size), dtype=np.float32),
+                    np.zeros(0, dtype=np.int64))
+        return np.concatenate([p[0] for p in pairs]), np.concatenate([p[1] for p in pairs])
 
     # ----- pieces ------------------------------------------------------------------------------
     def fly_warmup(self) -> list:
