@@ -245,6 +245,15 @@ def test_family_members_are_seeded_within_the_ranges_and_pins_hold(tmp_path, cap
     assert (~load_scenario(out).gbs_active).sum() == 3 and out.with_suffix(".png").is_file()
 
 
+@pytest.mark.parametrize("width,height,count", [(425, 265, 11), (405, 261, 9), (800, 600, 48)])
+def test_every_family_layout_places_the_gbs_count_it_draws(width, height, count):
+    from uav_cellular_model.deployments import PLACERS
+
+    for kind, place in PLACERS.items():   # a short hexagonal lattice once left 6 of 11 (seed 901027)
+        xy = place(np.random.default_rng(0), count, width, height)
+        assert len(xy) >= count, kind
+
+
 def test_training_draws_flyable_family_members_from_training_seeds():
     from uav_nav_policy.trainer import TrainConfig
     from uav_harness.train_cli import family_cases

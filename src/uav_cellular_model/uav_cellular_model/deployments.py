@@ -49,7 +49,11 @@ def _grid(rng: np.random.Generator, count: int, width: float, height: float) -> 
 
 
 def _hexagonal(rng: np.random.Generator, count: int, width: float, height: float) -> np.ndarray:
+    """A jittered hexagonal lattice of at least ``count`` sites (the spacing shrinks until whole
+    rows and columns of the area hold them)."""
     spacing = math.sqrt(2.0 * width * height / (math.sqrt(3.0) * count))
+    while max(1, int(height / (spacing * math.sqrt(3.0) / 2.0))) * max(1, int(width / spacing)) < count:
+        spacing *= 0.95
     dy = spacing * math.sqrt(3.0) / 2.0
     rows = [(r, (r + 0.5) * dy) for r in range(max(1, int(height / dy)))]
     xy = np.array([[(c + 0.5 + 0.5 * (r % 2)) * spacing, y] for r, y in rows
