@@ -1,0 +1,62 @@
+"""The Gymnasium and PettingZoo environments pass their libraries' own checks and fly the world."""
+
+from __future__ import annotations
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from pettingzoo.test import parallel_api_test, parallel_seed_test
+
+from uav_msgs_py.outcomes import OUTCOME_NAMES
+from uav_harness.envs import ENV_ID, parallel_env
+from uav_harness.envs.encoding import OWN_SIZE
+
+
+def test_parallel_env_passes_pettingzoos_api_and_seed_tests():
+    parallel_api_test(parallel_env(scenario="paper", agents=3), num_cycles=300)
+    parallel_seed_test(lambda: parallel_env(scenario="paper", agents=3, action="discrete"))
+
+
+@pytest.mark.parametrize("others", ["straight", "rltcw-sp"])
+def test_single_uav_env_passes_gymnasiums_checker(others):
+    check_env(gymnasium.make(ENV_ID, scenario="paper", others=others).unwrapped, skip_render_check=True)
+
+
+def test_a_random_action_episode_ends_with_an_outcome_for_every_uav():
+    env = parallel_env(scenario="de1", agents=2)
+    observations, infos = env.reset(seed=3)
+    assert set(observations) == {"uav0", "uav1"} and infos["uav0"]["outcome"] == "flying"
+    spaces = {a: env.action_space(a) for a in env.possible_agents}
+    for a, space in spaces.items():
+        space.seed(7)
+    outcomes = {}
+    for _ in range(10_000):
+        if not env.agents:
+            break
+        _, rewards, terms, truncs, infos = env.step({a: spaces[a].sample() for a in env.agents})
+        assert all(np.isfinite(r) for r in rewards.values())
+        outcomes.update({a: infos[a]["outcome"] for a in infos if terms[a] or truncs[a]})
+    assert not env.agents and set(outcomes) == {"uav0", "uav1"}
+    assert set(outcomes.values()) <= set(OUTCOME_NAMES) - {"flying"}
+
+
+@pytest.mark.parametrize("case_seed,outcome", [(13, "success"), (11, "disconnection")])
+def test_a_uav_flying_straight_home_earns_the_papers_reward_for_its_outcome(case_seed, outcome):
+    env = gymnasium.make(ENV_ID, scenario="paper", agents=1, others="straight")
+    obs, info = env.reset(seed=0, options={"case_seed": case_seed})      # train-range cases
+    total, done = 0.0, False
+    while not done:
+        to_goal = obs[5:7]
+        obs, reward, terminated, truncated, info = env.step(to_goal / max(np.hypot(*to_goal), 1e-9))
+        total, done = total + reward, terminated or truncated
+    assert info["outcome"] == outcome and terminated and len(obs) > OWN_SIZE
+    assert total > 1.0 if outcome == "success" else total < -1.0   # arrival +2, disconnection -1
+
+
+def test_cases_come_from_the_split_asked_for():
+    env = parallel_env(scenario="paper", agents=2, split="test")
+    _, infos = env.reset(seed=0)
+    assert 2_000_000 <= infos["uav0"]["case_seed"] < 3_000_000
+    with pytest.raises(ValueError, match="split"):
+        parallel_env(split="holdout")
