@@ -34,6 +34,11 @@ D_GOAL, MAX_SPEED, RADIUS = 0, 1, 2
 NEIGHBOUR_FEATURES = 8
 GBS_FEATURES = 3
 PAD_DISTANCE_FACTOR = 2.0
+OWN_COLUMNS = ("d_goal", "max_speed", "radius", "heading_in_goal_frame")
+NEIGHBOUR_COLUMNS = ("p_x", "p_y", "altitude", "v_x", "v_y", "radius", "distance", "present")
+GBS_COLUMNS = ("distance_3d", "bearing", "elevation")
+"""Names of the columns above (value rows in the goal frame; SINR rows relative to the nearest
+GBS's bearing), as ``FeatureLayout.value_columns`` and ``sinr_columns`` spell them out."""
 
 
 @dataclass(frozen=True)
@@ -56,6 +61,16 @@ class FeatureLayout:
     @property
     def sinr_size(self) -> int:
         return GBS_FEATURES * self.gbs
+
+    def value_columns(self) -> list[str]:
+        """What each column of a value-network row holds, in order."""
+        return ([f"own.{c}" for c in OWN_COLUMNS]
+                + [f"neighbour{k}.{c}" for k in range(self.neighbours) for c in NEIGHBOUR_COLUMNS]
+                + (self.sinr_columns() if self.include_gbs else []))
+
+    def sinr_columns(self) -> list[str]:
+        """What each column of a SINR-network row holds, in order (nearest GBS first)."""
+        return [f"gbs{k}.{c}" for k in range(self.gbs) for c in GBS_COLUMNS]
 
     def as_dict(self) -> dict:
         return asdict(self)

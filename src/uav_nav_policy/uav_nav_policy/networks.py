@@ -63,18 +63,7 @@ def forward_numpy(net: nn.Sequential, x: np.ndarray) -> np.ndarray:
     version = [(id(p), p._version) for p in params]  # a deep copy has other tensors
     cache = net.__dict__.get("_numpy_cache")
     if cache is None or cache[0] != version:
-        layers = []
-        for module in net:
-            if isinstance(module, Standardise):
-                layers.append(("std", module.mean.numpy().copy(), module.std.numpy().copy()))
-            elif isinstance(module, nn.Linear):
-                layers.append(("linear", flush_subnormal(module.weight.detach().numpy().T),
-                               flush_subnormal(module.bias.detach().numpy())))
-            elif isinstance(module, nn.ReLU):
-                layers.append(("relu",))
-            else:
-                raise TypeError(f"forward_numpy: unsupported layer {type(module).__name__}")
-        cache = net.__dict__["_numpy_cache"] = (version, layers)
+        cache = net.__dict__["_numpy_cache"] = (version, numpy_layers(net))
     y = np.asarray(x, dtype=np.float32)
     for layer in cache[1]:  # in place where y is this function's own array (same values)
         if layer[0] == "std":
@@ -86,6 +75,23 @@ def forward_numpy(net: nn.Sequential, x: np.ndarray) -> np.ndarray:
         else:
             y = np.maximum(y, 0.0, out=None if y is x else y)
     return y
+
+
+def numpy_layers(net: nn.Sequential) -> list[tuple]:
+    """The network as float32 numpy layers: ("std", mean, std), ("linear", W (in, out), b),
+    ("relu",); what ``forward_numpy`` runs and ``export`` writes."""
+    layers: list[tuple] = []
+    for module in net:
+        if isinstance(module, Standardise):
+            layers.append(("std", module.mean.numpy().copy(), module.std.numpy().copy()))
+        elif isinstance(module, nn.Linear):
+            layers.append(("linear", flush_subnormal(module.weight.detach().numpy().T),
+                           flush_subnormal(module.bias.detach().numpy())))
+        elif isinstance(module, nn.ReLU):
+            layers.append(("relu",))
+        else:
+            raise TypeError(f"unsupported layer {type(module).__name__}")
+    return layers
 
 
 def flush_subnormal(weights: np.ndarray) -> np.ndarray:

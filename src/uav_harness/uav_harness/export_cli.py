@@ -1,0 +1,51 @@
+"""``uav-export --policy NAME [--model FILE] [--agents J] --onnx DIR``: a learned navigator's
+value and SINR networks as ONNX files with their normalisation inside, and ``inputs.json``
+saying what each input column holds (``uav_nav_policy.export``)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from uav_nav_policy.networks import ModelFileError, RltcwModel
+from uav_nav_policy.registry import SHIPPED_MODELS, shipped_model
+
+PROG = "uav-export"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--policy", required=True, help=f"a learned policy: {', '.join(SHIPPED_MODELS)}")
+    p.add_argument("--model", type=Path, help="model file (default: the policy's shipped one)")
+    p.add_argument("--agents", type=int, default=2, help="fleet size (picks the shipped model)")
+    p.add_argument("--onnx", type=Path, required=True, metavar="DIR", help="where the files go")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:
+        return int(exc.code) if isinstance(exc.code, int) else 2
+    if args.policy not in SHIPPED_MODELS:
+        print(f"{PROG}: error: {args.policy!r} has no networks to export; choose from "
+              f"{', '.join(SHIPPED_MODELS)}", file=sys.stderr)
+        return 2
+    path = args.model or shipped_model(args.policy, args.agents)
+    try:
+        model = RltcwModel.load(path)
+    except ModelFileError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    from uav_nav_policy.export import export_onnx
+
+    for written in export_onnx(model, args.onnx, source=str(path)):
+        print(f"{PROG}: wrote {written}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
