@@ -234,6 +234,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--cmd-timeout", type=float, default=None,
                    help="command timeout, sim s (default: the --params-file's, else 0.5)")
     p.add_argument("--online-sinr-learning", action="store_true", help="policy nodes learn SINR online")
+    p.add_argument("--inference", default="",
+                   help="what runs the policy nodes' networks: numpy, onnx (onnxruntime) or torch "
+                        "(default: the --params-file's, else numpy)")
     p.add_argument("--container", type=int, default=0, metavar="K",
                    help="host K policy nodes per process (policy_container); 0: one process each")
     p.add_argument("--executor", choices=("single", "events"), default="events",
@@ -290,6 +293,7 @@ def launch_config(args: argparse.Namespace, run_dir: Path) -> LaunchConfig:
         uavs=args.uavs, scenario=args.scenario, policy=args.policy, model=args.model, seed=args.seed,
         case=args.case, lockstep=args.lockstep, rate_hz=args.rate_hz,
         cmd_timeout=args.cmd_timeout, online_sinr_learning=args.online_sinr_learning,
+        inference=args.inference,
         container=args.container, executor=args.executor, cpu_affinity=args.cpu_affinity,
         cpus=available_cpus(), params_file=args.params_file,
         sim_params=dict(parse_assignment(a) for a in args.sim_param),

@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import onnxruntime
+import pytest
 
 from uav_msgs_py.scenario import load_scenario
 from uav_nav_policy.features import sinr_features
@@ -54,3 +55,23 @@ def test_uav_export_refuses_a_policy_without_networks_and_a_bad_model(tmp_path, 
     bad.write_text("not a model")
     assert export_main(["--policy", "rltcw-sp", "--model", str(bad), "--onnx", str(tmp_path)]) == 2
     assert "not a readable model file" in capsys.readouterr().err
+
+
+def test_every_inference_backend_decides_as_numpy_does():
+    scenario = load_scenario("paper")
+    cases = CaseGenerator(scenario).make_many("random", 3, 1_000_000, 3)
+    commands = {}
+    for inference in ("numpy", "onnx", "torch"):
+        world = BatchedWorld(scenario, cases)
+        policy = make_policy("rltcw-sp", agents=3, inference=inference)
+        policy.reset(scenario, *world.shape)
+        steps = []
+        for _ in range(15):
+            command = policy.act(world.observe())
+            steps.append(command)
+            world.step(command)
+        commands[inference] = np.array(steps)
+    np.testing.assert_array_equal(commands["onnx"], commands["numpy"])
+    np.testing.assert_array_equal(commands["torch"], commands["numpy"])
+    with pytest.raises(ValueError, match="inference must be one of"):
+        make_policy("rltcw-sp", inference="tensorrt")

@@ -143,6 +143,18 @@ def test_lockstep_ros_run_equals_the_core_run(policy, agents, seed_kind, extra, 
     np.testing.assert_allclose(record["end_time_s"], core.end_time[0], atol=1e-9)
 
 
+@pytest.mark.skipif(not LEARNED_AGENTS, reason="no shipped learned model for a lockstep fleet")
+def test_onnx_inference_flies_the_default_flight(lockstep_run):
+    default = lockstep_run(LEARNED, LEARNED_SEED, CONTAINER, LEARNED_AGENTS)
+    proc, record, run_dir = lockstep_run(LEARNED, LEARNED_SEED, (*CONTAINER, "--inference", "onnx"),
+                                         LEARNED_AGENTS)
+    assert proc.returncode == 0, _explain(proc, run_dir)
+    assert "inference onnx" in next((run_dir / "logs").glob("policy_*.log")).read_text()
+    table = [line for line in proc.stdout.splitlines() if re.match(r"^uav\d+ ", line)]
+    assert table and table == [line for line in default[0].stdout.splitlines() if re.match(r"^uav\d+ ", line)]
+    assert record["outcomes"] == default[1]["outcomes"]
+
+
 def test_executables_resolve_like_ros2_run():
     from ament_index_python.packages import get_package_prefix
 

@@ -44,6 +44,7 @@
     variant: rltcw-sp          # rltcw-sp | rltcw-aw | rltcw | cadrl | orca | straight | slv-*
     model: ''                  # model file ('' = the shipped weights for fleet_size)
     fleet_size: 2              # picks the shipped weights (as uav-eval --agents)
+    inference: numpy           # numpy | onnx (onnxruntime) | torch: what runs the networks
     online_sinr_learning: false
     wait_for_sinr: false       # a decision waits for the SINR of its stamp (default: online_sinr_learning)
     neighbour_timeout: 0.25    # s: peer odometry older than this is not observed

@@ -46,6 +46,9 @@ class LaunchConfig:
     (10) decides. The same for the other tunables set None."""
     cmd_timeout: float | None = None
     online_sinr_learning: bool = False
+    inference: str = ""
+    """What runs the policy nodes' networks (numpy, onnx or torch; the node checks the name);
+    '' = not passed (the parameters file's, else numpy)."""
     container: int = 0
     executor: str = "events"
     cpu_affinity: str = "auto"
@@ -176,6 +179,7 @@ LAUNCH_ARGUMENTS: dict[str, tuple[str, str]] = {
     "lockstep": ("false", "deterministic lockstep stepping"),
     "rate_hz": ("", "realtime steps per second ('' = the parameters file's or 10)"),
     "container": ("0", "policy nodes per process (0: one process each)"),
+    "inference": ("", "what runs the policy nodes' networks: numpy, onnx or torch ('' = numpy)"),
     "executor": ("events", "rclpy executor: events or single"),
     "cpu_affinity": ("auto", "processes pinned to the CPUs in turn: auto, all, policies or none"),
     "params_file": ("", "ROS parameters file for every node (e.g. config/stack.params.yaml)"),
@@ -210,7 +214,7 @@ def config_from_launch_arguments(values: dict[str, str]) -> LaunchConfig:
     urls = tuple(u.strip() for u in v["vehicle_urls"].split(",") if u.strip())
     return LaunchConfig(scenario=v["scenario"], policy=v["policy"], model=v["model"], case=v["case"],
                         executor=v["executor"], cpu_affinity=v["cpu_affinity"], cpus=available_cpus(),
-                        params_file=v["params_file"], record=v["record"],
+                        params_file=v["params_file"], record=v["record"], inference=v["inference"],
                         backend=v["backend"], vehicle_urls=urls, run_record=v["run_record"],
                         **numbers, **flags)
 
@@ -288,6 +292,8 @@ def plan(config: LaunchConfig) -> list[NodeSpec]:
               "online_sinr_learning": config.online_sinr_learning}
     if config.model:
         policy["model"] = str(Path(config.model).resolve())
+    if config.inference:
+        policy["inference"] = config.inference
     if config.lockstep:
         policy["sync_timeout"] = 2.0
     else:  # realtime: no decision waits for the cellular node (nothing in it is deterministic)

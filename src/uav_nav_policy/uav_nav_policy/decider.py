@@ -20,10 +20,12 @@ from uav_msgs_py.observation import Observation
 from uav_msgs_py.scenario import Scenario
 from uav_nav_policy.orca_local import PerUavOrcaPolicy
 from uav_nav_policy.policy import Policy
-from uav_nav_policy.registry import make_policy, policy_names
+from uav_nav_policy.registry import SHIPPED_MODELS, STRAIGHT_VALUE_BASELINES, make_policy, policy_names
 
 PER_UAV_FORMS: dict[str, Callable[[], Policy]] = {"orca": PerUavOrcaPolicy}
 HOLD = "hold"
+LEARNED = frozenset(SHIPPED_MODELS) | frozenset(STRAIGHT_VALUE_BASELINES)
+"""Variants that run networks (the straight-line-value baselines run the SINR network)."""
 
 
 def node_variants() -> list[str]:
@@ -31,22 +33,26 @@ def node_variants() -> list[str]:
     return sorted(set(policy_names()) | set(PER_UAV_FORMS))
 
 
-def build_node_policy(variant: str, model: str | None = None, fleet_size: int = 2) -> Policy:
+def build_node_policy(variant: str, model: str | None = None, fleet_size: int = 2,
+                      inference: str = "numpy") -> Policy:
     """The policy ``variant`` for one UAV of a fleet of ``fleet_size``; raises if unavailable.
 
     ``fleet_size`` only picks the shipped weights (as ``uav-eval --agents`` does); the policy
-    itself always runs on one UAV's observation.
+    itself always runs on one UAV's observation. ``inference`` is the backend a learned
+    variant runs its networks with (``networks.INFERENCE``); the others have none.
     """
     if variant in PER_UAV_FORMS:
         return PER_UAV_FORMS[variant]()
-    return make_policy(variant, model=model or None, agents=fleet_size, filter_backend="filterpy")
+    options = {"inference": inference} if variant in LEARNED else {}
+    return make_policy(variant, model=model or None, agents=fleet_size, filter_backend="filterpy",
+                       **options)
 
 
 class Decider:
     """Runs one UAV's policy on its (1, 1) observations and returns world velocities (2,)."""
 
     def __init__(self, variant: str, model: str | None, scenario: Scenario, fallback: str = "orca",
-                 report: Callable[[str], None] = print, fleet_size: int = 2):
+                 report: Callable[[str], None] = print, fleet_size: int = 2, inference: str = "numpy"):
         self.scenario = scenario
         self.requested = variant
         self.error: str | None = None
@@ -54,8 +60,8 @@ class Decider:
         self.variant = HOLD
         self.built: tuple = (HOLD,)  # what the policy was built from (equal: the same decision)
         try:
-            self.policy, self.variant = build_node_policy(variant, model, fleet_size), variant
-            self.built = (variant, model, fleet_size)
+            self.policy, self.variant = build_node_policy(variant, model, fleet_size, inference), variant
+            self.built = (variant, model, fleet_size, inference)
         except Exception as exc:  # noqa: BLE001 - any failure to load means: fall back, loudly
             self.error = f"{type(exc).__name__}: {exc}"
             target = fallback if fallback and fallback != HOLD else None

@@ -54,6 +54,24 @@ def onnx_graph(layers: list[tuple], inputs: int, outputs: int, name: str):
     return model
 
 
+def onnx_session(net):
+    """An onnxruntime session (one thread) of a network's graph, cached on the network until a
+    parameter changes, as ``forward_numpy`` caches its layers."""
+    import onnxruntime
+
+    version = [(id(p), p._version) for p in list(net.parameters()) + list(net.buffers())]
+    cached = net.__dict__.get("_onnx_session")
+    if cached is None or cached[0] != version:
+        layers = numpy_layers(net)
+        graph = onnx_graph(layers, layers[0][1].shape[0], layers[-1][2].shape[0], "rltcw")
+        options = onnxruntime.SessionOptions()
+        options.intra_op_num_threads = options.inter_op_num_threads = 1
+        session = onnxruntime.InferenceSession(graph.SerializeToString(), options,
+                                               providers=["CPUExecutionProvider"])
+        cached = net.__dict__["_onnx_session"] = (version, session)
+    return cached[1]
+
+
 def export_onnx(model: RltcwModel, out_dir: str | Path, source: str) -> list[Path]:
     """Write ``value.onnx``, ``sinr.onnx`` and ``inputs.json`` for ``model`` into ``out_dir``."""
     import onnx

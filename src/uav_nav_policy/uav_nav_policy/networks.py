@@ -77,6 +77,25 @@ def forward_numpy(net: nn.Sequential, x: np.ndarray) -> np.ndarray:
     return y
 
 
+INFERENCE = ("numpy", "onnx", "torch")
+"""How the decision runs the networks: float32 numpy (the default, ``forward_numpy``), ONNX
+Runtime (the graph ``uav-export`` writes), or torch itself."""
+
+
+def forward(net: nn.Sequential, x: np.ndarray, inference: str = "numpy") -> np.ndarray:
+    """The network's outputs (N, out) float32 for rows x (N, in), by the ``inference`` backend."""
+    if inference == "numpy":
+        return forward_numpy(net, x)
+    if inference == "torch":
+        with torch.no_grad():
+            return net(torch.as_tensor(np.asarray(x, dtype=np.float32))).numpy()
+    if inference == "onnx":
+        from uav_nav_policy.export import onnx_session
+
+        return onnx_session(net).run(None, {"input": np.asarray(x, dtype=np.float32)})[0]
+    raise ValueError(f"inference must be one of {', '.join(INFERENCE)}, got {inference!r}")
+
+
 def numpy_layers(net: nn.Sequential) -> list[tuple]:
     """The network as float32 numpy layers: ("std", mean, std), ("linear", W (in, out), b),
     ("relu",); what ``forward_numpy`` runs and ``export`` writes."""

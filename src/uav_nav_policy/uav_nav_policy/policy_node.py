@@ -44,6 +44,7 @@ from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
 from uav_nav_policy.batch_decider import decide_together
 from uav_nav_policy.decider import Decider, node_variants
+from uav_nav_policy.networks import INFERENCE
 from uav_nav_policy.fleet_view import FleetView, State, ViewSnapshot, observe_together
 from uav_nav_policy.health import NavigationHealth
 
@@ -163,9 +164,12 @@ class PolicyNode(Node):
         self.view = FleetView(own, scenario, sensing, neighbour_timeout, peer_timeout, sinr_timeout)
         torch_threads = params.declare(self, "torch_threads", 1, "torch intra-op threads (small "
                                        "networks, many nodes: 1)", params.at_least(1))
+        inference = params.declare(self, "inference", "numpy",
+                                   f"backend that runs the networks: {' | '.join(INFERENCE)}",
+                                   params.one_of(*INFERENCE), fatal=True)
         self.decider = Decider(variant, model or None, scenario, fallback,
                                report=log.error if fallback else (lambda _text: None),
-                               fleet_size=fleet_size)
+                               fleet_size=fleet_size, inference=inference)
         if self.decider.error is not None and not fallback:
             raise SystemExit(f"policy_node: parameter {'model' if model else 'variant'}: "
                              f"{self.decider.error}")
@@ -218,7 +222,7 @@ class PolicyNode(Node):
             self.create_timer(10.0, lambda: self.get_logger().info(self.learning_status()), clock=wall)
         log.info(f"{self.ns}: variant {self.decider.variant}"
                  + (f" (requested {variant})" if self.decider.variant != variant else "")
-                 + f", scenario {scenario.name}, sensing range {sensing:g} m"
+                 + f", scenario {scenario.name}, sensing range {sensing:g} m, inference {inference}"
                  + (", online SINR learning" if self.learner is not None else ""))
 
     # --- helpers -----------------------------------------------------------------------------

@@ -42,7 +42,7 @@ from uav_cellular_model.levels import DISCONNECTED, SinrLevels
 from uav_cellular_model.radio import received_power, serving_sinr
 from uav_nav_policy.actions import ActionSpace
 from uav_nav_policy.features import FeatureLayout, sinr_features, value_features
-from uav_nav_policy.networks import RltcwModel, forward_numpy
+from uav_nav_policy.networks import INFERENCE, RltcwModel, forward
 from uav_nav_policy.reward import RewardConfig, collision_reward, sinr_reward
 from uav_nav_policy.routing import RouteFields, predicted_routes
 from uav_nav_policy.value import state_value
@@ -153,15 +153,20 @@ class RltcwPolicy:
                  epsilon: float = 0.0, seed: int = 0, filter_backend: str = "batched",
                  filter_config: FilterConfig = FilterConfig(), speeds: int = 5, headings: int = 9,
                  project_to_check: bool | None = None, learned_value: bool = True,
-                 collision_horizon_s: float | None = None, route_guidance: bool | None = None):
+                 collision_horizon_s: float | None = None, route_guidance: bool | None = None,
+                 inference: str = "numpy"):
         """Reward terms, γ, the R_s projection and R_c's horizon default to the model's training;
         ``route_guidance`` (default: on for the SINR-aware variants) steers the value toward the
-        point a route over the UAV's own predicted coverage leads to."""
+        point a route over the UAV's own predicted coverage leads to; ``inference`` picks the
+        backend that runs the networks (``networks.INFERENCE``)."""
         if variant not in VARIANTS:
             raise ValueError(f"unknown variant {variant!r}; choose from {', '.join(VARIANTS)}")
         if model.layout.include_gbs != (variant != "cadrl"):
             raise ValueError(f"model built with GBS features {'on' if model.layout.include_gbs else 'off'}"
                              f" cannot run variant {variant}")
+        if inference not in INFERENCE:
+            raise ValueError(f"inference must be one of {', '.join(INFERENCE)}, got {inference!r}")
+        self.inference = inference
         if filter_backend not in ("batched", "filterpy"):
             raise ValueError("filter_backend must be 'batched' or 'filterpy'")
         self.name = variant
@@ -231,7 +236,7 @@ class RltcwPolicy:
             sinr, _ = serving_sinr(power, self.scenario.radio.noise_power_w)
             return np.eye(self.levels.count)[self.levels.quantise(sinr)]
         x = sinr_features(position, gbs_xy, self.layout)
-        logits = forward_numpy(self.model.sinr_net.net, x.reshape(-1, x.shape[-1])).astype(float)
+        logits = forward(self.model.sinr_net.net, x.reshape(-1, x.shape[-1]), self.inference).astype(float)
         logits -= logits.max(axis=-1, keepdims=True)
         probs = np.exp(logits)
         probs /= probs.sum(axis=-1, keepdims=True)
@@ -275,7 +280,7 @@ class RltcwPolicy:
     def values(self, features: np.ndarray) -> np.ndarray:
         """V for feature rows (..., F): V_sl plus the network's correction, in one forward pass."""
         return state_value(features, self.model.value_net if self.learned_value else None, self.reward,
-                           self.dt)
+                           self.dt, self.inference)
 
     def lookahead(self, obs: Observation, v_hat: np.ndarray) -> Lookahead:
         """Score every candidate action of every UAV (Algorithm 2, lines 5-10); stop one step deeper.

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from uav_nav_policy.features import D_GOAL, MAX_SPEED, RADIUS
-from uav_nav_policy.networks import ValueNetwork, forward_numpy
+from uav_nav_policy.networks import ValueNetwork, forward
 from uav_nav_policy.reward import RewardConfig
 
 
@@ -42,11 +42,12 @@ def bounded_correction(target: np.ndarray, prior: np.ndarray, floor: float) -> n
 
 
 def state_value(rows: np.ndarray, network: ValueNetwork | None, reward: RewardConfig,
-                step_s: float) -> np.ndarray:
+                step_s: float, inference: str = "numpy") -> np.ndarray:
     """V of value-network rows (..., F): V_sl + min(correction, 0), so a network output can only
-    lower the straight-line value; ``network`` None gives V_sl alone."""
+    lower the straight-line value; ``network`` None gives V_sl alone. ``inference``: the backend
+    that runs the network (``networks.INFERENCE``)."""
     prior = straight_line_value(rows, reward, step_s)
     if network is None:
         return prior
-    correction = forward_numpy(network.net, rows.reshape(-1, rows.shape[-1]))[:, 0]
+    correction = forward(network.net, rows.reshape(-1, rows.shape[-1]), inference)[:, 0]
     return prior + np.minimum(correction.reshape(rows.shape[:-1]).astype(float), 0.0)
