@@ -10,6 +10,7 @@ import pytest
 
 from uav_msgs_py.scenario import load_scenario
 from uav_nav_policy.features import sinr_features
+from uav_nav_policy.inference import run_layers
 from uav_nav_policy.networks import RltcwModel, forward_numpy
 from uav_nav_policy.registry import make_policy, shipped_model
 from uav_sim_world.cases import CaseGenerator
@@ -75,3 +76,34 @@ def test_every_inference_backend_decides_as_numpy_does():
     np.testing.assert_array_equal(commands["torch"], commands["numpy"])
     with pytest.raises(ValueError, match="inference must be one of"):
         make_policy("rltcw-sp", inference="tensorrt")
+
+
+def test_the_policy_node_imports_neither_torch_nor_scipy_and_decides_from_the_numpy_form():
+    import subprocess
+    import sys
+
+    probe = ("import sys, time; t = time.perf_counter(); import uav_nav_policy.policy_node; "
+             "from uav_nav_policy.decider import Decider; from uav_msgs_py.scenario import load_scenario; "
+             "d = Decider('rltcw-sp', None, load_scenario('paper'), fleet_size=3); "
+             "print(type(d.policy.model).__name__, *(m in sys.modules for m in ('torch', 'scipy', 'filterpy')))")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["FrozenModel", "False", "False", "False"], out
+
+
+def test_a_numpy_form_is_used_only_beside_the_model_file_it_was_made_from(tmp_path, capsys):
+    from uav_nav_policy.inference import FrozenModel
+    from uav_nav_policy.registry import load_model
+
+    path = RltcwModel.load(shipped_model("rltcw-sp", 2)).save(tmp_path / "m.pt")   # writes m.npz
+    assert isinstance(load_model(path), FrozenModel)
+    assert isinstance(load_model(path, trainable=True), RltcwModel)
+    frozen, model = load_model(path), RltcwModel.load(path)
+    rows = np.random.default_rng(0).normal(size=(50, model.layout.value_size)).astype(np.float32)
+    assert np.array_equal(forward_numpy(model.value_net.net, rows), run_layers(frozen.value_net.layers, rows))
+    model.value_net.net[-1].bias.data += 1.0
+    torch_path = tmp_path / "other.pt"
+    model.save(torch_path)
+    (tmp_path / "other.npz").replace(tmp_path / "m.npz")                        # a stale numpy form
+    assert isinstance(load_model(path), RltcwModel)
+    assert export_main(["--policy", "rltcw-sp", "--model", str(path), "--numpy"]) == 0
+    assert isinstance(load_model(path), FrozenModel) and "m.npz" in capsys.readouterr().out

@@ -126,3 +126,30 @@ def test_batched_filter_matches_filterpy():
             if mask[0, 0, s]:
                 want = trackers.update(int(ids[0, 0, s]), pos[0, 0, s], vel[0, 0, s], t)
                 assert np.allclose(got[0, 0, s], want, atol=1e-9)
+
+
+def test_a_kalman_track_computes_filterpys_kalman_filter_bit_for_bit():
+    from filterpy.kalman import KalmanFilter
+
+    from uav_nav_policy.velocity_filter import _motion_model, initial_covariance, measurement_noise
+
+    cfg = FilterConfig()
+    rng = np.random.default_rng(9)
+    trackers = NeighbourTracker(cfg)
+    reference = KalmanFilter(dim_x=4, dim_z=4)
+    reference.P, reference.H, reference.R = initial_covariance(cfg), np.eye(4), measurement_noise(cfg)
+    last = None
+    for k in range(40):
+        t = 0.1 * k + (0.05 if k % 7 == 3 else 0.0)
+        z = np.concatenate([rng.normal(0, 20, 2), rng.normal(0, 4, 2)])
+        got = trackers.update(5, z[:2], z[2:], t)
+        if last is None:
+            reference.x = z.copy()
+        else:
+            reference.F, reference.Q = _motion_model(t - last, cfg.accel_std)
+            reference.predict()
+            reference.update(z)
+        last = t
+        track = trackers.tracks[5][0]
+        assert np.array_equal(track.x, reference.x) and np.array_equal(track.P, reference.P)
+        assert np.array_equal(got, reference.x[2:4])

@@ -200,33 +200,45 @@ def _forward_unflushed(net, x):
 
 
 def test_flushing_subnormal_weights_keeps_every_shipped_network_output_bit_for_bit(monkeypatch):
-    import uav_nav_policy.rltcw as rltcw_module
-    import uav_nav_policy.value as value_module
+    import uav_nav_policy.inference as inference_module
     from uav_nav_policy.networks import forward_numpy
     from uav_harness.evaluate import run_policy
     from uav_nav_policy.registry import SHIPPED_MODELS, make_policy
 
     seen = []
+    layers_of = inference_module.layers_of
 
-    def recording(net, x):
-        seen.append((net, np.array(x)))
-        return forward_numpy(net, x)
+    def recording(network):
+        layers = layers_of(network)
+        seen.append(network)
+        return layers
 
-    monkeypatch.setattr(rltcw_module, "forward_numpy", recording)
-    monkeypatch.setattr(value_module, "forward_numpy", recording)
-    subnormal = 0
+    monkeypatch.setattr(inference_module, "layers_of", recording)
+    subnormal, checked = 0, 0
     for variant in SHIPPED_MODELS:
         for agents in (2, 5):
-            policy = make_policy(variant, agents=agents)
-            for net in (policy.model.value_net.net, policy.model.sinr_net.net):
+            policy = make_policy(variant, agents=agents, trainable=True)   # the torch networks
+            nets = (policy.model.value_net.net, policy.model.sinr_net.net)
+            for net in nets:
                 subnormal += sum(int(((p != 0) & (p.abs() < np.finfo(np.float32).tiny)).sum())
                                  for p in net.parameters())
+            inputs = []
+            original = inference_module.run_layers
+
+            def run(layers, x, inputs=inputs, original=original):
+                inputs.append(np.array(x))
+                return original(layers, x)
+
+            monkeypatch.setattr(inference_module, "run_layers", run)
             run_policy(SCENARIO, policy, CaseGenerator(SCENARIO).make_many("circle", agents, 2_000_000, 4),
                        disconnection_ends_flight=False)
+            monkeypatch.setattr(inference_module, "run_layers", original)
+            for x in inputs:
+                net = next(n for n in nets if n[1].in_features == x.shape[-1])
+                assert np.array_equal(forward_numpy(net, x), _forward_unflushed(net, x))
+                checked += 1
     assert subnormal > 0, "no shipped weight is subnormal: the check no longer exercises the flush"
-    assert len(seen) > 100
-    for net, x in seen:
-        assert np.array_equal(forward_numpy(net, x), _forward_unflushed(net, x))
+    assert checked > 100 and seen
 
 
 def test_flush_subnormal_zeroes_only_the_subnormal_values():

@@ -14,7 +14,7 @@ def _policy(scenario):
     from uav_nav_policy.registry import make_policy
 
     try:
-        return make_policy("rltcw-sp", agents=2)
+        return make_policy("rltcw-sp", agents=2, trainable=True)   # online learning trains it
     except Exception as exc:  # noqa: BLE001
         pytest.skip(f"no shipped rltcw-sp model: {exc}")
 

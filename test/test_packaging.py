@@ -34,6 +34,7 @@ EXPECTED_EXECUTABLES = {
         'uav-eval': 'uav_harness.eval_cli:main',
         'uav-train': 'uav_harness.train_cli:main',
         'uav-adapt': 'uav_harness.adapt_cli:main',
+        'uav-export': 'uav_harness.export_cli:main',
     },
     'uav_bringup': {},
     'uav_flight_data': {

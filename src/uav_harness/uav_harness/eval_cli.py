@@ -71,7 +71,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         scenario = load_scenario(args.scenario)
-        policy = make_policy(args.policy, model=args.model, agents=args.agents)
+        policy = make_policy(args.policy, model=args.model, agents=args.agents,
+                             trainable=args.online_sinr)   # online learning refits its SINR network
         generator = CaseGenerator(scenario)
         cases = generator.make_many(args.cases, args.agents, args.seed, args.episodes)
     except (ScenarioError, CaseError, ValueError, FileNotFoundError, ModelFileError) as exc:

@@ -1,6 +1,11 @@
-"""``uav-export --policy NAME [--model FILE] [--agents J] --onnx DIR``: a learned navigator's
-value and SINR networks as ONNX files with their normalisation inside, and ``inputs.json``
-saying what each input column holds (``uav_nav_policy.export``)."""
+"""``uav-export --policy NAME [--model FILE] [--agents J] [--onnx DIR] [--numpy]``: a learned
+navigator's networks for runtimes without torch.
+
+``--onnx DIR``: the value and SINR networks as ONNX files with their normalisation inside, and
+``inputs.json`` saying what each input column holds (``uav_nav_policy.export``). ``--numpy``:
+their numpy form beside the model file (``model.npz``, as training writes it), which a policy
+node loads instead of the ``.pt`` so that it never imports torch (``uav_nav_policy.inference``).
+"""
 
 from __future__ import annotations
 
@@ -20,7 +25,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--policy", required=True, help=f"a learned policy: {', '.join(SHIPPED_MODELS)}")
     p.add_argument("--model", type=Path, help="model file (default: the policy's shipped one)")
     p.add_argument("--agents", type=int, default=2, help="fleet size (picks the shipped model)")
-    p.add_argument("--onnx", type=Path, required=True, metavar="DIR", help="where the files go")
+    p.add_argument("--onnx", type=Path, metavar="DIR", help="write the ONNX files here")
+    p.add_argument("--numpy", action="store_true",
+                   help="write the numpy form beside the model file (what a torch-free node loads)")
     return p
 
 
@@ -30,6 +37,9 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:
         return int(exc.code) if isinstance(exc.code, int) else 2
+    if args.onnx is None and not args.numpy:
+        print(f"{PROG}: error: give --onnx DIR, --numpy or both", file=sys.stderr)
+        return 2
     if args.policy not in SHIPPED_MODELS:
         print(f"{PROG}: error: {args.policy!r} has no networks to export; choose from "
               f"{', '.join(SHIPPED_MODELS)}", file=sys.stderr)
@@ -40,10 +50,17 @@ def main(argv: list[str] | None = None) -> int:
     except ModelFileError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
-    from uav_nav_policy.export import export_onnx
+    written = []
+    if args.onnx is not None:
+        from uav_nav_policy.export import export_onnx
 
-    for written in export_onnx(model, args.onnx, source=str(path)):
-        print(f"{PROG}: wrote {written}")
+        written += export_onnx(model, args.onnx, source=str(path))
+    if args.numpy:
+        from uav_nav_policy.inference import write_frozen
+
+        written.append(write_frozen(model, Path(path).with_suffix(".npz"), source=path))
+    for file in written:
+        print(f"{PROG}: wrote {file}")
     return 0
 
 

@@ -23,7 +23,7 @@ from uav_nav_policy.velocity_filter import NeighbourTracker
 
 
 def filter_row(decider: Decider) -> NeighbourTracker | None:
-    """The decider's one filterpy tracker if its policy can be batched, else None."""
+    """The decider's one neighbour tracker if its policy can be batched, else None."""
     policy = decider.policy
     if not isinstance(policy, RltcwPolicy) or policy.epsilon > 0:
         return None

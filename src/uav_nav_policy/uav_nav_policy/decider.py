@@ -3,7 +3,8 @@
 ``build_node_policy`` makes a registry policy in the form a single UAV can run from its own
 (1, 1) observation: ``orca`` becomes ``PerUavOrcaPolicy`` (the registry's ``JointOrcaPolicy`` needs
 every UAV of the episode in one simulator) and learned policies use the per-neighbour filterpy
-velocity filter (``filter_backend = 'filterpy'``, the same equations as the batched filter).
+velocity filter (``filter_backend = 'filterpy'``: filterpy's equations per track, computed
+without importing filterpy; the same filter as the batched one).
 
 ``Decider`` builds the requested variant; if it is unavailable (unknown name, missing or
 incompatible model file) it reports the reason and falls back to ``fallback`` (default ``orca``),
@@ -34,16 +35,17 @@ def node_variants() -> list[str]:
 
 
 def build_node_policy(variant: str, model: str | None = None, fleet_size: int = 2,
-                      inference: str = "numpy") -> Policy:
+                      inference: str = "numpy", trainable: bool = False) -> Policy:
     """The policy ``variant`` for one UAV of a fleet of ``fleet_size``; raises if unavailable.
 
     ``fleet_size`` only picks the shipped weights (as ``uav-eval --agents`` does); the policy
     itself always runs on one UAV's observation. ``inference`` is the backend a learned
-    variant runs its networks with (``networks.INFERENCE``); the others have none.
+    variant runs its networks with (``inference.INFERENCE``); the others have none.
+    ``trainable`` (online SINR learning) loads the torch networks instead of their numpy form.
     """
     if variant in PER_UAV_FORMS:
         return PER_UAV_FORMS[variant]()
-    options = {"inference": inference} if variant in LEARNED else {}
+    options = {"inference": inference, "trainable": trainable} if variant in LEARNED else {}
     return make_policy(variant, model=model or None, agents=fleet_size, filter_backend="filterpy",
                        **options)
 
@@ -52,7 +54,8 @@ class Decider:
     """Runs one UAV's policy on its (1, 1) observations and returns world velocities (2,)."""
 
     def __init__(self, variant: str, model: str | None, scenario: Scenario, fallback: str = "orca",
-                 report: Callable[[str], None] = print, fleet_size: int = 2, inference: str = "numpy"):
+                 report: Callable[[str], None] = print, fleet_size: int = 2, inference: str = "numpy",
+                 trainable: bool = False):
         self.scenario = scenario
         self.requested = variant
         self.error: str | None = None
@@ -60,7 +63,8 @@ class Decider:
         self.variant = HOLD
         self.built: tuple = (HOLD,)  # what the policy was built from (equal: the same decision)
         try:
-            self.policy, self.variant = build_node_policy(variant, model, fleet_size, inference), variant
+            self.policy = build_node_policy(variant, model, fleet_size, inference, trainable)
+            self.variant = variant
             self.built = (variant, model, fleet_size, inference)
         except Exception as exc:  # noqa: BLE001 - any failure to load means: fall back, loudly
             self.error = f"{type(exc).__name__}: {exc}"

@@ -2,7 +2,7 @@
 
 Each network becomes one ONNX graph with its standardisation inside (Sub, Div, then MatMul, Add
 and Relu per layer, float32, any batch size), built from the same numpy layers the decision
-path runs (``networks.numpy_layers``), so an ONNX runtime computes what the node computes.
+path runs (``inference.layers_of``), so an ONNX runtime computes what the node computes.
 ``inputs.json`` says what each input column holds and what each output means.
 """
 
@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uav_nav_policy.networks import RltcwModel, numpy_layers
+from uav_nav_policy.inference import layers_of
 
 OPSET = 17
 NETWORKS = {
@@ -54,35 +54,18 @@ def onnx_graph(layers: list[tuple], inputs: int, outputs: int, name: str):
     return model
 
 
-def onnx_session(net):
-    """An onnxruntime session (one thread) of a network's graph, cached on the network until a
-    parameter changes, as ``forward_numpy`` caches its layers."""
-    import onnxruntime
-
-    version = [(id(p), p._version) for p in list(net.parameters()) + list(net.buffers())]
-    cached = net.__dict__.get("_onnx_session")
-    if cached is None or cached[0] != version:
-        layers = numpy_layers(net)
-        graph = onnx_graph(layers, layers[0][1].shape[0], layers[-1][2].shape[0], "rltcw")
-        options = onnxruntime.SessionOptions()
-        options.intra_op_num_threads = options.inter_op_num_threads = 1
-        session = onnxruntime.InferenceSession(graph.SerializeToString(), options,
-                                               providers=["CPUExecutionProvider"])
-        cached = net.__dict__["_onnx_session"] = (version, session)
-    return cached[1]
-
-
-def export_onnx(model: RltcwModel, out_dir: str | Path, source: str) -> list[Path]:
-    """Write ``value.onnx``, ``sinr.onnx`` and ``inputs.json`` for ``model`` into ``out_dir``."""
+def export_onnx(model, out_dir: str | Path, source: str) -> list[Path]:
+    """Write ``value.onnx``, ``sinr.onnx`` and ``inputs.json`` for ``model`` (an ``RltcwModel`` or
+    its ``FrozenModel``) into ``out_dir``."""
     import onnx
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     columns = {"value": model.layout.value_columns(), "sinr": model.layout.sinr_columns()}
-    nets = {"value": model.value_net.net, "sinr": model.sinr_net.net}
+    nets = {"value": model.value_net, "sinr": model.sinr_net}
     written = []
-    for name, net in nets.items():
-        layers = numpy_layers(net)
+    for name, network in nets.items():
+        layers = layers_of(network)
         graph = onnx_graph(layers, len(columns[name]), layers[-1][2].shape[0], f"rltcw_{name}")
         path = out / f"{name}.onnx"
         onnx.save(graph, path)

@@ -16,6 +16,7 @@ import torch
 from torch import nn
 
 from uav_nav_policy.features import FEATURE_LAYOUT_VERSION, FeatureLayout
+from uav_nav_policy.inference import run_layers, write_frozen
 
 MODEL_FORMAT = "uav-rltcw-model"
 VALUE_HIDDEN = (64, 32, 16)
@@ -53,10 +54,14 @@ class Standardise(nn.Module):
 
 def forward_numpy(net: nn.Sequential, x: np.ndarray) -> np.ndarray:
     """The network's forward pass in float32 numpy: the decision path, where torch's per-call
-    overhead (tens of microseconds a layer) would dominate batches of a few dozen rows.
+    overhead (tens of microseconds a layer) would dominate batches of a few dozen rows."""
+    return run_layers(cached_layers(net), x)
 
-    Weights are read once and cached until a parameter changes (training) or the network object
-    is swapped (online SINR learning), with subnormal weights flushed to zero (``flush_subnormal``)."""
+
+def cached_layers(net: nn.Sequential) -> list[tuple]:
+    """The network's numpy layers, read once and cached until a parameter changes (training) or
+    the network object is swapped (online SINR learning), with subnormal weights flushed to
+    zero (``flush_subnormal``)."""
     params = net.__dict__.get("_numpy_tensors")
     if params is None:
         params = net.__dict__["_numpy_tensors"] = list(net.parameters()) + list(net.buffers())
@@ -64,41 +69,12 @@ def forward_numpy(net: nn.Sequential, x: np.ndarray) -> np.ndarray:
     cache = net.__dict__.get("_numpy_cache")
     if cache is None or cache[0] != version:
         cache = net.__dict__["_numpy_cache"] = (version, numpy_layers(net))
-    y = np.asarray(x, dtype=np.float32)
-    for layer in cache[1]:  # in place where y is this function's own array (same values)
-        if layer[0] == "std":
-            y = y - layer[1]
-            y /= layer[2]
-        elif layer[0] == "linear":
-            y = y @ layer[1]
-            y += layer[2]
-        else:
-            y = np.maximum(y, 0.0, out=None if y is x else y)
-    return y
-
-
-INFERENCE = ("numpy", "onnx", "torch")
-"""How the decision runs the networks: float32 numpy (the default, ``forward_numpy``), ONNX
-Runtime (the graph ``uav-export`` writes), or torch itself."""
-
-
-def forward(net: nn.Sequential, x: np.ndarray, inference: str = "numpy") -> np.ndarray:
-    """The network's outputs (N, out) float32 for rows x (N, in), by the ``inference`` backend."""
-    if inference == "numpy":
-        return forward_numpy(net, x)
-    if inference == "torch":
-        with torch.no_grad():
-            return net(torch.as_tensor(np.asarray(x, dtype=np.float32))).numpy()
-    if inference == "onnx":
-        from uav_nav_policy.export import onnx_session
-
-        return onnx_session(net).run(None, {"input": np.asarray(x, dtype=np.float32)})[0]
-    raise ValueError(f"inference must be one of {', '.join(INFERENCE)}, got {inference!r}")
+    return cache[1]
 
 
 def numpy_layers(net: nn.Sequential) -> list[tuple]:
     """The network as float32 numpy layers: ("std", mean, std), ("linear", W (in, out), b),
-    ("relu",); what ``forward_numpy`` runs and ``export`` writes."""
+    ("relu",); what ``inference.run_layers`` runs and ``export`` writes."""
     layers: list[tuple] = []
     for module in net:
         if isinstance(module, Standardise):
@@ -208,6 +184,7 @@ class RltcwModel:
             "training": self.training,
             "decision": self.decision,
         }, path)
+        write_frozen(self, path.with_suffix(".npz"), source=path)  # what a torch-free node loads
         return path
 
     @classmethod

@@ -44,7 +44,7 @@ from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
 from uav_nav_policy.batch_decider import decide_together
 from uav_nav_policy.decider import Decider, node_variants
-from uav_nav_policy.networks import INFERENCE
+from uav_nav_policy.inference import INFERENCE
 from uav_nav_policy.fleet_view import FleetView, State, ViewSnapshot, observe_together
 from uav_nav_policy.health import NavigationHealth
 
@@ -169,7 +169,8 @@ class PolicyNode(Node):
                                    params.one_of(*INFERENCE), fatal=True)
         self.decider = Decider(variant, model or None, scenario, fallback,
                                report=log.error if fallback else (lambda _text: None),
-                               fleet_size=fleet_size, inference=inference)
+                               fleet_size=fleet_size, inference=inference,
+                               trainable=self.online_learning)
         if self.decider.error is not None and not fallback:
             raise SystemExit(f"policy_node: parameter {'model' if model else 'variant'}: "
                              f"{self.decider.error}")

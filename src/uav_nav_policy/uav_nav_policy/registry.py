@@ -6,7 +6,7 @@ from pathlib import Path
 from typing import Callable
 
 from uav_nav_policy.baselines import JointOrcaPolicy, StraightPolicy
-from uav_nav_policy.networks import RltcwModel
+from uav_nav_policy.inference import frozen_beside
 from uav_nav_policy.policy import Policy
 from uav_nav_policy.rltcw import VARIANTS, RltcwPolicy
 
@@ -36,18 +36,28 @@ def shipped_model(variant: str, agents: int) -> Path:
     return MODEL_DIR / (two if agents <= 2 else multi)
 
 
-def _learned(variant: str):
-    def factory(model: str | Path | None = None, agents: int = 2, **options) -> Policy:
-        path = Path(model) if model else shipped_model(variant, agents)
-        return RltcwPolicy(RltcwModel.load(path), variant, **options)
-    return factory
+def load_model(path: Path, trainable: bool = False):
+    """The networks to decide with: the numpy form saved beside ``path`` (no torch needed) where
+    one made from that file exists and nothing will train them, else the torch model."""
+    if not trainable:
+        frozen = frozen_beside(path)
+        if frozen is not None:
+            return frozen
+    from uav_nav_policy.networks import RltcwModel
+
+    return RltcwModel.load(path)
 
 
-def _straight_value(name: str, variant: str):
-    def factory(model: str | Path | None = None, agents: int = 2, **options) -> Policy:
+def _learned(variant: str, learned_value: bool = True, name: str | None = None):
+    """A factory of ``variant``'s policy; ``trainable=True`` (online SINR learning) or torch
+    inference loads the torch networks."""
+    def factory(model: str | Path | None = None, agents: int = 2, trainable: bool = False,
+                **options) -> Policy:
         path = Path(model) if model else shipped_model(variant, agents)
-        policy = RltcwPolicy(RltcwModel.load(path), variant, learned_value=False, **options)
-        policy.name = name
+        torch_needed = trainable or options.get("inference") == "torch"
+        policy = RltcwPolicy(load_model(path, torch_needed), variant, learned_value=learned_value,
+                             **options)
+        policy.name = name or variant
         return policy
     return factory
 
@@ -55,7 +65,8 @@ _FACTORIES: dict[str, Callable[..., Policy]] = {
     "straight": lambda **_: StraightPolicy(),
     "orca": lambda **_: JointOrcaPolicy(),
     **{variant: _learned(variant) for variant in VARIANTS},
-    **{name: _straight_value(name, variant) for name, variant in STRAIGHT_VALUE_BASELINES.items()},
+    **{name: _learned(variant, learned_value=False, name=name)
+       for name, variant in STRAIGHT_VALUE_BASELINES.items()},
 }
 
 

@@ -32,6 +32,7 @@ something only because the world moves on (a neighbour passes, a check goes by).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -42,11 +43,14 @@ from uav_cellular_model.levels import DISCONNECTED, SinrLevels
 from uav_cellular_model.radio import received_power, serving_sinr
 from uav_nav_policy.actions import ActionSpace
 from uav_nav_policy.features import FeatureLayout, sinr_features, value_features
-from uav_nav_policy.networks import INFERENCE, RltcwModel, forward
+from uav_nav_policy.inference import INFERENCE, FrozenModel, forward
 from uav_nav_policy.reward import RewardConfig, collision_reward, sinr_reward
 from uav_nav_policy.routing import RouteFields, predicted_routes
 from uav_nav_policy.value import state_value
 from uav_nav_policy.velocity_filter import BatchedVelocityFilter, FilterConfig, NeighbourTracker
+
+if TYPE_CHECKING:
+    from uav_nav_policy.networks import RltcwModel
 
 VARIANTS = ("rltcw-sp", "rltcw-aw", "rltcw", "cadrl")
 COLLISION_HORIZON_S = 1.0
@@ -76,7 +80,8 @@ class Lookahead:
 
 
 class TrackerFilter:
-    """filterpy trackers, one per (episode, UAV): the node's filter, same interface as the batched one."""
+    """Per-neighbour Kalman tracks (filterpy's equations), one tracker per (episode, UAV): the
+    node's filter, same interface as the batched one."""
 
     def __init__(self, batch: int, agents: int, cfg: FilterConfig):
         self.trackers = [[NeighbourTracker(cfg) for _ in range(agents)] for _ in range(batch)]
@@ -149,7 +154,7 @@ class Progress:
 class RltcwPolicy:
     """The learned navigator; ``epsilon`` > 0 makes it ε-greedy (training)."""
 
-    def __init__(self, model: RltcwModel, variant: str = "rltcw-sp", reward: RewardConfig | None = None,
+    def __init__(self, model: RltcwModel | FrozenModel, variant: str = "rltcw-sp", reward: RewardConfig | None = None,
                  epsilon: float = 0.0, seed: int = 0, filter_backend: str = "batched",
                  filter_config: FilterConfig = FilterConfig(), speeds: int = 5, headings: int = 9,
                  project_to_check: bool | None = None, learned_value: bool = True,
@@ -236,7 +241,7 @@ class RltcwPolicy:
             sinr, _ = serving_sinr(power, self.scenario.radio.noise_power_w)
             return np.eye(self.levels.count)[self.levels.quantise(sinr)]
         x = sinr_features(position, gbs_xy, self.layout)
-        logits = forward(self.model.sinr_net.net, x.reshape(-1, x.shape[-1]), self.inference).astype(float)
+        logits = forward(self.model.sinr_net, x.reshape(-1, x.shape[-1]), self.inference).astype(float)
         logits -= logits.max(axis=-1, keepdims=True)
         probs = np.exp(logits)
         probs /= probs.sum(axis=-1, keepdims=True)

@@ -14,13 +14,16 @@ holes it believes in instead of hovering at them.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
-from scipy.sparse import coo_matrix, csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from uav_cellular_model.coverage import crossable
+
+if TYPE_CHECKING:
+    from scipy.sparse import csr_matrix
+# scipy is imported where a graph is built or searched: a policy node's module import stays
+# light, and only a node that routes pays for it, on its first route.
 
 GAP_COST = 6.0
 """Cost per metre outside coverage relative to inside: routes cross gaps only where they must."""
@@ -79,6 +82,8 @@ def grid_graph(cost: np.ndarray, passable: np.ndarray, resolution_m: float
                ) -> tuple[csr_matrix, np.ndarray]:
     """The 8-connected graph of the passable cells (edge weight: mean cell cost x length) and the
     node index of every cell (-1 where impassable)."""
+    from scipy.sparse import coo_matrix
+
     rows, cols = passable.shape
     index = -np.ones(passable.shape, dtype=np.int64)
     index[passable] = np.arange(int(passable.sum()))
@@ -113,6 +118,8 @@ class RouteFields:
         """Route cost (rows, cols) from every cell to ``goal`` (2,); inf where no route exists.
 
         A destination outside the passable cells is reached from the passable cell nearest it."""
+        from scipy.sparse.csgraph import dijkstra
+
         key = (round(float(goal[0]), 2), round(float(goal[1]), 2))
         if key in self._fields:
             return self._fields[key]

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from uav_nav_policy.features import D_GOAL, MAX_SPEED, RADIUS
-from uav_nav_policy.networks import ValueNetwork, forward
+from uav_nav_policy.inference import forward
 from uav_nav_policy.reward import RewardConfig
 
 
@@ -41,13 +41,13 @@ def bounded_correction(target: np.ndarray, prior: np.ndarray, floor: float) -> n
     return np.clip(target - prior, floor - prior, 0.0)
 
 
-def state_value(rows: np.ndarray, network: ValueNetwork | None, reward: RewardConfig,
+def state_value(rows: np.ndarray, network, reward: RewardConfig,
                 step_s: float, inference: str = "numpy") -> np.ndarray:
     """V of value-network rows (..., F): V_sl + min(correction, 0), so a network output can only
-    lower the straight-line value; ``network`` None gives V_sl alone. ``inference``: the backend
-    that runs the network (``networks.INFERENCE``)."""
+    lower the straight-line value; ``network`` is a torch ``ValueNetwork`` or a ``FrozenNetwork``
+    (None: V_sl alone), run by the ``inference`` backend (``inference.INFERENCE``)."""
     prior = straight_line_value(rows, reward, step_s)
     if network is None:
         return prior
-    correction = forward(network.net, rows.reshape(-1, rows.shape[-1]), inference)[:, 0]
+    correction = forward(network, rows.reshape(-1, rows.shape[-1]), inference)[:, 0]
     return prior + np.minimum(correction.reshape(rows.shape[:-1]).astype(float), 0.0)

@@ -1,9 +1,14 @@
 """Velocity filters for neighbours' intents (eq. Eq:filter_v): constant-velocity Kalman filters.
 
-Two implementations of the same filter: ``NeighbourTracker`` keeps one ``filterpy`` KalmanFilter
-per neighbour id (what a policy node runs) and ``BatchedVelocityFilter`` runs the identical
+Two implementations of the same filter: ``NeighbourTracker`` keeps one Kalman track per
+neighbour id (what a policy node runs) and ``BatchedVelocityFilter`` runs the identical
 equations vectorised over episodes x UAVs x neighbour ids (what training runs). A track not
 updated for ``timeout_s`` is dropped and restarted from the next observation.
+
+A track (``KalmanTrack``) computes filterpy's ``KalmanFilter.predict`` and ``update`` (Joseph
+form) operation for operation, so its numbers are filterpy's bit for bit
+(``test_features.py`` checks it against filterpy), without importing filterpy: its
+package pulls scipy, 1.5 s of a policy node's start.
 """
 
 from __future__ import annotations
@@ -13,7 +18,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from filterpy.kalman import KalmanFilter
 
 
 @dataclass(frozen=True)
@@ -59,35 +63,54 @@ def _motion_model(dt: float, accel_std: float) -> tuple[np.ndarray, np.ndarray]:
     return f, q
 
 
+class KalmanTrack:
+    """A linear Kalman filter's state x (4,) and covariance P (4, 4) with filterpy's attribute
+    names and equations: ``predict`` with F and Q, ``update`` of a full-state measurement (H, R)."""
+
+    def __init__(self, x: np.ndarray, p: np.ndarray, h: np.ndarray, r: np.ndarray):
+        self.x, self.P, self.H, self.R = x, p, h, r
+        self.F, self.Q = np.eye(len(x)), np.eye(len(x))
+        self._I = np.eye(len(x))
+
+    def predict(self) -> None:
+        self.x = np.dot(self.F, self.x)
+        self.P = 1.0 * np.dot(np.dot(self.F, self.P), self.F.T) + self.Q
+
+    def update(self, z: np.ndarray) -> None:
+        h, r = self.H, self.R
+        y = z - np.dot(h, self.x)
+        pht = np.dot(self.P, h.T)
+        s = np.dot(h, pht) + r
+        gain = np.dot(pht, np.linalg.inv(s))
+        self.x = self.x + np.dot(gain, y)
+        i_kh = self._I - np.dot(gain, h)
+        self.P = np.dot(np.dot(i_kh, self.P), i_kh.T) + np.dot(np.dot(gain, r), gain.T)
+
+
 @lru_cache(maxsize=8)
-def _prototype(cfg: FilterConfig) -> KalmanFilter:
+def _prototype(cfg: FilterConfig) -> KalmanTrack:
     """The filter every track of ``cfg`` starts as (H, R and the initial P; each track gets its
     own x and a copy of P)."""
-    kf = KalmanFilter(dim_x=4, dim_z=4)
-    kf.P = initial_covariance(cfg)
-    kf.H = np.eye(4)
-    kf.R = measurement_noise(cfg)
-    return kf
+    return KalmanTrack(np.zeros(4), initial_covariance(cfg), np.eye(4), measurement_noise(cfg))
 
 
 class NeighbourTracker:
-    """One filterpy Kalman filter per neighbour id, for one UAV (used by the policy node)."""
+    """One Kalman track per neighbour id, for one UAV (used by the policy node)."""
 
     def __init__(self, cfg: FilterConfig = FilterConfig()):
         self.cfg = cfg
-        self.tracks: dict[int | str, tuple[KalmanFilter, float]] = {}
+        self.tracks: dict[int | str, tuple[KalmanTrack, float]] = {}
 
-    def _new(self, position: np.ndarray, velocity: np.ndarray) -> KalmanFilter:
+    def _new(self, position: np.ndarray, velocity: np.ndarray) -> KalmanTrack:
         """A track started at this observation: a shallow copy of the configuration's filter
-        (a new KalmanFilter costs tens of microseconds; filterpy assigns new arrays, never
-        writes into the shared ones) with its own state."""
+        (its steps assign new arrays, never write into the shared ones) with its own state."""
         proto = _prototype(self.cfg)
         kf = copy.copy(proto)
         kf.x = np.concatenate([position, velocity]).astype(float)
         kf.P = proto.P.copy()
         return kf
 
-    def continued(self, key: int | str, stamp_s: float) -> tuple[KalmanFilter, float] | None:
+    def continued(self, key: int | str, stamp_s: float) -> tuple[KalmanTrack, float] | None:
         """The track of ``key`` an observation at ``stamp_s`` continues; None if the observation
         restarts it (no track yet, or one older than the timeout, or newer than the stamp)."""
         track = self.tracks.get(key)
