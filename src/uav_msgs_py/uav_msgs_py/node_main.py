@@ -16,6 +16,7 @@ import sys
 import threading
 import time
 import traceback
+from pathlib import Path
 from typing import Callable
 
 import rclpy
@@ -175,6 +176,17 @@ def _tear_down(nodes: list[Node], timeout_s: float) -> None:
     worker.join(timeout_s)
     if worker.is_alive():
         print(f"shutdown: nodes not destroyed within {timeout_s:g} s; exiting anyway", file=sys.stderr)
+
+
+def process_age_s() -> float:
+    """Seconds since this process started (Linux /proc; NaN where that cannot be read): how long
+    a (re)started node took to do something, measured from its real start, imports included."""
+    try:
+        start_ticks = float(Path("/proc/self/stat").read_text().rsplit(")", 1)[1].split()[19])
+        uptime_s = float(Path("/proc/uptime").read_text().split()[0])
+        return uptime_s - start_ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return float("nan")
 
 
 def clock_now_s(node: Node) -> float:

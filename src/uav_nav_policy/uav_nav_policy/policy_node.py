@@ -36,7 +36,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from uav_msgs_py import conversions, frames, params, qos, topics
-from uav_msgs_py.node_main import (clock_now_s, declare_executor, declare_scan_backoff,
+from uav_msgs_py.node_main import (clock_now_s, process_age_s, declare_executor, declare_scan_backoff,
                                    declare_stamp_window, run_nodes, uav_odometry_topics)
 from uav_msgs_py.observation import Observation, split_rows
 from uav_msgs_py.origins import OdomOrigins
@@ -162,6 +162,7 @@ class PolicyNode(Node):
             scenario = replace(scenario, uav=replace(scenario.uav, sensing_range_m=sensing))
         self.scenario = scenario
         self.view = FleetView(own, scenario, sensing, neighbour_timeout, peer_timeout, sinr_timeout)
+        self.commanded = False
         torch_threads = params.declare(self, "torch_threads", 1, "torch intra-op threads (small "
                                        "networks, many nodes: 1)", params.at_least(1))
         inference = params.declare(self, "inference", "numpy",
@@ -506,6 +507,10 @@ class PolicyNode(Node):
             command = np.zeros(2)
         self.last = (ready.stamp_s, self.publish(ready.stamp_s, command))
         self.health.decided(time.monotonic() - ready.since)
+        if not self.commanded:  # how long a (re)started node takes to command its UAV
+            self.commanded = True
+            self.get_logger().info(f"{self.ns}: first decided command {process_age_s():.2f} s after "
+                                   "the process started")
 
     def check_odometry(self) -> None:
         """Wall-clock watchdog (the sim clock stops with the simulator): own odometry silent for
