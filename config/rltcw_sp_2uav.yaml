@@ -4,10 +4,6 @@
 # the straight-line value (so no ORCA imitation step), a target network, Adam 1e-3 for the value
 # (CrowdNav/RGL), gamma 0.95 per second (the paper default of RewardConfig), TD(lambda = 0.5) targets, the stuck limit a truncation,
 # R_s projected to the next check instant and R_c over a 1 s hold of each candidate (CADRL).
-# D_w starts with a survey of the paper's world and of 60 layout-family members (90,000
-# measurements each way; uav_sim_world/survey.py), so the SINR network reads coverage from GBS
-# geometry instead of the one layout it flies in (docs/results_notes.md, section 7); D_w holds
-# 400,000 pairs so training's own measurements do not push the surveys out.
 seed: 0
 scenario: paper
 variant: rltcw-sp
@@ -20,7 +16,7 @@ epsilon_start: 0.05
 epsilon_end: 0.01
 epsilon_decay_episodes: 30
 replay_capacity: 100000
-sinr_capacity: 400000
+sinr_capacity: 100000
 batch_size: 200
 learning_rate: 0.001
 sinr_learning_rate: 0.01
@@ -32,8 +28,6 @@ validate_every: 5
 validation_cases: 200
 checkpoint_every: 5
 td_lambda: 0.5
-sinr_survey_points: 90000
-sinr_survey_members: 60
 project_to_check: true
 collision_horizon_s: 1.0
 reward:

@@ -2,8 +2,6 @@
 # 5 UAVs per case (each observing its J_n = 4 nearest), warm-started from the 2-UAV networks
 # (train rltcw_sp_2uav first). Replay memory 100,000 as the paper uses beyond two agents; the
 # other choices as in rltcw_sp_2uav.yaml.
-# D_w starts with surveys as in rltcw_sp_2uav.yaml (drawn from this run's seed), so training on
-# paper flights does not undo what the warm-start's SINR network learnt from them.
 seed: 1
 scenario: paper
 variant: rltcw-sp
@@ -14,7 +12,7 @@ epsilon_start: 0.03
 epsilon_end: 0.01
 epsilon_decay_episodes: 15
 replay_capacity: 100000
-sinr_capacity: 400000
+sinr_capacity: 100000
 batch_size: 200
 learning_rate: 0.001
 sinr_learning_rate: 0.01
@@ -26,8 +24,6 @@ validate_every: 5
 validation_cases: 60
 checkpoint_every: 5
 td_lambda: 0.5
-sinr_survey_points: 90000
-sinr_survey_members: 60
 project_to_check: true
 collision_horizon_s: 1.0
 init_model: src/uav_nav_policy/uav_nav_policy/models/rltcw_sp_2uav.pt
