@@ -183,9 +183,7 @@ def main() -> None:
              "## AMT comparisons (Section VI-B), baselines and other settings (VI-D, VI-E)", "",
              *other_rows(args.results), "",
              "## Generalisation: deployments the navigator never trained on (`scripts/generalisation.sh`)", "",
-             "The shipped `rltcw-sp` networks (trained in `paper`; their SINR network also on survey "
-             "measurements of layout-family members drawn from train seeds, results notes section 7) "
-             "out of the box, after "
+             "The shipped `rltcw-sp` networks (trained on `paper` alone) out of the box, after "
              "`uav-adapt --scenario` (about 2 minutes here: the SINR network refitted on warm-up flights "
              "in the deployment, then 10 episodes of Algorithm 1), and after `uav-adapt --bags` on 8 "
              "recorded 3-UAV lockstep flights of the out-of-the-box navigator there (SINR network only), "
