@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
+from uav_msgs_py.cli import fail, parse_args
 from uav_msgs_py.scenario import ScenarioError, available_scenarios, load_scenario
 from uav_cellular_model.coverage import coverage_map
 
@@ -46,30 +46,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _error(message: str) -> None:
-    print(f"{PROG}: error: {message}", file=sys.stderr)
-
-
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:  # argparse already printed usage / help
-        return int(exc.code) if isinstance(exc.code, int) else 2
+    args = parse_args(build_parser(), argv)
+    if isinstance(args, int):
+        return args
 
     try:
         scenario = load_scenario(args.scenario)
     except ScenarioError as exc:
-        _error(str(exc))
-        return 2
+        return fail(PROG, str(exc))
     altitude = scenario.uav.altitude_m if args.altitude is None else args.altitude
     if altitude == scenario.radio.gbs_height_m:
-        _error(f"--altitude {altitude:g} equals the GBS height (the UAV antenna gain is 0 there)")
-        return 2
+        return fail(PROG, f"--altitude {altitude:g} equals the GBS height (the UAV antenna gain is 0 there)")
     area_w, area_h = scenario.area.size
     if args.resolution > min(area_w, area_h):
-        _error(f"--resolution {args.resolution:g} m is larger than the area ({area_w:g} x {area_h:g} m)")
-        return 2
+        return fail(PROG, f"--resolution {args.resolution:g} m is larger than the area ({area_w:g} x {area_h:g} m)")
 
     cov = coverage_map(scenario, altitude, args.resolution)
     stats = {
@@ -107,8 +98,7 @@ def main(argv: list[str] | None = None) -> int:
                                     f"{cov.covered_fraction:.1%} covered (SINR \u2265 {cov.threshold_db:g} dB)")
             print(f"{'png':<{width}}  {args.png}")
     except OSError as exc:
-        _error(f"cannot write output: {exc}")
-        return 1
+        return fail(PROG, f"cannot write output: {exc}", 1)
     return 0
 
 

@@ -16,13 +16,13 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
 import yaml
 
+from uav_msgs_py.cli import fail, parse_args
 from uav_msgs_py.scenario import Scenario, ScenarioError, load_scenario
 from uav_cellular_model.cell_sites import (MERGE_RADIUS_M, RADIO_TYPES, CellListError,
                                            LocalProjection, Sites, read_cells, sites_in_area)
@@ -100,11 +100,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _error(message: str) -> int:
-    print(f"{PROG}: error: {message}", file=sys.stderr)
-    return 2
-
-
 def _per_site(values: np.ndarray, default: float) -> list[float]:
     """A per-site list for the YAML; sites whose cells gave no value take the base's."""
     return [round(float(v), 2) for v in np.nan_to_num(values, nan=default)]
@@ -135,20 +130,20 @@ def from_cells(args: argparse.Namespace) -> int:
     try:
         base = load_scenario(args.base)
     except ScenarioError as exc:
-        return _error(str(exc))
+        return fail(PROG, str(exc))
     if not args.merge_radius >= 0:
-        return _error(f"--merge-radius must be >= 0, got {args.merge_radius:g}")
+        return fail(PROG, f"--merge-radius must be >= 0, got {args.merge_radius:g}")
     try:
         cells = read_cells(args.file)
     except CellListError as exc:
-        return _error(str(exc))
+        return fail(PROG, str(exc))
     width, height = args.size
     projection = LocalProjection(*args.center, width, height)
     sites = sites_in_area(cells, projection, width, height, args.radio, args.merge_radius)
     if len(sites.xy) < base.radio.observed_gbs:
-        return _error(f"{args.file}: {len(sites.xy)} sites inside the {width:g} x {height:g} m area, "
-                      f"fewer than the {base.radio.observed_gbs} GBSs a UAV observes "
-                      f"(radio.observed_gbs of {base.name})")
+        return fail(PROG, f"{args.file}: {len(sites.xy)} sites inside the {width:g} x {height:g} m area, "
+                    f"fewer than the {base.radio.observed_gbs} GBSs a UAV observes "
+                    f"(radio.observed_gbs of {base.name})")
     document = scenario_document(args, sites, base)
 
     code = write_scenario(args.out, document, f"uav-scenario from-cells {args.file} --center "
@@ -186,7 +181,7 @@ def write_scenario(out: Path, document: dict, command: str, base: str) -> int:
         os.replace(tmp, out)
     except (ScenarioError, OSError) as exc:
         Path(tmp).unlink(missing_ok=True)
-        return _error(str(exc).replace(tmp, str(out)))
+        return fail(PROG, str(exc).replace(tmp, str(out)))
     print(f"GBSs              {count} active of {len(scenario.gbs_xy)} (extends {base})")
     print(f"covered fraction  {cov.covered_fraction:.4f} at {scenario.uav.altitude_m:g} m "
           f"(SINR >= {cov.threshold_db:g} dB)")
@@ -206,16 +201,14 @@ def sample(args: argparse.Namespace) -> int:
                                      size_m=args.size, gbs=args.gbs, outages=args.outages,
                                      tau=not args.no_lag)
     except (ScenarioError, ValueError) as exc:
-        return _error(str(exc))
+        return fail(PROG, str(exc))
     return write_scenario(args.out, document, f"uav-scenario sample --seed {args.seed}", args.base)
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:
-        return int(exc.code) if isinstance(exc.code, int) else 2
+    args = parse_args(build_parser(), argv)
+    if isinstance(args, int):
+        return args
     return from_cells(args) if args.command == "from-cells" else sample(args)
 
 

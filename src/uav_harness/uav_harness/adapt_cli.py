@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from uav_msgs_py.cli import fail, parse_args
 from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_nav_policy.networks import ModelFileError, RltcwModel
 from uav_nav_policy.registry import shipped_model
@@ -69,11 +70,6 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _error(message: str) -> int:
-    print(f"{PROG}: error: {message}", file=sys.stderr)
-    return 2
-
-
 def adapt_config(base: RltcwModel, base_path: Path, scenario: str, args: argparse.Namespace) -> TrainConfig:
     """The base model's own training config, pointed at the deployment and warm-started from it."""
     known = {f.name for f in dataclasses.fields(TrainConfig)}
@@ -95,7 +91,7 @@ def adapt_to_scenario(args: argparse.Namespace, base_path: Path) -> int:
         RltcwModel.load(base_path, expect=layout_for(scenario, cfg.variant))
         source = SimEpisodeSource(scenario, cfg)
     except (ValueError, ScenarioError, CaseError, ModelFileError, TypeError) as exc:
-        return _error(str(exc))
+        return fail(PROG, str(exc))
     started = time.perf_counter()
     trainer = Trainer(cfg, source, args.out)
     model = trainer.run(progress=not args.no_progress, resume=False)
@@ -125,12 +121,12 @@ def adapt_to_bags(args: argparse.Namespace, base_path: Path) -> int:
         flights = [read_flight(bag) for bag in args.bags]
         relevel(model, flights)
     except (ModelFileError, BagError, ValueError) as exc:
-        return _error(str(exc))
+        return fail(PROG, str(exc))
     xs, ys = [], []
     for bag, flight in zip(args.bags, flights):
         if len(flight.gbs) < model.layout.gbs:
-            return _error(f"{bag}: the bag holds {len(flight.gbs)} GBS positions (/gbs); the model "
-                          f"observes {model.layout.gbs}")
+            return fail(PROG, f"{bag}: the bag holds {len(flight.gbs)} GBS positions (/gbs); the model "
+                        f"observes {model.layout.gbs}")
         for track in flight.tracks.values():
             keep = np.isfinite(track.sinr_db)
             if len(track.t) < 2 or not keep.any():
@@ -141,7 +137,7 @@ def adapt_to_bags(args: argparse.Namespace, base_path: Path) -> int:
             xs.append(x)
             ys.append(y)
     if not xs:
-        return _error("the bags hold no SINR measurements with odometry (/uav<i>/sinr, /uav<i>/odom)")
+        return fail(PROG, "the bags hold no SINR measurements with odometry (/uav<i>/sinr, /uav<i>/odom)")
     report = refit_sinr_network(model, np.concatenate(xs), np.concatenate(ys), epochs=BAG_EPOCHS,
                                 seed=args.seed)
     model.training = {**model.training, "adapted_from": str(base_path),
@@ -195,18 +191,16 @@ def write_bag_card(path: Path, base_path: Path, args: argparse.Namespace, report
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:
-        return int(exc.code) if isinstance(exc.code, int) else 2
+    args = parse_args(build_parser(), argv)
+    if isinstance(args, int):
+        return args
     if args.bags is None and args.scenario is None:
-        return _error("give --scenario FILE or --bags BAG ...")
+        return fail(PROG, "give --scenario FILE or --bags BAG ...")
     if (args.agents < 1 or args.episodes < 0 or args.evaluate < 0 or args.validation_cases < 1
             or args.survey_points < 0
             or (args.warmup_cases is not None and args.warmup_cases < 1)):
-        return _error("--agents, --warmup-cases and --validation-cases must be >= 1, "
-                      "--episodes, --evaluate and --survey-points >= 0")
+        return fail(PROG, "--agents, --warmup-cases and --validation-cases must be >= 1, "
+                    "--episodes, --evaluate and --survey-points >= 0")
     base_path = args.model or shipped_model("rltcw-sp", args.agents)
     args.out.mkdir(parents=True, exist_ok=True)
     if args.bags is not None:

@@ -13,6 +13,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from uav_msgs_py.cli import fail, parse_args
 from uav_nav_policy.networks import ModelFileError, RltcwModel
 from uav_nav_policy.registry import SHIPPED_MODELS, shipped_model
 
@@ -32,24 +33,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:
-        return int(exc.code) if isinstance(exc.code, int) else 2
+    args = parse_args(build_parser(), argv)
+    if isinstance(args, int):
+        return args
     if args.onnx is None and not args.numpy:
-        print(f"{PROG}: error: give --onnx DIR, --numpy or both", file=sys.stderr)
-        return 2
+        return fail(PROG, "give --onnx DIR, --numpy or both")
     if args.policy not in SHIPPED_MODELS:
-        print(f"{PROG}: error: {args.policy!r} has no networks to export; choose from "
-              f"{', '.join(SHIPPED_MODELS)}", file=sys.stderr)
-        return 2
+        return fail(PROG, f"{args.policy!r} has no networks to export; choose from "
+                    f"{', '.join(SHIPPED_MODELS)}")
     path = args.model or shipped_model(args.policy, args.agents)
     try:
         model = RltcwModel.load(path)
     except ModelFileError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return 2
+        return fail(PROG, str(exc))
     written = []
     if args.onnx is not None:
         from uav_nav_policy.export import export_onnx
