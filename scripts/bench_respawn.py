@@ -24,6 +24,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from uav_bringup.run_processes import pid_in_run
+
 ROOT = Path(__file__).resolve().parent.parent
 LAUNCH = ROOT / "scripts" / "launch_sim.sh"
 FIRST = re.compile(r"first decided command ([\d.]+) s after the process started")
@@ -37,20 +39,6 @@ def import_seconds() -> float:
     return time.perf_counter() - started
 
 
-def pid_of(run_dir: Path, needle: str) -> int | None:
-    """The pid of this run's process whose command line holds ``needle`` (found by the run's
-    private ROS_LOG_DIR, so no other run's processes are touched)."""
-    marker = f"ROS_LOG_DIR={run_dir / 'ros_log'}".encode()
-    for proc in Path("/proc").iterdir():
-        try:
-            if marker in (proc / "environ").read_bytes().split(b"\0") and \
-                    needle.encode() in (proc / "cmdline").read_bytes():
-                return int(proc.name)
-        except (OSError, ValueError):
-            continue
-    return None
-
-
 def respawn_seconds(run_dir: Path, seed: int) -> float:
     """One run: the restarted uav1 node's first decided command, seconds after its start."""
     cmd = ["bash", str(LAUNCH), "--uavs", "3", "--policy", "rltcw-sp", "--case", "circle",
@@ -62,7 +50,7 @@ def respawn_seconds(run_dir: Path, seed: int) -> float:
         while time.monotonic() < deadline and not (sim_log.is_file() and "starting the flight" in sim_log.read_text()):
             time.sleep(0.2)
         time.sleep(2.0)
-        pid = pid_of(run_dir, "__ns:=/uav1")
+        pid = pid_in_run(run_dir, "__ns:=/uav1")
         if pid is None:
             raise SystemExit("bench_respawn: no policy node of uav1 to kill")
         os.kill(pid, signal.SIGKILL)

@@ -33,6 +33,7 @@ from uav_bringup.cpu_latency import DEVICE, CpuLatencyError, current_limit_us, h
 from uav_bringup.dds_shm import remove_stale_files, stale_files
 from uav_bringup.plan import (LAUNCH_ARGUMENTS, LaunchConfig, PlanError, config_from_launch_arguments,
                               launch_node_kwargs, parse_assignment, plan, render)
+from uav_bringup.run_processes import pid_in_run
 
 LAUNCH_FILE = ROOT / "src" / "uav_bringup" / "launch" / "sim.launch.py"
 
@@ -160,20 +161,6 @@ def test_launcher_and_plan_give_the_same_command_lines(tmp_path):
                                          for s in specs]
 
 
-def _pid_of(run_dir: Path, needle: str) -> int | None:
-    """The pid of this run's process whose command line contains ``needle`` (found by the run's
-    private ROS_LOG_DIR, so concurrent runs are never touched)."""
-    marker = f"ROS_LOG_DIR={run_dir / 'ros_log'}".encode()
-    for proc in Path("/proc").iterdir():
-        try:
-            if marker in (proc / "environ").read_bytes().split(b"\0") and \
-                    needle.encode() in (proc / "cmdline").read_bytes():
-                return int(proc.name)
-        except (OSError, ValueError):
-            continue
-    return None
-
-
 def _launch_and_kill(run_dir: Path, args: list[str], started, needle: str, timeout_s: float = 170):
     """Run launch_sim.sh, SIGKILL this run's process whose command line has ``needle`` once
     ``started()`` holds; the launcher's exit status and output."""
@@ -184,7 +171,7 @@ def _launch_and_kill(run_dir: Path, args: list[str], started, needle: str, timeo
         while time.monotonic() < deadline and not started():
             time.sleep(0.2)
         time.sleep(2.0)
-        pid = _pid_of(run_dir, needle)
+        pid = pid_in_run(run_dir, needle)
         assert pid is not None, f"no process with {needle!r}"
         os.kill(pid, signal.SIGKILL)
         out, _ = proc.communicate(timeout=timeout_s)
