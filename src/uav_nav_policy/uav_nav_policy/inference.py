@@ -60,11 +60,15 @@ class FrozenModel:
     decision: dict = field(default_factory=dict)
 
     @classmethod
-    def load(cls, path: str | Path) -> "FrozenModel":
+    def load(cls, path: str | Path, source_sha256: str | None = None) -> "FrozenModel | None":
+        """The model in a numpy-form file; None where ``source_sha256`` is given and the file was
+        made from another model file."""
         with np.load(path, allow_pickle=False) as blob:
             meta = json.loads(str(blob["meta"]))
             if meta.get("format") != FROZEN_FORMAT:
                 raise ValueError(f"{path}: not a {FROZEN_FORMAT} file")
+            if source_sha256 is not None and meta.get("source_sha256") != source_sha256:
+                return None
             nets = {name: FrozenNetwork([tuple([kind] + [blob[f"{name}/{i}/{k}"] for k in range(count)])
                                          for i, (kind, count) in enumerate(meta[f"{name}_layers"])])
                     for name in ("value", "sinr")}
@@ -100,13 +104,9 @@ def frozen_beside(model_path: str | Path) -> FrozenModel | None:
     """The numpy form saved beside a model file, if there is one made from that very file."""
     model_path = Path(model_path)
     frozen = model_path.with_suffix(".npz")
-    if not frozen.is_file():
+    if not (frozen.is_file() and model_path.is_file()):
         return None
-    with np.load(frozen, allow_pickle=False) as blob:
-        digest = json.loads(str(blob["meta"])).get("source_sha256")
-    if digest != file_digest(model_path):
-        return None
-    return FrozenModel.load(frozen)
+    return FrozenModel.load(frozen, source_sha256=file_digest(model_path))
 
 
 def layers_of(network) -> list[tuple]:

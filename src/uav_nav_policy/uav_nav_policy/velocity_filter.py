@@ -74,7 +74,7 @@ class KalmanTrack:
 
     def predict(self) -> None:
         self.x = np.dot(self.F, self.x)
-        self.P = 1.0 * np.dot(np.dot(self.F, self.P), self.F.T) + self.Q
+        self.P = np.dot(np.dot(self.F, self.P), self.F.T) + self.Q
 
     def update(self, z: np.ndarray) -> None:
         h, r = self.H, self.R
