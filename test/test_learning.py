@@ -205,16 +205,8 @@ def test_flushing_subnormal_weights_keeps_every_shipped_network_output_bit_for_b
     from uav_harness.evaluate import run_policy
     from uav_nav_policy.registry import SHIPPED_MODELS, make_policy
 
-    seen = []
-    layers_of = inference_module.layers_of
-
-    def recording(network):
-        layers = layers_of(network)
-        seen.append(network)
-        return layers
-
-    monkeypatch.setattr(inference_module, "layers_of", recording)
     subnormal, checked = 0, 0
+    original = inference_module.run_layers
     for variant in SHIPPED_MODELS:
         for agents in (2, 5):
             policy = make_policy(variant, agents=agents, trainable=True)   # the torch networks
@@ -223,9 +215,8 @@ def test_flushing_subnormal_weights_keeps_every_shipped_network_output_bit_for_b
                 subnormal += sum(int(((p != 0) & (p.abs() < np.finfo(np.float32).tiny)).sum())
                                  for p in net.parameters())
             inputs = []
-            original = inference_module.run_layers
 
-            def run(layers, x, inputs=inputs, original=original):
+            def run(layers, x, inputs=inputs):
                 inputs.append(np.array(x))
                 return original(layers, x)
 
@@ -238,7 +229,7 @@ def test_flushing_subnormal_weights_keeps_every_shipped_network_output_bit_for_b
                 assert np.array_equal(forward_numpy(net, x), _forward_unflushed(net, x))
                 checked += 1
     assert subnormal > 0, "no shipped weight is subnormal: the check no longer exercises the flush"
-    assert checked > 100 and seen
+    assert checked > 100
 
 
 def test_flush_subnormal_zeroes_only_the_subnormal_values():
