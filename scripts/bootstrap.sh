@@ -22,7 +22,7 @@ VPY="$VENV/bin/python"
 STAMP="$VENV/.bootstrap-stamp"
 # Dependency order matters for readability only (installed with --no-deps).
 PACKAGES=(uav_msgs_py uav_cellular_model uav_nav_policy uav_sim_world uav_harness uav_bringup uav_flight_data uav_mavlink_bridge)
-IMPORT_CHECK='import rclpy, torch, pyrvo, numpy, pymavlink, uav_msgs_py, uav_cellular_model, uav_sim_world, uav_nav_policy, uav_harness, uav_bringup, uav_flight_data, uav_mavlink_bridge'
+IMPORT_CHECK='import rclpy, uav_interfaces.msg, torch, pyrvo, numpy, pymavlink, uav_msgs_py, uav_cellular_model, uav_sim_world, uav_nav_policy, uav_harness, uav_bringup, uav_flight_data, uav_mavlink_bridge'
 
 die() { echo "bootstrap: error: $*" >&2; exit 1; }
 
@@ -74,6 +74,7 @@ fi
 # --- up to date? ---------------------------------------------------------------
 shopt -s nullglob
 INPUTS=(requirements.txt constraints.txt requirements-nodeps.txt scripts/bootstrap.sh scripts/ament_prefix.sh
+        scripts/build_interfaces.sh src/uav_interfaces/CMakeLists.txt src/uav_interfaces/msg/*.msg
         src/*/setup.py src/*/setup.cfg src/*/package.xml)
 shopt -u nullglob
 for f in requirements.txt constraints.txt requirements-nodeps.txt; do
@@ -104,6 +105,8 @@ done
 # package (flat layout hint); it is harmless, so silence UserWarnings here only.
 PYTHONWARNINGS="ignore::UserWarning" pip_q install -q --no-deps "${EDITABLE[@]}"
 bash "$ROOT/scripts/ament_prefix.sh" >/dev/null
+# the stack's own messages (rosidl, built with cmake and the C compiler; about 10 s)
+bash "$ROOT/scripts/build_interfaces.sh"
 
 "$VPY" -c "$IMPORT_CHECK" || die "import check failed after install: $IMPORT_CHECK"
 echo "$WANT" > "$STAMP"

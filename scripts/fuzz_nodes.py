@@ -9,7 +9,10 @@ realtime), ``cellular_node``, a ``policy_node`` for ``uav0`` and a ``policy_cont
 publishes ``--per-topic`` generated messages on each topic some node subscribes to, mixed into
 the flight: NaN, inf, huge values, wrong frames, zero quaternions, empty or mismatched arrays,
 missing or garbled key/values, negative, far-past and far-future stamps, and duplicated and
-reordered copies of the real messages it hears. Every generator is seeded (``--seed``).
+reordered copies of the real messages it hears. Every generator is seeded (``--seed``). The
+fuzzer is not a UAV's commander: the simulator and the bridges refuse its ``cmd_vel`` at the
+command gate, before reading it (``uav_msgs_py.command_gate``; the commander's own bad commands
+are fuzzed in test_ros_stack).
 
 ``--backend mavlink`` flies the same fuzz over ``launch_sim --backend mavlink`` instead: two
 emulated vehicles behind their MAVLink bridges, judged by the referee (which subscribes to the
@@ -66,6 +69,7 @@ class Fuzzer:
         from geometry_msgs.msg import PoseArray, PoseStamped, TransformStamped, TwistStamped
         from nav_msgs.msg import Odometry
         from rosgraph_msgs.msg import Clock
+        from uav_interfaces.msg import SinrMeasurement
 
         from uav_msgs_py import qos
 
@@ -74,7 +78,7 @@ class Fuzzer:
         self.now_s = 0.0
         self.history: dict[str, list] = defaultdict(list)  # real messages heard, newest last
         types = {"odom": Odometry, "cmd_vel": TwistStamped, "goal": PoseStamped,
-                 "sinr": DiagnosticArray, "gbs": PoseArray, "outcomes": DiagnosticArray,
+                 "sinr": SinrMeasurement, "gbs": PoseArray, "outcomes": DiagnosticArray,
                  "odom_origin": TransformStamped, "clock": Clock}
         profiles = {"odom": qos.SENSOR_PUB, "cmd_vel": qos.COMMAND, "goal": qos.LATCHED,
                     "sinr": qos.SENSOR_PUB, "gbs": qos.LATCHED, "outcomes": qos.LATCHED,
@@ -209,28 +213,13 @@ class Fuzzer:
         return self.apply(name, action), msg
 
     def make_sinr(self, topic: str):
-        from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
-
         from uav_msgs_py import conversions
 
         ns = topic.split("/")[1]
         msg = self.real(topic) or conversions.sinr_msg(ns, self.now_s, 1.0, 0, (0.0, 0.0), -3.0, -2.0, 100, 0)
-
-        def values(edit):
-            edit(msg.status[0].values) if msg.status else None
-
-        def garble(kvs):
-            kv = kvs[self.rng.integers(len(kvs))]
-            kv.value = ["", "x", "nan", "inf", "-inf", "1e999", "0x10", "1.5", " ", "\x00"][self.rng.integers(10)]
-
-        kinds = {"no status": lambda: setattr(msg, "status", []),
-                 "two statuses": lambda: setattr(msg, "status", list(msg.status) * 2 or
-                                                 [DiagnosticStatus(), DiagnosticStatus()]),
-                 "missing keys": lambda: values(lambda kvs: kvs.clear()),
-                 "garbled value": lambda: values(garble),
-                 "huge SINR": lambda: values(lambda kvs: kvs.insert(0, KeyValue(key="sinr_db", value="1e300"))
-                                             or [kvs.pop(k) for k in range(len(kvs) - 1, 0, -1)
-                                                 if kvs[k].key == "sinr_db"]),
+        kinds = {"NaN SINR": lambda: setattr(msg, "sinr_db", math.nan),
+                 "infinite SINR": lambda: setattr(msg, "sinr_db", [math.inf, -math.inf][self.rng.integers(2)]),
+                 "huge SINR": lambda: setattr(msg, "sinr_db", float(self.rng.choice([1e300, -1e300, 1e9]))),
                  "duplicate": lambda: None, **self.stamp_kinds(msg.header)}
         name, action = self.pick(kinds)
         return self.apply(name, action), msg

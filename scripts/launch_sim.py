@@ -31,6 +31,7 @@ import argparse
 import ctypes
 import fcntl
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -40,6 +41,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from uav_bringup.cpu_latency import CpuLatencyError, hold_cpu_latency
+from uav_msgs_py.command_gate import CONFLICT_MARK
 from uav_bringup.dds_shm import SHM_DIR, remove_stale_files
 from uav_bringup.plan import (BACKENDS, CPU_AFFINITIES, LaunchConfig, NodeSpec, PlanError, available_cpus,
                               parse_assignment, plan)
@@ -391,10 +393,10 @@ def run(args: argparse.Namespace, on_started=None) -> int:
                     c.restart(env, run_dir, at)
                 else:
                     why = refusal(c)
-                    if not why or why not in told:
+                    if not why or refusal_reason(why) not in told:
                         print(f"launch_sim: {c.name} exited early (exit {c.rc}){why}; see {c.log}",
                               file=sys.stderr)
-                    told.add(why)
+                    told.add(refusal_reason(why))
                     status = 1
             if status:
                 break
@@ -440,12 +442,28 @@ def run(args: argparse.Namespace, on_started=None) -> int:
                               for c in children for at, rc in c.restarts]
         write_record(record_path, record)
         print(outcome_table(record), flush=True)
+        for topic, by in record.get("command_refusals", {}).items():
+            refused = ", ".join(f"{n} from {name}" for name, n in sorted(by.items()))
+            print(f"launch_sim: {topic}: refused {refused} (not the plan's commander)", file=sys.stderr)
     elif status == 0:
         print("launch_sim: the simulator wrote no record", file=sys.stderr)
         status = 1
+    for conflict in command_conflicts(children):
+        print(f"launch_sim: error: {conflict}", file=sys.stderr)
+        status = status or 1
     if lock is not None:
         lock.close()
     return status
+
+
+def command_conflicts(children: list[Child]) -> list[str]:
+    """The conflicts the nodes logged: a second publisher claiming to be a UAV's commander."""
+    found = []
+    for c in children:
+        if c.log.is_file():
+            found += [f"{c.name}: {line.split(CONFLICT_MARK, 1)[1].strip()}"
+                      for line in c.log.read_text(errors="replace").splitlines() if CONFLICT_MARK in line]
+    return found
 
 
 REFUSED = 2
@@ -459,6 +477,12 @@ def refusal(child: Child) -> str:
         return ""
     lines = [line.strip() for line in child.log.read_text(errors="replace").splitlines() if line.strip()]
     return f": {lines[-1]}" if lines else ""
+
+
+def refusal_reason(why: str) -> str:
+    """A refusal without the node's own prefix (``cellular_node: error: `` or ``policy_node:
+    parameter scenario: ``): the same bad file refused by several nodes reads the same."""
+    return re.sub(r"^: \S+: (error: |parameter \S+: )?", "", why)
 
 
 def attach_line(env: dict) -> str:

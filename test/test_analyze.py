@@ -22,13 +22,12 @@ import numpy as np
 import pytest
 import yaml
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
-from rosbags.typesys import Stores, get_typestore
 
+from uav_flight_data.typestore import STORE
 from uav_msgs_py import conversions, qos
 from uav_msgs_py.scenario import load_scenario
 from uav_sim_world.run_record import read_record, record_metrics
 
-STORE = get_typestore(Stores.ROS2_JAZZY)
 BIN = Path(sys.executable).parent
 DT = 0.5
 STEPS = 30
@@ -91,7 +90,7 @@ def write_synthetic_bag(path: Path) -> None:
                 put(f"/uav{j}/odom", "nav_msgs/msg/Odometry", msg, t)
             below = j == 0 and any(a <= k < b for a, b in SPELLS0)
             sinr = THRESHOLD_DB - 1.0 - 0.1 * k if below else 4.0 + 0.1 * k
-            put(f"/uav{j}/sinr", "diagnostic_msgs/msg/DiagnosticArray",
+            put(f"/uav{j}/sinr", "uav_interfaces/msg/SinrMeasurement",
                 conversions.sinr_msg(f"uav{j}", t, sinr, k % 2, (0.0, 30.0), THRESHOLD_DB, -2.0, 5, k), t)
     final = [conversions.OutcomeRow(j, *END[j]) for j in END]
     put("/world/outcomes", "diagnostic_msgs/msg/DiagnosticArray", conversions.outcomes_msg(STEPS * DT, final),
@@ -169,6 +168,20 @@ def test_disconnection_spells_and_sinr(synthetic):
     assert report["uavs"][0]["sinr_samples"] == STEPS
 
 
+def test_sinr_reads_from_the_typed_message_and_from_bags_recorded_before_it():
+    """Bags recorded before uav_interfaces carried /<ns>/sinr as a DiagnosticArray of strings."""
+    from uav_flight_data.flight import sinr_reading
+    from uav_msgs_py import cdr
+
+    typed = conversions.sinr_msg("uav1", 2.5, -1.75, 4, (10.0, 20.0), THRESHOLD_DB, -2.0, 5, 5)
+    legacy = conversions.diagnostic_array_msg(cdr.DiagnosticArrayFields(2, 500_000_000, "uav1/base_link", (
+        cdr.StatusFields(1, "uav1/sinr", "", "uav1", (("sinr_db", "-1.75"), ("serving_gbs", "4"),
+                                                      ("threshold_db", repr(THRESHOLD_DB)))),)))
+    for msg in (typed, legacy):
+        reading, threshold = sinr_reading(msg)
+        assert (reading.stamp_s, reading.sinr_db, reading.serving, threshold) == (2.5, -1.75, 4, THRESHOLD_DB)
+
+
 def test_figures_and_csv_are_written(synthetic):
     import matplotlib.image
 
@@ -223,6 +236,22 @@ def test_a_recorded_lockstep_run_gives_the_launchers_outcomes_and_rates(tmp_path
     for name in ("/clock", "/world/outcomes", "/gbs", "/coverage", "/tf", "/tf_static",
                  *(f"/uav{j}/{t}" for j in range(3) for t in ("odom", "sinr", "goal", "cmd_vel"))):
         assert topics.get(name, 0) > 0, f"{name} missing from the bag: {topics}"
+    # the typed SINR decodes from the bag's own schema: by rosbags given no typestore, and by
+    # Foxglove's MCAP reader with its own ROS 2 decoder
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([bag]) as any_reader:
+        conn = next(c for c in any_reader.connections if c.topic == "/uav0/sinr")
+        _, _, raw = next(any_reader.messages(connections=[conn]))
+        assert conn.msgtype == "uav_interfaces/msg/SinrMeasurement"
+        assert isinstance(any_reader.deserialize(raw, conn.msgtype).sinr_db, float)
+    with open(mcap, "rb") as f:
+        decoded = [(schema.name, m.sinr_db) for schema, _, _, m in
+                   make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(topics=["/uav0/sinr"])]
+    assert decoded and all(name == "uav_interfaces/msg/SinrMeasurement" and isinstance(v, float)
+                           for name, v in decoded)
     # from step 0 on: every odometry stamp has the command answering it in the bag (lockstep: the
     # simulator waited for each one); SINR only where the cellular node measured (under load it
     # drops odometry older than its max_age, and lockstep policies do not wait for SINR)

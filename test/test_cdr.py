@@ -180,6 +180,8 @@ def test_diagnostic_arrays_read_from_bytes_and_written_back_equal_the_message():
 
 
 def test_sinr_readings_from_bytes_equal_the_readings_from_the_message():
+    from uav_interfaces.msg import SinrMeasurement
+
     rng = np.random.default_rng(7)
     for k in range(200):
         sinr_db = float(rng.normal(0, 10))
@@ -188,9 +190,9 @@ def test_sinr_readings_from_bytes_equal_the_readings_from_the_message():
         args = (f"uav{k}", float(rng.uniform(0, 1e4)), sinr_db, int(rng.integers(0, 12)), rng.normal(0, 500, 2),
                 -3.0, -2.2, 100, k)
         msg = conversions.sinr_msg(*args)
-        assert deserialize_message(conversions.sinr_bytes(*args), DiagnosticArray) == msg
-        assert _outcome(conversions.sinr_from_msg, msg) == _outcome(conversions.sinr_from_msg, serialize_message(msg))
-    for msg in _diagnostic_arrays(40, seed=8):  # not a SINR message: the same refusal on both paths
+        if math.isfinite(sinr_db):  # NaN != NaN: such a message compares unequal to itself
+            assert deserialize_message(conversions.sinr_bytes(*args), SinrMeasurement) == msg
+        assert len(conversions.sinr_bytes(*args)) == len(serialize_message(msg))
         assert _outcome(conversions.sinr_from_msg, msg) == _outcome(conversions.sinr_from_msg, serialize_message(msg))
 
 
@@ -203,12 +205,12 @@ def test_diagnostics_bytes_deserialise_to_the_diagnostics_message():
             conversions.diagnostics_msg(*args)
 
 
-def test_bad_diagnostic_bytes_are_a_bad_message_not_a_crash():
+def test_bad_sinr_bytes_are_a_bad_message_not_a_crash():
     data = conversions.sinr_bytes("uav3", 1.0, 2.0, 0, (0.0, 0.0), -3.0, -2.0, 100, 10)
     for cut in range(len(data)):
         with pytest.raises(BadMessage, match="malformed"):
             conversions.sinr_from_msg(data[:cut])
-    with pytest.raises(BadMessage, match="malformed"):  # more statuses than the bytes could hold
-        conversions.sinr_from_msg(data[:32] + b"\xff\xff\xff\x0f" + data[36:])
-    # labelled XCDR2: handed to rclpy, which reads it or refuses it (a BadMessage), never a crash
+    with pytest.raises(BadMessage, match="malformed"):  # a frame id longer than the bytes
+        conversions.sinr_from_msg(data[:12] + b"\xff\xff\xff\x0f" + data[16:])
+    # labelled XCDR2: read with doubles 4-aligned, or refused (a BadMessage), never a crash
     assert _outcome(conversions.sinr_from_msg, b"\0\x07\0\0" + data[4:]) is not None

@@ -150,11 +150,10 @@ def write_flight_bag(path: Path, scenario, seed: int) -> None:
     along a straight line across the area, SINR from the deployment's own radio."""
     from rclpy.serialization import serialize_message
     from rosbags.rosbag2 import StoragePlugin, Writer
-    from rosbags.typesys import Stores, get_typestore
+    from uav_flight_data.typestore import STORE as store
 
     from uav_flight_data.qos_map import bag_qos
 
-    store = get_typestore(Stores.ROS2_JAZZY)
     writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
     writer.open()
     conns = {}
@@ -179,7 +178,7 @@ def write_flight_bag(path: Path, scenario, seed: int) -> None:
             sinr, serving = radio.measure(xy[None], rng)
             put(f"/uav{j}/odom", "nav_msgs/msg/Odometry",
                 conversions.odometry_msg(f"uav{j}", t, xy, scenario.uav.altitude_m, 0.0, (1.0, 0.0)), t)
-            put(f"/uav{j}/sinr", "diagnostic_msgs/msg/DiagnosticArray",
+            put(f"/uav{j}/sinr", "uav_interfaces/msg/SinrMeasurement",
                 conversions.sinr_msg(f"uav{j}", t, float(to_db(sinr[0])), int(serving[0]),
                                      tuple(scenario.active_gbs_xy[int(serving[0])]),
                                      scenario.radio.sinr_threshold_db, -2.0, 5, k), t)

@@ -7,6 +7,8 @@ may crash or print a traceback, the flight must finish without a collision while
 coming, every node must have refused input on each of its topics, and the refusals must be
 logged throttled: a bounded number of lines, not one per message. The same fuzz goes into a flight
 of the MAVLink backend (emulated vehicles), for the nodes only it runs: the referee and the bridges.
+The fuzzer is not a UAV's commander, so the simulator and the bridges refuse its ``cmd_vel`` at
+the command gate (``cmd0-refused``, ``cmd_vel-refused``).
 """
 
 from __future__ import annotations
@@ -64,7 +66,8 @@ def assert_refused_and_throttled(findings: dict, subscribed: dict[str, set[str]]
     """Each node refused input under each of its keys, and logged it throttled."""
     reports, lines = findings["reports_at_exit"], findings["refusal_log_lines"]
     for name, keys in subscribed.items():
-        assert keys <= set(reports[name]), (name, reports[name])
+        # a key, or a key with its kind of refusal (the command gate's ``cmd0-refused``)
+        assert all(any(k.split("-")[0] == key for k in reports[name]) for key in keys), (name, reports[name])
         # stale, reordered and duplicated copies are dropped unreported, best effort drops some
         refused = sum(n for k, n in reports[name].items() if k.split("-")[0] in keys)
         assert refused >= 0.25 * PER_TOPIC * len(keys), (name, reports[name])

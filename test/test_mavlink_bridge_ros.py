@@ -80,7 +80,8 @@ def _bridge_args(port: int, autopilot: str) -> list[str]:
     return ["-r", "__ns:=/uav0", "-p", f"connection_url:=udpin:127.0.0.1:{port}", "-p", "target_system:=2",
             "-p", f"autopilot:={autopilot}", "-p", f"origin:=[{ORIGIN[0]}, {ORIGIN[1]}, {ORIGIN[2]}]",
             "-p", "arm_and_takeoff:=true", "-p", f"takeoff_altitude:={TAKEOFF_M}", "-p", "climb_rate:=4.0",
-            "-p", "odom_period:=0.1", "-p", "cmd_timeout:=0.6", "-p", "link_timeout:=1.5"]
+            "-p", "odom_period:=0.1", "-p", "cmd_timeout:=0.6", "-p", "link_timeout:=1.5",
+            "-p", "cmd_vel_commander:=/bridge_test"]  # the test's node commands the UAV
 
 
 @pytest.mark.parametrize("autopilot", ["px4", "ardupilot"])

@@ -25,14 +25,13 @@ pytest.importorskip("rclpy")
 
 from ros_support import Domain  # noqa: E402
 from rosbags.rosbag2 import Reader  # noqa: E402
-from rosbags.typesys import Stores, get_typestore  # noqa: E402
+from uav_flight_data.typestore import STORE  # noqa: E402
 
 from uav_flight_data.qos_map import RECORD_DEPTH, bag_qos, subscription_qos  # noqa: E402
 from uav_flight_data.recorder import Recorder, RecorderError  # noqa: E402
 from uav_flight_data.transforms import TF, TF_STATIC, TF_TYPE, TfBuilder  # noqa: E402
 from uav_msgs_py import conversions, qos  # noqa: E402
 
-STORE = get_typestore(Stores.ROS2_JAZZY)
 UAVS = 3
 
 PUBLISHER = r'''
@@ -42,6 +41,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
+from uav_interfaces.msg import SinrMeasurement
 from uav_msgs_py import conversions, qos
 
 steps, uavs, rate_hz = int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3])
@@ -52,7 +52,7 @@ rows = [conversions.OutcomeRow(j, "flying", float("nan"), 10.0 + j) for j in ran
 latched.publish(conversions.outcomes_msg(0.0, rows))
 clock = node.create_publisher(Clock, "/clock", qos.CLOCK_PUB)
 odom = [node.create_publisher(Odometry, f"/uav{j}/odom", qos.SENSOR_PUB) for j in range(uavs)]
-sinr = [node.create_publisher(DiagnosticArray, f"/uav{j}/sinr", qos.SENSOR_PUB) for j in range(uavs)]
+sinr = [node.create_publisher(SinrMeasurement, f"/uav{j}/sinr", qos.SENSOR_PUB) for j in range(uavs)]
 stream = [clock, *odom, *sinr]
 deadline = time.monotonic() + 40
 while any(p.get_subscription_count() < 1 for p in stream + [latched]) and time.monotonic() < deadline:

@@ -143,23 +143,22 @@ def test_stamps_are_exact_on_the_step_grid():
         conversions.to_stamp(-1.0)
 
 
-def test_sinr_encoding_is_self_describing_and_exact():
+def test_sinr_encoding_is_typed_and_exact():
+    from uav_interfaces.msg import SinrMeasurement
+
     value = -2.523456789012345
     msg = conversions.sinr_msg("uav3", 4.0, value, 5, (120.0, 30.5), -3.0, -2.2, 100, 8)
-    assert msg.header.frame_id == "uav3/base_link"
-    status = msg.status[0]
-    assert status.name == "uav3/sinr" and status.hardware_id == "uav3"
-    assert status.level == DiagnosticStatus.WARN  # marginal band [-3, -2.2)
-    values = {kv.key: kv.value for kv in status.values}
-    assert set(values) == {"sinr_db", "serving_gbs", "serving_gbs_x", "serving_gbs_y", "threshold_db",
-                           "draws", "step"}
+    assert isinstance(msg, SinrMeasurement) and msg.header.frame_id == "uav3/base_link"
+    assert (msg.sinr_db, msg.threshold_db, msg.serving_gbs, msg.serving_gbs_x, msg.serving_gbs_y) == \
+        (value, -3.0, 5, 120.0, 30.5)
+    assert (msg.draws, msg.step, msg.source) == (100, 8, SinrMeasurement.SOURCE_MEASURED)
+    assert msg.level == SinrMeasurement.LEVEL_MARGINAL  # marginal band [-3, -2.2)
     reading = conversions.sinr_from_msg(msg)
     assert reading.sinr_db == value and reading.serving == 5 and reading.stamp_s == 4.0
-    assert conversions.sinr_msg("uav3", 0, -5.0, 0, (0, 0), -3.0, -2.2, 1, 0).status[0].level == \
-        DiagnosticStatus.ERROR
-    assert conversions.sinr_msg("uav3", 0, 5.0, 0, (0, 0), -3.0, -2.2, 1, 0).status[0].level == \
-        DiagnosticStatus.OK
-    msg.status[0].values[0].value = "nan"
+    assert conversions.sinr_msg("uav3", 0, -5.0, 0, (0, 0), -3.0, -2.2, 1, 0).level == \
+        SinrMeasurement.LEVEL_DISCONNECTED
+    assert conversions.sinr_msg("uav3", 0, 5.0, 0, (0, 0), -3.0, -2.2, 1, 0).level == SinrMeasurement.LEVEL_OK
+    msg.sinr_db = math.nan
     with pytest.raises(BadMessage):
         conversions.sinr_from_msg(msg)
 

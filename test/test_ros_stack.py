@@ -7,7 +7,9 @@
 - executables resolve the way ``ros2 run`` resolves them, and launch_sim uses ``ros2 run`` when
   a ``ros2`` command exists (a stand-in ``ros2`` here, in realtime mode);
 - a failing node makes launch_sim exit non-zero;
-- a policy node (and the simulator) survive a stream of bad messages and keep publishing.
+- a policy node (and the simulator) survive a stream of bad messages and keep publishing;
+- a stray ``cmd_vel`` publisher leaves a lockstep flight as it was (its commands refused and
+  logged), and a second publisher claiming to be a UAV's policy node fails the run.
 
 ORCA is always flown; ``rltcw-sp`` too when its shipped weights load: in the goal test with 3
 UAVs (skipped, saying why, if the core run of the shipped model wins none of the candidate
@@ -155,6 +157,86 @@ def test_onnx_inference_flies_the_default_flight(lockstep_run):
     assert record["outcomes"] == default[1]["outcomes"]
 
 
+STRAY_PUBLISHER = """
+import random, sys, time
+import rclpy
+from rclpy.parameter import Parameter
+from geometry_msgs.msg import TwistStamped
+from uav_msgs_py import conversions, qos
+rclpy.init()
+node = rclpy.create_node(sys.argv[1], namespace=sys.argv[2],
+                         parameter_overrides=[Parameter("use_sim_time", value=True)])
+pub = node.create_publisher(TwistStamped, "/uav0/cmd_vel", qos.COMMAND)
+rng = random.Random(0)
+while True:  # random commands at 50 Hz, stamped on the sim clock as a policy's would be
+    rclpy.spin_once(node, timeout_sec=0.0)
+    now = node.get_clock().now().nanoseconds * 1e-9
+    pub.publish(conversions.command_msg(now, (rng.uniform(-5, 5), rng.uniform(-5, 5)), "map"))
+    time.sleep(0.02)
+"""
+
+
+def launch_beside(run_dir: Path, args: tuple[str, ...], node_name: str, namespace: str = "/",
+                  timeout_s: float = 150.0) -> tuple[int, str, str]:
+    """``launch_sim.sh`` with a process outside the plan, on the run's ROS domain, publishing
+    random ``/uav0/cmd_vel`` at 50 Hz as node ``namespace/node_name``: (status, stdout, stderr)."""
+    import subprocess
+    import sys
+
+    cmd = ["bash", str(ROOT / "scripts" / "launch_sim.sh"), "--run-dir", str(run_dir),
+           "--timeout", str(timeout_s - 20), *args]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    stray = None
+    try:
+        head = []
+        for line in proc.stdout:
+            head.append(line)
+            found = re.search(r"export (.*)$", line)
+            if found:
+                env = dict(os.environ)
+                env.update(kv.split("=", 1) for kv in found.group(1).split())
+                env = {k: v.strip("'") for k, v in env.items()}
+                stray = subprocess.Popen([sys.executable, "-c", STRAY_PUBLISHER, node_name, namespace],
+                                         env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+                break
+        out, err = proc.communicate(timeout=timeout_s)
+        return proc.returncode, "".join(head) + out, err
+    finally:
+        for p in (stray, proc):
+            if p is not None and p.poll() is None:
+                p.kill()
+                p.wait()
+
+
+def outcome_rows(stdout: str) -> list[str]:
+    return [line for line in stdout.splitlines() if re.match(r"^uav\d+ ", line)]
+
+
+def test_a_stray_cmd_vel_publisher_changes_nothing_and_is_refused(lockstep_run, tmp_path):
+    seed = easy_seed("orca")
+    clean = lockstep_run("orca", seed, SINGLE)
+    args = ("--uavs", str(AGENTS), "--scenario", SCENARIO, "--policy", "orca", "--seed", str(seed),
+            "--case", "random", "--lockstep", *SINGLE)
+    rc, out, err = launch_beside(tmp_path, args, "teleop")
+    assert rc == 0, (out, err)
+    assert outcome_rows(out) and outcome_rows(out) == outcome_rows(clean[0].stdout), (out, clean[0].stdout)
+    assert read_record(tmp_path / "record.json")["positions"] == clean[1]["positions"]
+    refused = re.search(r"^launch_sim: /uav0/cmd_vel: refused (\d+) from /teleop", err, re.M)
+    assert refused and int(refused.group(1)) > 10, err
+    sim_log = (tmp_path / "logs" / "sim_world_node.log").read_text()
+    assert "/uav0/cmd_vel: refused a command from /teleop: this UAV follows /uav0/policy_node only" in sim_log
+    assert sim_log.count("refused a command") <= 20  # throttled
+
+
+def test_a_second_publisher_claiming_to_be_the_policy_node_is_an_error(tmp_path):
+    args = ("--uavs", "2", "--scenario", SCENARIO, "--policy", "orca", "--seed", str(FIRST_SEED),
+            "--duration", "10", *SINGLE)
+    rc, out, err = launch_beside(tmp_path, args, "policy_node", "/uav0")
+    assert rc == 1, (out, err)
+    assert re.search(r"^launch_sim: error: sim_world_node: /uav0/cmd_vel: two publishers named "
+                     r"/uav0/policy_node command at once", err, re.M), err
+
+
 def test_executables_resolve_like_ros2_run():
     from ament_index_python.packages import get_package_prefix
 
@@ -274,6 +356,7 @@ def test_policy_node_survives_bad_messages_and_keeps_publishing(tmp_path):
     from nav_msgs.msg import Odometry
     from rclpy.executors import SingleThreadedExecutor
     from rosgraph_msgs.msg import Clock
+    from uav_interfaces.msg import SinrMeasurement
 
     from uav_msgs_py import conversions, qos
 
@@ -284,7 +367,9 @@ def test_policy_node_survives_bad_messages_and_keeps_publishing(tmp_path):
             "-p", "uavs:=2", "-p", "rate_hz:=3.0", "-p", "step_mode:=realtime", "-p", "case:=swap",
             "-p", "seed:=2000001", "-p", "expect_subscribers:=2", "-p", "cmd_timeout:=fast",
             # a long flight that outlasts the fuzzing, and a simulator that stays up after it
-            "-p", "disconnection_ends_flight:=false", "-p", "exit_when_done:=false"],
+            "-p", "disconnection_ends_flight:=false", "-p", "exit_when_done:=false",
+            # '': the simulator follows any publisher, so the fuzzer's bad commands reach its parser
+            "-p", "cmd_vel_commander:=''"],
             tmp_path / "sim.log")
         bad_params = ["-p", "use_sim_time:=true", "-p", "variant:=orca", "-p", "sync_timeout:=not-a-number",
                       "-p", "sensing_range_m:=-5.0", "-p", "online_sinr_learning:=maybe"]
@@ -314,7 +399,7 @@ def test_policy_node_survives_bad_messages_and_keeps_publishing(tmp_path):
             ("odom0", Odometry, "/uav0/odom", qos.SENSOR_PUB),
             ("odom1", Odometry, "/uav1/odom", qos.SENSOR_PUB),
             ("cmd0", TwistStamped, "/uav0/cmd_vel", qos.COMMAND),
-            ("sinr0", DiagnosticArray, "/uav0/sinr", qos.SENSOR_PUB),
+            ("sinr0", SinrMeasurement, "/uav0/sinr", qos.SENSOR_PUB),
             ("gbs", PoseArray, "/gbs", qos.LATCHED),
             ("goal0", PoseStamped, "/uav0/goal", qos.LATCHED),
             ("outcomes", DiagnosticArray, "/world/outcomes", qos.LATCHED)]}
@@ -352,7 +437,7 @@ def test_policy_node_survives_bad_messages_and_keeps_publishing(tmp_path):
                 bad_cmd.twist.linear.y = math.inf
             pubs["cmd0"].publish(bad_cmd)
             sinr = conversions.sinr_msg("uav0", sim_clock[0], 1.0, 0, (0, 0), -3, -2, 1, 0)
-            sinr.status[0].values[0].value = ["nan", "x", "inf", ""][rng.integers(4)]
+            sinr.sinr_db = [math.nan, math.inf, -math.inf, 1e300][rng.integers(4)]
             pubs["sinr0"].publish(sinr)
             bad_goal = conversions.goal_msg(0.0, (math.nan, 1.0), 50.0)
             pubs["goal0"].publish(bad_goal)

@@ -8,6 +8,7 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>uav_interfaces</exec_depend>
   <exec_depend>uav_msgs_py</exec_depend>
   <exec_depend>uav_cellular_model</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

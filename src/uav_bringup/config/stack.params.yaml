@@ -28,6 +28,7 @@
     child_frame: ''            # '' = <ns>/base_link; base_link as MAVROS sends it
     record: ''                 # write the run record (JSON) here
     exit_when_done: true
+    cmd_vel_commander: policy_node  # the node each UAV's cmd_vel is taken from, in its namespace; '' = any
 
 /cellular_node:
   ros__parameters:

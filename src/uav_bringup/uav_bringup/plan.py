@@ -274,7 +274,7 @@ def plan(config: LaunchConfig) -> list[NodeSpec]:
                                                           ("cmd_timeout", config.cmd_timeout))
                   if value is not None},
                "step_mode": "lockstep" if config.lockstep else "realtime",
-               "expect_subscribers": listeners}
+               "expect_subscribers": listeners, "cmd_vel_commander": topics.POLICY_NODE}
         if config.run_record:
             sim["record"] = config.run_record
         if config.loop:
@@ -326,7 +326,8 @@ def mavlink_backend(config: LaunchConfig, common: dict, files: tuple[str, ...]) 
     case = CaseGenerator(scenario).make(config.case, config.uavs, config.seed)
     tau = scenario.uav.velocity_time_constant_s
     response = ("--tau", f"{tau:g}") if tau > 0 else ()
-    referee = {**common, "uavs": config.uavs, "seed": config.seed, "case": config.case}
+    referee = {**common, "uavs": config.uavs, "seed": config.seed, "case": config.case,
+               "cmd_vel_commander": topics.POLICY_NODE}
     if config.run_record:
         referee["record"] = config.run_record
     referee.update(config.sim_params)
@@ -350,6 +351,6 @@ def mavlink_backend(config: LaunchConfig, common: dict, files: tuple[str, ...]) 
         specs.append(NodeSpec(
             f"bridge_uav{i}", "uav_mavlink_bridge", "mavlink_bridge", namespace=topics.uav_ns(i),
             parameters={**common, "use_sim_time": True, "connection_url": url, "target_system": i + 1,
-                        "origin": origin, "arm_and_takeoff": True},
+                        "origin": origin, "arm_and_takeoff": True, "cmd_vel_commander": topics.POLICY_NODE},
             params_files=files))
     return specs

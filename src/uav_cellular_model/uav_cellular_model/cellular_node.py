@@ -18,13 +18,13 @@ import sys
 
 import numpy as np
 from builtin_interfaces.msg import Duration
-from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from visualization_msgs.msg import Marker, MarkerArray
 
+from uav_interfaces.msg import SinrMeasurement
 from uav_msgs_py import conversions, frames, params, qos, topics
 from uav_msgs_py.node_main import (clock_now_s, declare_executor, declare_scan_backoff,
                                    declare_stamp_window, run_nodes, uav_odometry_topics)
@@ -125,7 +125,7 @@ class CellularNode(Node):
             return
         found = {j: topic for j, topic in uav_odometry_topics(self).items() if j not in self.sinr_pub}
         for j, topic in found.items():
-            self.sinr_pub[j] = self.create_publisher(DiagnosticArray, topics.uav_topic(j, topics.SINR),
+            self.sinr_pub[j] = self.create_publisher(SinrMeasurement, topics.uav_topic(j, topics.SINR),
                                                      qos.SENSOR_PUB)
             self.origins.watch(j)
             self.create_subscription(Odometry, topic, lambda msg, j=j: self.on_odom(j, msg),

@@ -16,7 +16,7 @@ import yaml
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag2 import ReaderError
 
-from uav_flight_data.transforms import STORE
+from uav_flight_data.typestore import STORE
 from uav_msgs_py import conversions, frames, topics
 from uav_msgs_py.validation import BadMessage
 
@@ -86,6 +86,21 @@ class Flight:
     bad_messages: int          # messages the decoders refused
 
 
+def sinr_reading(msg) -> tuple[conversions.SinrReading, float]:
+    """A ``/<ns>/sinr`` message's reading and threshold T_s (dB): a ``uav_interfaces/SinrMeasurement``,
+    or the ``diagnostic_msgs/DiagnosticArray`` that bags recorded before it carried (string
+    key/values ``sinr_db``, ``serving_gbs``, ``threshold_db``)."""
+    if hasattr(msg, "sinr_db"):
+        return conversions.sinr_from_msg(msg), float(msg.threshold_db)
+    try:
+        values = {kv.key: kv.value for kv in msg.status[0].values}
+        reading = conversions.SinrReading(conversions.from_stamp(msg.header.stamp), float(values["sinr_db"]),
+                                          int(values["serving_gbs"]))
+        return reading, float(values["threshold_db"])
+    except (IndexError, KeyError, ValueError) as exc:
+        raise BadMessage(f"sinr: missing or malformed value ({exc})") from None
+
+
 def read_flight(path: str | Path) -> Flight:
     """Everything ``uav-analyze`` needs from the bag at ``path`` (raises BagError)."""
     path = Path(path)
@@ -127,9 +142,7 @@ def _decode(path: Path, bag: AnyReader) -> Flight:
                     s = conversions.odometry_to_state(msg, topics.uav_ns(uav), origins)
                     odom.setdefault(uav, Series()).add(s.stamp_s, *s.position, s.yaw, *s.velocity)
                 elif uav is not None and name == topics.SINR:
-                    r = conversions.sinr_from_msg(msg)
-                    values = {kv.key: kv.value for kv in msg.status[0].values}
-                    thresholds[uav] = float(values["threshold_db"])
+                    r, thresholds[uav] = sinr_reading(msg)
                     sinr.setdefault(uav, Series()).add(r.stamp_s, r.sinr_db, r.serving)
                 elif uav is not None and name == topics.GOAL:
                     goals[uav] = conversions.goal_from_msg(msg)

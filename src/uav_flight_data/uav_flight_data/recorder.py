@@ -1,7 +1,7 @@
 """The recorder's core (no rclpy): which topics go into the bag, and the rosbag2 writer behind it.
 
 Writes a rosbag2 bag, metadata version 9, MCAP storage, through ``rosbags``: message types from
-the Jazzy typestore, each topic's offered QoS in its metadata, the serialized (CDR) messages as
+the typestore (Jazzy's and uav_interfaces'), each topic's offered QoS in its metadata, the serialized (CDR) messages as
 received, and ``/tf`` + ``/tf_static`` built from the odometry (``transforms.TfBuilder``).
 ``flush`` closes the pending MCAP chunk and hands it to the OS, so a crash loses at most what
 arrived since the last flush (docs/recording.md: recovering such a bag).
@@ -16,7 +16,8 @@ from rosbags.interfaces import (Connection, Qos, QosDurability, QosHistory, QosL
                                 QosTime)
 from rosbags.rosbag2 import StoragePlugin, Writer
 
-from uav_flight_data.transforms import ODOMETRY_TYPE, ORIGIN_TYPE, STORE, TF, TF_STATIC, TF_TYPE, TfBuilder
+from uav_flight_data.transforms import ODOMETRY_TYPE, ORIGIN_TYPE, TF, TF_STATIC, TF_TYPE, TfBuilder
+from uav_flight_data.typestore import STORE
 from uav_msgs_py import topics
 
 BAG_VERSION = 9
@@ -34,7 +35,7 @@ class RecorderError(Exception):
 
 
 def known_type(types: list[str]) -> str | None:
-    """The first of a topic's types that the Jazzy typestore defines (None: none can be recorded)."""
+    """The first of a topic's types that the typestore defines (None: none can be recorded)."""
     return next((t for t in types if t in STORE.types), None)
 
 

@@ -105,7 +105,7 @@ class FlightRecorder(Node):
             cls = message_class(msgtype) if msgtype else None
             if cls is None:
                 self.refused.add(topic)
-                why = "does not import" if msgtype else "not in the Jazzy typestore"
+                why = "does not import" if msgtype else "not in the typestore"
                 self.get_logger().warning(f"{topic}: not recorded: type {', '.join(types)} {why}")
                 continue
             offered = [bag_qos(i.qos_profile) for i in infos if i.topic_type == msgtype]

@@ -19,7 +19,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.rosbag2.storage_mcap import McapReader
 
 from uav_flight_data.recorder import BAG_VERSION
-from uav_flight_data.transforms import STORE
+from uav_flight_data.typestore import STORE
 
 MAGIC = b"\x89MCAP0\r\n"
 DATA_END, FOOTER = 0x0F, 0x02
@@ -34,7 +34,7 @@ class Recovered:
     messages: int
     topics: int
     dropped_bytes: int          # the incomplete tail that was cut off
-    skipped_topics: list[str]   # of types the Jazzy typestore does not define (not rewritten)
+    skipped_topics: list[str]   # of types the typestore does not define (not rewritten)
 
 
 def complete_prefix(path: Path) -> int:

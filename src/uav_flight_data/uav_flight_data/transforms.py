@@ -3,14 +3,13 @@
 Per UAV ``<ns>``: the static ``map`` -> ``<ns>/odom`` (the origin announced on the latched
 ``/<ns>/odom_origin``; identity while none is known and the odometry is posed in ``map``) and,
 from every odometry message, ``<ns>/odom`` -> ``<ns>/base_link`` (the pose relative to that
-origin). ``tf2_msgs`` need not import: the messages come from the rosbags Jazzy typestore.
+origin). ``tf2_msgs`` need not import: the messages come from the rosbags typestore.
 """
 
 from __future__ import annotations
 
-from rosbags.typesys import Stores, get_typestore
-
 from uav_msgs_py import frames, topics
+from uav_flight_data.typestore import STORE
 
 TF = "/tf"
 TF_STATIC = "/tf_static"
@@ -18,7 +17,6 @@ TF_TYPE = "tf2_msgs/msg/TFMessage"
 ODOMETRY_TYPE = "nav_msgs/msg/Odometry"
 ORIGIN_TYPE = "geometry_msgs/msg/TransformStamped"
 
-STORE = get_typestore(Stores.ROS2_JAZZY)
 _T = STORE.types
 
 

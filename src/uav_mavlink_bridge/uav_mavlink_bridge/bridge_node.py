@@ -19,7 +19,7 @@ import re
 import sys
 import time
 
-from geometry_msgs.msg import TransformStamped, TwistStamped
+from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import Odometry
 from pymavlink.dialects.v20 import common as mavlink
 from rclpy.clock import Clock, ClockType
@@ -28,6 +28,7 @@ from rclpy.node import Node
 from uav_mavlink_bridge import link, modes, safety, sequence, setpoints
 from uav_mavlink_bridge.bridge_core import MIN_TAKEOFF_HEIGHT_M, BridgeConfig, BridgeCore, OdomSample
 from uav_msgs_py import conversions, frames, params, qos, topics
+from uav_msgs_py.command_inputs import CommandInput, declare_commander
 from uav_msgs_py.node_main import declare_executor, declare_stamp_window, run_nodes
 from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
@@ -107,6 +108,7 @@ class MavlinkBridgeNode(Node):
                                           "the scenario's Δt: one policy decision per step; 0: every "
                                           "LOCAL_POSITION_NED, stamped on arrival)", params.non_negative)
         self.max_future, self.max_age = declare_stamp_window(self, "cmd_vel")
+        commander = declare_commander(self)
 
         if self.autopilot not in modes.AUTOPILOTS:
             raise SystemExit(f"{PROG}: error: parameter autopilot: {self.autopilot!r} unknown (px4 or ardupilot)")
@@ -133,7 +135,8 @@ class MavlinkBridgeNode(Node):
         self.odom_pub = self.create_publisher(Odometry, topics.ODOM, qos.SENSOR_PUB)
         origin_pub = self.create_publisher(TransformStamped, topics.ODOM_ORIGIN, qos.LATCHED)
         origin_pub.publish(conversions.odom_origin_msg(self.ns, self.now_s(), self.origin))
-        self.create_subscription(TwistStamped, topics.CMD_VEL, self.on_command, qos.COMMAND)
+        self.command = CommandInput(self, topics.CMD_VEL, self.ns, commander, self.on_command, self.throttle,
+                                    "cmd_vel")
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(1.0 / rate, self.on_tick, clock=wall)
         self.create_timer(1.0, lambda: link.send_heartbeat(self.conn), clock=wall)
@@ -151,7 +154,7 @@ class MavlinkBridgeNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     # --- ROS inputs --------------------------------------------------------------------------
-    def on_command(self, msg: TwistStamped) -> None:
+    def on_command(self, msg: bytes) -> None:
         try:
             stamp, velocity = conversions.command_to_world(msg, self.ns, self.core.yaw_enu)
             check_stamp(stamp, self.now_s(), self.max_future, self.max_age, "cmd_vel")
@@ -216,6 +219,7 @@ class MavlinkBridgeNode(Node):
 
     # --- the loop ----------------------------------------------------------------------------
     def on_tick(self) -> None:
+        self.command.poll()
         now = time.monotonic()
         for msg in link.drain(self.conn):
             self.on_mavlink(now, msg)

@@ -265,3 +265,50 @@ def diagnostic_array_bytes(fields: DiagnosticArrayFields) -> bytes:
             _put_string(out, key)
             _put_string(out, value)
     return bytes(out)
+
+
+class SinrMeasurementFields(NamedTuple):
+    """A ``uav_interfaces/SinrMeasurement``, every field."""
+
+    sec: int
+    nanosec: int
+    frame_id: str
+    sinr_db: float
+    threshold_db: float
+    serving_gbs_x: float
+    serving_gbs_y: float
+    serving_gbs: int
+    draws: int
+    step: int
+    level: int
+    source: int
+
+
+_SINR_DOUBLES = {order: struct.Struct(order + "4d") for order in "<>"}
+_SINR_TAIL = {order: struct.Struct(order + "iIIBB") for order in "<>"}  # int32, 2 uint32, 2 uint8
+
+
+def sinr_measurement_fields(data: bytes) -> SinrMeasurementFields:
+    """Every field of a serialized ``uav_interfaces/SinrMeasurement``."""
+    layout = _start(data, 12)
+    order = "<" if data[1] & 1 else ">"
+    sec, nanosec, frame_id, at = _header(data, layout)
+    at = _doubles_at(data, at, layout, 4)
+    doubles = _SINR_DOUBLES[order].unpack_from(data, _HEADER + at)
+    at += 32  # the int32 after four doubles is 4-aligned
+    if _HEADER + at + _SINR_TAIL[order].size > len(data):
+        raise Malformed(f"{len(data)} bytes: the message ends early")
+    serving, draws, step, level, source = _SINR_TAIL[order].unpack_from(data, _HEADER + at)
+    return SinrMeasurementFields(sec, nanosec, frame_id, *doubles, serving, draws, step, level, source)
+
+
+def sinr_measurement_bytes(fields: SinrMeasurementFields) -> bytes:
+    """``fields`` serialized as a ``uav_interfaces/SinrMeasurement`` (plain little-endian CDR,
+    what rclpy serializes, padding zeroed)."""
+    out = bytearray()
+    _put_header(out, fields.sec, fields.nanosec, fields.frame_id)
+    out += b"\0" * (-(len(out) - _HEADER) % 8)
+    out += _SINR_DOUBLES["<"].pack(fields.sinr_db, fields.threshold_db, fields.serving_gbs_x,
+                                   fields.serving_gbs_y)
+    out += _SINR_TAIL["<"].pack(fields.serving_gbs, fields.draws, fields.step, fields.level, fields.source)
+    return bytes(out)

@@ -14,7 +14,7 @@ Encodings (also in docs/interfaces.md, so a bag is readable without this project
 - ``/<ns>/cmd_vel`` ``geometry_msgs/TwistStamped``: ``linear.x/y`` in the frame named by
   ``header.frame_id``: ``map`` = world ENU, ``<ns>/base_link`` = body FLU. ``linear.z`` and
   ``angular`` are ignored (fixed altitude; the heading follows the velocity).
-- ``/<ns>/sinr`` ``diagnostic_msgs/DiagnosticArray`` with one status (see ``sinr_msg``).
+- ``/<ns>/sinr`` ``uav_interfaces/SinrMeasurement`` (see ``sinr_fields``).
 - ``/world/outcomes`` ``diagnostic_msgs/DiagnosticArray``, one status per UAV (``outcomes_msg``).
 - ``/gbs`` ``geometry_msgs/PoseArray`` in ``map``: the active GBSs at mast height, in the order the
   SINR message's ``serving_gbs`` index counts.
@@ -33,6 +33,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Pose, PoseArray, PoseStamped, TransformStamped, TwistStamped
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rosgraph_msgs.msg import Clock
+from uav_interfaces.msg import SinrMeasurement
 
 from uav_msgs_py import cdr, frames
 from uav_msgs_py.outcomes import OUTCOME_NAMES
@@ -366,34 +367,57 @@ class SinrReading:
 
 
 def sinr_fields(namespace: str, t_s: float, sinr_db: float, serving: int, serving_xy, threshold_db: float,
-                marginal_db: float, draws: int, step: int) -> cdr.DiagnosticArrayFields:
-    """One UAV's measured SINR as a DiagnosticArray with a single DiagnosticStatus.
+                marginal_db: float, draws: int, step: int,
+                source: int = SinrMeasurement.SOURCE_MEASURED) -> cdr.SinrMeasurementFields:
+    """One UAV's SINR as a ``uav_interfaces/SinrMeasurement``.
 
     ``header.stamp`` is the measurement time (the odometry stamp it was measured at),
-    ``header.frame_id`` the UAV's ``base_link``. Status: ``name`` ``<ns>/sinr``, ``hardware_id``
-    ``<ns>``, ``level`` OK (SINR >= marginal_db), WARN (threshold_db <= SINR < marginal_db) or
-    ERROR (SINR < threshold_db: disconnected); values (strings, floats in Python ``repr`` so they
-    parse back exactly): ``sinr_db`` (mean of the N_m faded draws, dB), ``serving_gbs`` (index into
-    ``/gbs`` poses), ``serving_gbs_x``, ``serving_gbs_y`` (m, map), ``threshold_db``, ``draws``,
-    ``step``.
+    ``header.frame_id`` the UAV's ``base_link``; ``level`` OK (SINR >= marginal_db), MARGINAL
+    (threshold_db <= SINR < marginal_db) or DISCONNECTED (SINR < threshold_db); ``sinr_db`` the
+    mean of the N_m faded draws (dB), ``serving_gbs`` its index into ``/gbs``, at
+    ``serving_gbs_x/y`` (m, map).
     """
     ns = namespace.strip("/")
-    level = (DiagnosticStatus.ERROR if sinr_db < threshold_db
-             else DiagnosticStatus.WARN if sinr_db < marginal_db else DiagnosticStatus.OK)
-    values = (("sinr_db", repr(float(sinr_db))), ("serving_gbs", str(int(serving))),
-              ("serving_gbs_x", repr(float(serving_xy[0]))), ("serving_gbs_y", repr(float(serving_xy[1]))),
-              ("threshold_db", repr(float(threshold_db))), ("draws", str(int(draws))),
-              ("step", str(int(step))))
+    level = (SinrMeasurement.LEVEL_DISCONNECTED if sinr_db < threshold_db
+             else SinrMeasurement.LEVEL_MARGINAL if sinr_db < marginal_db else SinrMeasurement.LEVEL_OK)
     stamp = to_stamp(t_s)
-    status = cdr.StatusFields(level[0], f"{ns}/sinr", f"SINR {sinr_db:.2f} dB, serving GBS {int(serving)}",
-                              ns, values)
-    return cdr.DiagnosticArrayFields(stamp.sec, stamp.nanosec, frames.base_link(ns), (status,))
+    return cdr.SinrMeasurementFields(stamp.sec, stamp.nanosec, frames.base_link(ns), float(sinr_db),
+                                     float(threshold_db), float(serving_xy[0]), float(serving_xy[1]),
+                                     int(serving), int(draws), int(step), level, int(source))
 
 
-def sinr_msg(*args, **kwargs) -> DiagnosticArray:
-    """The DiagnosticArray message of ``sinr_fields(*args, **kwargs)``."""
-    return diagnostic_array_msg(sinr_fields(*args, **kwargs))
+def sinr_msg(*args, **kwargs) -> SinrMeasurement:
+    """The SinrMeasurement message of ``sinr_fields(*args, **kwargs)``."""
+    f = sinr_fields(*args, **kwargs)
+    msg = SinrMeasurement(sinr_db=f.sinr_db, threshold_db=f.threshold_db, serving_gbs_x=f.serving_gbs_x,
+                          serving_gbs_y=f.serving_gbs_y, serving_gbs=f.serving_gbs, draws=f.draws,
+                          step=f.step, level=f.level, source=f.source)
+    msg.header.stamp = Time(sec=f.sec, nanosec=f.nanosec)
+    msg.header.frame_id = f.frame_id
+    return msg
 
+
+def sinr_bytes(*args, **kwargs) -> bytes:
+    """``sinr_msg(*args, **kwargs)`` serialized (CDR), built without the message object (the
+    cellular node publishes one per UAV each step)."""
+    return cdr.sinr_measurement_bytes(sinr_fields(*args, **kwargs))
+
+
+def sinr_from_msg(msg: SinrMeasurement | bytes) -> SinrReading:
+    """The reading of a SINR message (rclpy's or rosbags', or serialized bytes from a raw
+    subscription)."""
+    if isinstance(msg, (bytes, bytearray, memoryview)):
+        msg = _raw_fields(bytes(msg), cdr.sinr_measurement_fields, SinrMeasurement)
+    if isinstance(msg, cdr.SinrMeasurementFields):
+        stamp_s = seconds(msg.sec, msg.nanosec)
+    else:
+        stamp_s = from_stamp(msg.header.stamp)
+    sinr_db, serving = float(msg.sinr_db), int(msg.serving_gbs)
+    require_bounded("sinr", MAX_SINR_DB, sinr_db)
+    return SinrReading(stamp_s, sinr_db, serving)
+
+
+# --- diagnostics -------------------------------------------------------------------------------
 
 def diagnostic_array_msg(f: cdr.DiagnosticArrayFields) -> DiagnosticArray:
     """The DiagnosticArray message of ``f``."""
@@ -406,35 +430,6 @@ def diagnostic_array_msg(f: cdr.DiagnosticArrayFields) -> DiagnosticArray:
                   for s in f.status]
     return msg
 
-
-def sinr_bytes(*args, **kwargs) -> bytes:
-    """``sinr_msg(*args, **kwargs)`` serialized (CDR), built without the message object (the
-    cellular node publishes one per UAV each step)."""
-    return cdr.diagnostic_array_bytes(sinr_fields(*args, **kwargs))
-
-
-def sinr_from_msg(msg: DiagnosticArray | bytes) -> SinrReading:
-    """The reading of a SINR message (or its serialized bytes, from a raw subscription)."""
-    if isinstance(msg, (bytes, bytearray, memoryview)):
-        msg = _raw_fields(bytes(msg), cdr.diagnostic_array_fields, DiagnosticArray)
-    if isinstance(msg, cdr.DiagnosticArrayFields):
-        stamp_s, statuses = seconds(msg.sec, msg.nanosec), [dict(s.values) for s in msg.status]
-    else:
-        stamp_s = from_stamp(msg.header.stamp)
-        statuses = [{kv.key: kv.value for kv in s.values} for s in msg.status]
-    if len(statuses) != 1:
-        raise BadMessage(f"sinr: expected one status, got {len(statuses)}")
-    values = statuses[0]
-    try:
-        sinr_db = float(values["sinr_db"])
-        serving = int(values["serving_gbs"])
-    except (KeyError, ValueError) as exc:
-        raise BadMessage(f"sinr: missing or malformed value ({exc})") from None
-    require_bounded("sinr", MAX_SINR_DB, sinr_db)
-    return SinrReading(stamp_s, sinr_db, serving)
-
-
-# --- diagnostics -------------------------------------------------------------------------------
 
 def diagnostics_fields(t_s: float, name: str, hardware_id: str, level: int, message: str,
                        values: dict[str, str]) -> cdr.DiagnosticArrayFields:

@@ -18,6 +18,9 @@ GOAL = "goal"
 SINR = "sinr"
 ODOM_ORIGIN = "odom_origin"  # latched: where <ns>/odom's origin is in map (odometry in <ns>/odom)
 
+POLICY_NODE = "policy_node"
+"""The node name of every UAV's policy: the one publisher of its ``cmd_vel`` the plan names."""
+
 # World-wide topics.
 CLOCK = "/clock"
 GBS = "/gbs"

@@ -35,6 +35,7 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
+from uav_interfaces.msg import SinrMeasurement
 from uav_msgs_py import conversions, frames, params, qos, topics
 from uav_msgs_py.node_main import (clock_now_s, process_age_s, declare_executor, declare_scan_backoff,
                                    declare_stamp_window, run_nodes, uav_odometry_topics)
@@ -105,7 +106,7 @@ class PolicyNode(Node):
         odometry and the outcomes table from one shared subscription per topic instead of its own;
         ``batcher`` (a container's ``DecisionBatch``): runs its ready decisions batched with the
         other hosted nodes'."""
-        super().__init__("policy_node", namespace=namespace, **kwargs)
+        super().__init__(topics.POLICY_NODE, namespace=namespace, **kwargs)
         self.ns = self.get_namespace().strip("/")
         own = topics.parse_uav_ns(self.ns)
         if own is None:
@@ -199,7 +200,7 @@ class PolicyNode(Node):
                                              qos.COMMAND)
         self.create_subscription(PoseStamped, topics.uav_topic(own, topics.GOAL), self.on_goal,
                                  qos.LATCHED)
-        self.create_subscription(DiagnosticArray, self.sinr_topic, self.on_sinr, qos.SENSOR_SUB, raw=True)
+        self.create_subscription(SinrMeasurement, self.sinr_topic, self.on_sinr, qos.SENSOR_SUB, raw=True)
         self.create_subscription(PoseArray, topics.GBS, self.on_gbs, qos.LATCHED)
         if input_hub is None:
             self.create_subscription(DiagnosticArray, topics.OUTCOMES, self.on_outcomes, qos.LATCHED)

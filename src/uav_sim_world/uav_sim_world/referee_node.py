@@ -29,8 +29,12 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
+from uav_interfaces.msg import SinrMeasurement
 from uav_msgs_py import conversions, params, qos, topics
+from uav_msgs_py.command_gate import commander_present, resolve_commander
+from uav_msgs_py.command_inputs import declare_commander
 from uav_msgs_py.node_main import declare_executor, declare_stamp_window, run_nodes
+from uav_msgs_py.sourced_subscription import publisher_names
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.outcomes import Outcome
 from uav_msgs_py.scenario import ScenarioError, load_scenario
@@ -88,8 +92,12 @@ class RefereeNode(Node):
             # raw: read from the serialized bytes (uav_msgs_py.cdr), without rclpy's message objects
             self.create_subscription(Odometry, topics.uav_topic(j, topics.ODOM),
                                      lambda msg, j=j: self.on_odom(j, msg), qos.SENSOR_SUB, raw=True)
-            self.create_subscription(DiagnosticArray, topics.uav_topic(j, topics.SINR),
+            self.create_subscription(SinrMeasurement, topics.uav_topic(j, topics.SINR),
                                      lambda msg, j=j: self.on_sinr(j, msg), qos.SENSOR_SUB, raw=True)
+        # the bridges follow each UAV's commander only: the flight waits for them to be up
+        commander = declare_commander(self)
+        self.commanders = [(topics.uav_topic(j, topics.CMD_VEL), resolve_commander(commander, ns) if commander else "")
+                           for j, ns in enumerate(self.ns)]
         self.ready_s: float | None = None   # when every UAV was first airborne with a policy
         self.window_s = self.scenario.timing.check_every * self.scenario.timing.step_s
         self.started_wall = time.monotonic()
@@ -113,7 +121,7 @@ class RefereeNode(Node):
         self.altitudes[j] = odom.altitude
         self.referee.add_odometry(j, odom.stamp_s, odom.position, odom.velocity)
 
-    def on_sinr(self, j: int, msg: DiagnosticArray | bytes) -> None:
+    def on_sinr(self, j: int, msg: bytes) -> None:
         try:
             reading = conversions.sinr_from_msg(msg)
             # one stamped ahead would hide every real measurement until the clock passed it
@@ -130,8 +138,8 @@ class RefereeNode(Node):
             return
         if self.referee.start_s is None:
             if self.ready_s is None:
-                commanded = all(self.count_publishers(topics.uav_topic(j, topics.CMD_VEL)) >= 1
-                                for j in range(len(self.ns)))
+                commanded = all(commander_present(publisher_names(self, topic).values(), who)
+                                for topic, who in self.commanders)
                 if commanded and np.all(np.abs(self.altitudes - self.altitude) <= self.tolerance):
                     self.ready_s = now
                     self.get_logger().info(f"every UAV airborne with its policy node up at t = {now:.2f} s")

@@ -33,13 +33,14 @@ import time
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseStamped, TransformStamped, TwistStamped
+from geometry_msgs.msg import PoseStamped, TransformStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from uav_msgs_py import conversions, params, qos, topics
+from uav_msgs_py.command_inputs import CommandInput, declare_commander
 from uav_msgs_py.node_main import declare_executor, run_nodes
 from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle
@@ -109,6 +110,7 @@ class SimWorldNode(Node):
         self.loop = params.declare(self, "loop", False,
                                    "when every UAV has finished, fly the next case (seed + 1) on the "
                                    "same clock, until stopped (a long run)")
+        commander = declare_commander(self)
         if self.expect_subscribers < 0:
             self.expect_subscribers = uavs
 
@@ -138,9 +140,10 @@ class SimWorldNode(Node):
                          for j in range(uavs)]
         self.clock_pub = self.create_publisher(ClockMsg, topics.CLOCK, qos.CLOCK_PUB)
         self.outcome_pub = self.create_publisher(DiagnosticArray, topics.OUTCOMES, qos.LATCHED)
-        for j, topic in enumerate(self.cmd_topics):
-            self.create_subscription(TwistStamped, topic, lambda msg, j=j: self.on_command(j, msg),
-                                     qos.COMMAND, raw=True)  # read by conversions' cdr path
+        # serialized commands (read by conversions' cdr path), from the plan's commander only
+        self.commands = [CommandInput(self, topic, self.ns[j], commander,
+                                      lambda data, j=j: self.on_command(j, data), self.throttle, f"cmd{j}")
+                         for j, topic in enumerate(self.cmd_topics)]
         # Statistics for scripts/bench_ros.py: wall time each step's odometry went out and when
         # each UAV's command for that step came back.
         self.sent_wall: dict[int, float] = {}
@@ -172,7 +175,7 @@ class SimWorldNode(Node):
 
     # --- startup -----------------------------------------------------------------------------
     def fleet_ready(self) -> bool:
-        return all(self.count_publishers(c) >= 1 for c in self.cmd_topics) and all(
+        return all(c.commander_present() for c in self.commands) and all(
             self.count_subscribers(o) >= self.expect_subscribers for o in self.odom_topics)
 
     def start(self) -> None:
@@ -214,6 +217,8 @@ class SimWorldNode(Node):
     def on_timer(self) -> None:
         if self.finished:
             return
+        for command in self.commands:
+            command.poll()
         now = time.monotonic()
         if self.started_wall is None:
             if self.fleet_ready():
@@ -332,6 +337,7 @@ class SimWorldNode(Node):
         record.update(step_mode=self.step_mode, rate_hz=self.rate_hz, wall_time_s=wall,
                       latency_s=self.latency_s, on_time_cycles=self.on_time.tolist(),
                       cycles=self.cycles.tolist(),
+                      command_refusals={c.topic: c.gate.refused for c in self.commands if c.gate.refused},
                       parameters={name: p.value for name, p in sorted(self._parameters.items())})
         if self.loop:
             record["episodes"] = self.episodes
