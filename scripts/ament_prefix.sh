@@ -75,6 +75,8 @@ index.mkdir(parents=True)
 count = 0
 for pkg_xml in sorted(root.glob('src/*/package.xml')):
     pkg_dir = pkg_xml.parent
+    if not (pkg_dir / 'setup.py').is_file():
+        continue  # an ament_cmake package (uav_interfaces): scripts/build_interfaces.sh installs it
     m = re.search(r'<name>\s*([^<\s]+)\s*</name>', pkg_xml.read_text())
     name = m.group(1) if m else pkg_dir.name
     (index / name).write_text('')

@@ -4,6 +4,7 @@ plus the stack's own ``uav_interfaces`` messages, registered from their installe
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
@@ -16,9 +17,13 @@ def own_definitions() -> dict[str, str]:
     """``uav_interfaces/msg/<Name>`` -> its ``.msg`` text, from the package's share directory."""
     try:
         share = Path(get_package_share_directory(OWN_PACKAGE))
-    except PackageNotFoundError:
-        raise RuntimeError(f"{OWN_PACKAGE} is not installed: run scripts/bootstrap.sh "
-                           "(or colcon build on a ROS install)") from None
+    except (PackageNotFoundError, OSError):
+        # no ament index on the path (a venv's console script run without scripts/env.sh):
+        # scripts/build_interfaces.sh installs into the interpreter's own prefix
+        share = Path(sys.prefix) / "share" / OWN_PACKAGE
+        if not share.is_dir():
+            raise RuntimeError(f"{OWN_PACKAGE} is not installed: run scripts/bootstrap.sh "
+                               "(or colcon build on a ROS install)") from None
     return {f"{OWN_PACKAGE}/msg/{path.stem}": path.read_text() for path in sorted((share / "msg").glob("*.msg"))}
 
 
