@@ -89,17 +89,22 @@ class CommandGate(Generic[Payload]):
 
     def present(self) -> bool:
         """Whether the graph shows a publisher named as the commander (any, when none is named)."""
-        names = self.lookup()
-        self._names.update({g: n for g, n in names.items() if UNKNOWN_MARK not in n})
+        names = self._learn()
         return commander_present(names.values(), self.commander)
 
     def _name(self, gid: bytes) -> str | None:
         name = self._names.get(gid)
         if name is None and self.clock() - self._looked_up >= self.lookup_period_s:
             self._looked_up = self.clock()
-            self._names.update({g: n for g, n in self.lookup().items() if UNKNOWN_MARK not in n})
+            self._learn()
             name = self._names.get(gid)
         return name
+
+    def _learn(self) -> dict[bytes, str]:
+        """Ask the graph; keep the names it knows. Returns everything it said."""
+        names = self.lookup()
+        self._names.update({g: n for g, n in names.items() if UNKNOWN_MARK not in n})
+        return names
 
     def _judge(self, gid: bytes, name: str, payload: Payload) -> Payload | None:
         if name != self.commander:

@@ -91,7 +91,6 @@ class SourcedSubscription(Waitable):
         if rcutils.rcutils_uint8_array_init(ctypes.byref(self._buffer), 256, ctypes.byref(allocator)):
             raise MemoryError(f"{self.topic}: cannot allocate a message buffer")
         self._info = _MessageInfo()
-        self._ready = False
         self._node = node
         node.add_waitable(self)
 
@@ -109,8 +108,7 @@ class SourcedSubscription(Waitable):
         wait_set.add_subscription(self.handle)
 
     def is_ready(self, wait_set) -> bool:
-        self._ready = self.handle.pointer in wait_set.get_ready_entities("subscription")
-        return self._ready
+        return self.handle.pointer in wait_set.get_ready_entities("subscription")
 
     def take_data(self) -> list[tuple[bytes, bytes]]:
         """Every message waiting now (a wake-up may stand for several)."""
