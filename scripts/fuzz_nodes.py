@@ -65,11 +65,10 @@ class Fuzzer:
     """Builds bad (or duplicated / reordered) messages per topic from the real ones it hears."""
 
     def __init__(self, node, seed: int):
-        from diagnostic_msgs.msg import DiagnosticArray
         from geometry_msgs.msg import PoseArray, PoseStamped, TransformStamped, TwistStamped
         from nav_msgs.msg import Odometry
         from rosgraph_msgs.msg import Clock
-        from uav_interfaces.msg import SinrMeasurement
+        from uav_interfaces.msg import FleetOutcomes, SinrMeasurement
 
         from uav_msgs_py import qos
 
@@ -78,7 +77,7 @@ class Fuzzer:
         self.now_s = 0.0
         self.history: dict[str, list] = defaultdict(list)  # real messages heard, newest last
         types = {"odom": Odometry, "cmd_vel": TwistStamped, "goal": PoseStamped,
-                 "sinr": SinrMeasurement, "gbs": PoseArray, "outcomes": DiagnosticArray,
+                 "sinr": SinrMeasurement, "gbs": PoseArray, "outcomes": FleetOutcomes,
                  "odom_origin": TransformStamped, "clock": Clock}
         profiles = {"odom": qos.SENSOR_PUB, "cmd_vel": qos.COMMAND, "goal": qos.LATCHED,
                     "sinr": qos.SENSOR_PUB, "gbs": qos.LATCHED, "outcomes": qos.LATCHED,
@@ -246,7 +245,7 @@ class Fuzzer:
         return self.apply(name, action), msg
 
     def make_outcomes(self, topic: str):
-        from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+        from uav_interfaces.msg import UavOutcome
 
         from uav_msgs_py import conversions
 
@@ -254,21 +253,23 @@ class Fuzzer:
         msg = conversions.outcomes_msg(max(self.now_s, 0.0), rows)
 
         def garble_name():
-            msg.status[self.rng.integers(2)].name = self.frame()
+            msg.uavs[self.rng.integers(2)].ns = self.frame()
 
         def garble_outcome():
-            s = msg.status[self.rng.integers(2)]
-            s.values = [KeyValue(key="outcome", value=["exploded", "", "Success", "flying "][self.rng.integers(4)])]
-            s.message = s.values[0].value
+            msg.uavs[self.rng.integers(2)].outcome = int(self.rng.choice([5, 7, 99, 255]))
 
         def garble_time():
-            msg.status[self.rng.integers(2)].values[1].value = ["x", "", "1e999x"][self.rng.integers(3)]
+            entry = msg.uavs[self.rng.integers(2)]
+            if self.rng.integers(2):
+                entry.end_time_s = float(self.rng.choice([math.inf, -math.inf]))
+            else:
+                entry.straight_time_s = float(self.rng.choice([math.inf, -math.inf, math.nan]))
 
-        kinds = {"no status": lambda: setattr(msg, "status", []), "garbled name": garble_name,
+        kinds = {"empty table": lambda: setattr(msg, "uavs", []), "garbled name": garble_name,
                  "unknown outcome": garble_outcome, "garbled time": garble_time,
                  "stale table": lambda: self.stamp(msg.header, max(self.now_s - 3.0, 0.0)) if self.now_s > 4
-                 else setattr(msg, "status", []),
-                 "mismatched": lambda: setattr(msg, "status", msg.status + [DiagnosticStatus(name="uav0")])}
+                 else setattr(msg, "uavs", []),
+                 "mismatched": lambda: setattr(msg, "uavs", list(msg.uavs) + [UavOutcome(ns="uav0")])}
         name, action = self.pick(kinds)
         return self.apply(name, action), msg
 

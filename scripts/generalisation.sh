@@ -3,7 +3,8 @@
 # trained on, out of the box, after `uav-adapt --scenario`, after `uav-adapt --bags` on 8
 # recorded 3-UAV lockstep flights (the radio rows), beside the privileged oracle.
 #
-#   bash scripts/generalisation.sh [--episodes N] [--city-episodes N]   (default 300 and 10)
+#   bash scripts/generalisation.sh [--episodes N] [--city-episodes N] [--workers N] [--ray-address ADDR]
+#       (default 300 and 10 episodes; --workers N flies each cell as N Ray tasks, docs/scaling.md)
 #
 # Deployments not in the repository are drawn here from the deployment family with test-range
 # seeds (`uav-scenario sample`), and one is imported from the example cell list; every cell is a
@@ -14,16 +15,23 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 EPISODES=300
 CITY_EPISODES=10
+WORKERS=1
+RAY_ADDR=""
 while [ $# -gt 0 ]; do
     case "$1" in
         --episodes) EPISODES="$2"; shift 2 ;;
         --city-episodes) CITY_EPISODES="$2"; shift 2 ;;
-        *) echo "usage: $0 [--episodes N] [--city-episodes N]" >&2; exit 2 ;;
+        --workers) WORKERS="$2"; shift 2 ;;
+        --ray-address) RAY_ADDR="$2"; shift 2 ;;
+        *) echo "usage: $0 [--episodes N] [--city-episodes N] [--workers N] [--ray-address ADDR]" >&2; exit 2 ;;
     esac
 done
 bash scripts/bootstrap.sh
 # shellcheck disable=SC1091
 source scripts/env.sh
+# shellcheck disable=SC1091
+source scripts/ray_cluster.sh
+ray_cluster_up "$WORKERS" "$RAY_ADDR"
 export MPLBACKEND=Agg
 OUT="$ROOT/out/results"
 GEN="$ROOT/out/generalisation"
@@ -44,7 +52,7 @@ evaluate() {  # evaluate ROW SCENARIO AGENTS EPISODES [uav-eval args...]
     local row="$1" scenario="$2" agents="$3" episodes="$4"; shift 4
     for policy in rltcw-sp oracle; do
         echo "== gen_${row}_${policy}: uav-eval --scenario $scenario --agents $agents --policy $policy"
-        uav-eval --scenario "$scenario" --agents "$agents" --episodes "$episodes" --seed "$SEED" \
+        uav-eval --workers "$WORKERS" --scenario "$scenario" --agents "$agents" --episodes "$episodes" --seed "$SEED" \
             --policy "$policy" --no-progress --json "$OUT/gen_${row}_${policy}.json" "$@"
     done
 }
@@ -53,7 +61,7 @@ adapt() {  # adapt ROW SCENARIO: uav-adapt --scenario, then the adapted model on
     local row="$1" scenario="$2"
     echo "== gen_${row}_adapt: uav-adapt --scenario $scenario"
     uav-adapt --scenario "$scenario" --out "$GEN/adapt_$row" --no-progress
-    uav-eval --scenario "$scenario" --agents 2 --episodes "$EPISODES" --seed "$SEED" --policy rltcw-sp \
+    uav-eval --workers "$WORKERS" --scenario "$scenario" --agents 2 --episodes "$EPISODES" --seed "$SEED" --policy rltcw-sp \
         --model "$GEN/adapt_$row/model.pt" --no-progress --json "$OUT/gen_${row}_adapt.json"
 }
 
@@ -69,7 +77,7 @@ from_bags() {  # from_bags ROW SCENARIO: 8 recorded 3-UAV lockstep flights, uav-
     done
     echo "== gen_${row}_bags: uav-adapt --bags (${#bags[@]} flights)"
     uav-adapt --bags "${bags[@]}" --out "$GEN/bags_adapt_$row"
-    uav-eval --scenario "$scenario" --agents 2 --episodes "$EPISODES" --seed "$SEED" --policy rltcw-sp \
+    uav-eval --workers "$WORKERS" --scenario "$scenario" --agents 2 --episodes "$EPISODES" --seed "$SEED" --policy rltcw-sp \
         --model "$GEN/bags_adapt_$row/model.pt" --no-progress --json "$OUT/gen_${row}_bags.json"
 }
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reproduce the paper's tables with the shipped models and regenerate docs/results.md.
 #
-#   bash scripts/reproduce_paper.sh [--episodes N] [--no-generalisation]
+#   bash scripts/reproduce_paper.sh [--episodes N] [--no-generalisation] [--workers N] [--ray-address ADDR]
 #       (default 500 test cases per cell; --no-generalisation keeps the gen_*.json cells that
 #       scripts/generalisation.sh wrote, so the two can run side by side on two cores)
 #
@@ -13,16 +13,23 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 EPISODES=500
 GENERALISATION=1
+WORKERS=1
+RAY_ADDR=""
 while [ $# -gt 0 ]; do
     case "$1" in
         --episodes) EPISODES="$2"; shift 2 ;;
         --no-generalisation) GENERALISATION=0; shift ;;
-        *) echo "usage: $0 [--episodes N] [--no-generalisation]" >&2; exit 2 ;;
+        --workers) WORKERS="$2"; shift 2 ;;
+        --ray-address) RAY_ADDR="$2"; shift 2 ;;
+        *) echo "usage: $0 [--episodes N] [--no-generalisation] [--workers N] [--ray-address ADDR]" >&2; exit 2 ;;
     esac
 done
 bash scripts/bootstrap.sh
 # shellcheck disable=SC1091
 source scripts/env.sh
+# shellcheck disable=SC1091
+source scripts/ray_cluster.sh
+ray_cluster_up "$WORKERS" "$RAY_ADDR"
 export MPLBACKEND=Agg
 OUT="$ROOT/out/results"
 IMG="$ROOT/docs/img"
@@ -32,11 +39,11 @@ SEED=2000000
 cell() {  # cell NAME uav-eval-args...
     local name="$1"; shift
     echo "== $name: uav-eval $*"
-    uav-eval --episodes "$EPISODES" --seed "$SEED" --no-progress --json "$OUT/$name.json" "$@"
+    uav-eval --workers "$WORKERS" --episodes "$EPISODES" --seed "$SEED" --no-progress --json "$OUT/$name.json" "$@"
 }
 
 # Deployments never trained on, and adaptation to them (issue 21).
-[ "$GENERALISATION" = 1 ] && bash scripts/generalisation.sh --episodes "$EPISODES"
+[ "$GENERALISATION" = 1 ] && bash scripts/generalisation.sh --episodes "$EPISODES" --workers "$WORKERS"
 
 # Table II: three variants x four environments, 2 UAVs, beside the straight-line-value baseline
 # (no learned value) and the privileged oracle (the world's ceiling).

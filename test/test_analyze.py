@@ -25,6 +25,7 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
 from uav_flight_data.typestore import STORE
 from uav_msgs_py import conversions, qos
+from uav_msgs_py.outcomes import Outcome
 from uav_msgs_py.scenario import load_scenario
 from uav_sim_world.run_record import read_record, record_metrics
 
@@ -76,7 +77,7 @@ def write_synthetic_bag(path: Path) -> None:
         goal = conversions.goal_msg(0.0, uav_xy(j, STEPS * DT), 50.0)
         put(f"/uav{j}/goal", "geometry_msgs/msg/PoseStamped", goal, 0, qos.LATCHED)
     flying = [conversions.OutcomeRow(j, "flying", math.nan, END[j][2]) for j in END]
-    put("/world/outcomes", "diagnostic_msgs/msg/DiagnosticArray", conversions.outcomes_msg(0.0, flying), 0,
+    put("/world/outcomes", "uav_interfaces/msg/FleetOutcomes", conversions.outcomes_msg(0.0, flying), 0,
         qos.LATCHED)
     last1 = int(END[1][1] / DT)
     for k in range(STEPS):
@@ -93,7 +94,7 @@ def write_synthetic_bag(path: Path) -> None:
             put(f"/uav{j}/sinr", "uav_interfaces/msg/SinrMeasurement",
                 conversions.sinr_msg(f"uav{j}", t, sinr, k % 2, (0.0, 30.0), THRESHOLD_DB, -2.0, 5, k), t)
     final = [conversions.OutcomeRow(j, *END[j]) for j in END]
-    put("/world/outcomes", "diagnostic_msgs/msg/DiagnosticArray", conversions.outcomes_msg(STEPS * DT, final),
+    put("/world/outcomes", "uav_interfaces/msg/FleetOutcomes", conversions.outcomes_msg(STEPS * DT, final),
         STEPS * DT, qos.LATCHED)
     writer.close()
 
@@ -182,6 +183,23 @@ def test_sinr_reads_from_the_typed_message_and_from_bags_recorded_before_it():
         assert (reading.stamp_s, reading.sinr_db, reading.serving, threshold) == (2.5, -1.75, 4, THRESHOLD_DB)
 
 
+def test_outcomes_read_from_the_typed_table_and_from_bags_recorded_before_it():
+    """Bags recorded before uav_interfaces carried /world/outcomes as a DiagnosticArray of strings."""
+    from uav_flight_data.flight import outcome_table
+    from uav_msgs_py import cdr
+
+    rows = [conversions.OutcomeRow(0, "success", 12.5, 10.0), conversions.OutcomeRow(1, "flying", math.nan, 9.0)]
+    typed = conversions.outcomes_msg(13.0, rows)
+    legacy = conversions.diagnostic_array_msg(cdr.DiagnosticArrayFields(13, 0, "map", tuple(
+        cdr.StatusFields(0, f"uav{r.uav}", r.outcome, f"uav{r.uav}",
+                         (("outcome", r.outcome), ("end_time_s", repr(r.end_time_s)),
+                          ("straight_time_s", repr(r.straight_time_s)))) for r in rows)))
+    for msg in (typed, legacy):
+        table = outcome_table(msg)
+        assert [table[0].outcome, table[1].outcome] == ["success", "flying"]
+        assert table[0].end_time_s == 12.5 and math.isnan(table[1].end_time_s) and table[1].straight_time_s == 9.0
+
+
 def test_figures_and_csv_are_written(synthetic):
     import matplotlib.image
 
@@ -252,6 +270,13 @@ def test_a_recorded_lockstep_run_gives_the_launchers_outcomes_and_rates(tmp_path
                    make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(topics=["/uav0/sinr"])]
     assert decoded and all(name == "uav_interfaces/msg/SinrMeasurement" and isinstance(v, float)
                            for name, v in decoded)
+    with open(mcap, "rb") as f:
+        tables = [(schema.name, m.uavs) for schema, _, _, m in
+                  make_reader(f, decoder_factories=[DecoderFactory()]).iter_decoded_messages(topics=["/world/outcomes"])]
+    assert tables and all(name == "uav_interfaces/msg/FleetOutcomes" for name, _ in tables)
+    assert [(u.ns, u.outcome) for u in tables[-1][1]] == [(f"uav{j}", Outcome[record_outcome.upper()])
+                                                          for j, record_outcome in
+                                                          enumerate(read_record(tmp_path / "run" / "record.json")["outcomes"])]
     # from step 0 on: every odometry stamp has the command answering it in the bag (lockstep: the
     # simulator waited for each one); SINR only where the cellular node measured (under load it
     # drops odometry older than its max_age, and lockstep policies do not wait for SINR)

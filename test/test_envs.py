@@ -60,3 +60,46 @@ def test_cases_come_from_the_split_asked_for():
     assert 2_000_000 <= infos["uav0"]["case_seed"] < 3_000_000
     with pytest.raises(ValueError, match="split"):
         parallel_env(split="holdout")
+
+
+def test_an_sb3_agent_trained_on_the_env_flies_as_a_uav_eval_policy(tmp_path):
+    from stable_baselines3 import PPO
+
+    from uav_msgs_py.scenario import load_scenario
+    from uav_nav_policy.registry import make_policy
+    from uav_sim_world.cases import CaseGenerator
+    from uav_harness import harness_policies  # noqa: F401  (sb3-*)
+    from uav_harness.envs.encoding import Encoding
+    from uav_harness.evaluate import run_policy
+
+    env = gymnasium.make(ENV_ID, scenario="paper", others="straight")
+    agent = PPO("MlpPolicy", env, n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    agent.learn(64)
+    agent.save(tmp_path / "ppo.zip")
+    policy = make_policy("sb3-ppo", model=str(tmp_path / "ppo.zip"), agents=2)
+    scenario = load_scenario("paper")
+    cases = CaseGenerator(scenario).make_many("random", 2, 2_000_000, 3)
+    result = run_policy(scenario, policy, cases, record=1)
+    assert result.outcome.shape == (3, 2) and len(result.trajectories) == 1
+    # Each UAV's command is what the agent does with that UAV's own environment observation.
+    from uav_sim_world.world import BatchedWorld
+
+    world = BatchedWorld(scenario, cases)
+    obs = world.observe()
+    policy.reset(scenario, *world.shape)
+    commands = policy.act(obs)
+    encoding = Encoding(scenario)
+    for row in range(3):
+        for uav in range(2):
+            action, _ = agent.predict(encoding.observe(obs, row, uav), deterministic=True)
+            assert np.allclose(commands[row, uav], encoding.command(action, obs, row, uav))
+
+
+def test_the_sb3_policy_needs_its_model_file():
+    from uav_nav_policy.registry import make_policy
+    from uav_harness import harness_policies  # noqa: F401
+
+    with pytest.raises(ValueError, match="--model"):
+        make_policy("sb3-ppo", agents=2)
+    with pytest.raises(FileNotFoundError, match="no stable-baselines3 model"):
+        make_policy("sb3-ppo", model="/nonexistent/ppo.zip", agents=2)

@@ -38,16 +38,15 @@ PUBLISHER = r'''
 """Test publisher: a latched topic first, then STEPS steps of /clock, odometry and SINR per UAV."""
 import json, sys, time
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
-from uav_interfaces.msg import SinrMeasurement
+from uav_interfaces.msg import FleetOutcomes, SinrMeasurement
 from uav_msgs_py import conversions, qos
 
 steps, uavs, rate_hz = int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3])
 rclpy.init()
 node = rclpy.create_node("test_publisher")
-latched = node.create_publisher(DiagnosticArray, "/world/outcomes", qos.LATCHED)
+latched = node.create_publisher(FleetOutcomes, "/world/outcomes", qos.LATCHED)
 rows = [conversions.OutcomeRow(j, "flying", float("nan"), 10.0 + j) for j in range(uavs)]
 latched.publish(conversions.outcomes_msg(0.0, rows))
 clock = node.create_publisher(Clock, "/clock", qos.CLOCK_PUB)
@@ -148,7 +147,7 @@ def test_recorder_core_writes_a_version_9_mcap_bag(tmp_path):
     bag = tmp_path / "bag"
     rec = Recorder(bag, custom_data={"policy": "orca"})
     rec.add_topic("/uav0/odom", "nav_msgs/msg/Odometry", [bag_qos(qos.SENSOR_PUB)])
-    rec.add_topic("/world/outcomes", "diagnostic_msgs/msg/DiagnosticArray", [bag_qos(qos.LATCHED)])
+    rec.add_topic("/world/outcomes", "uav_interfaces/msg/FleetOutcomes", [bag_qos(qos.LATCHED)])
     sent = 25
     for k in range(sent):
         rec.write("/uav0/odom", _odom("uav0", 0.5 * k, k), 1000 + k)

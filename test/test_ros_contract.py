@@ -11,7 +11,6 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy  # noqa: E402
 
 from uav_msgs_py import conversions, frames, qos, topics  # noqa: E402
@@ -164,6 +163,10 @@ def test_sinr_encoding_is_typed_and_exact():
 
 
 def test_outcomes_round_trip():
+    from uav_interfaces.msg import UavOutcome
+
+    from uav_msgs_py.outcomes import Outcome
+
     rows = [conversions.OutcomeRow(0, "success", 12.25, 11.0),
             conversions.OutcomeRow(1, "flying", math.nan, 9.0),
             conversions.OutcomeRow(2, "collision", 3.5, 20.0)]
@@ -171,12 +174,15 @@ def test_outcomes_round_trip():
     back = conversions.outcomes_from_msg(msg)
     assert [back[i].outcome for i in range(3)] == ["success", "flying", "collision"]
     assert back[0].end_time_s == 12.25 and math.isnan(back[1].end_time_s)
-    assert [s.level for s in msg.status] == [DiagnosticStatus.OK, DiagnosticStatus.OK,
-                                             DiagnosticStatus.ERROR]
-    msg.status[0].values[0].value = "exploded"
-    msg.status[0].message = "exploded"
-    with pytest.raises(BadMessage):
-        conversions.outcomes_from_msg(msg)
+    assert [u.outcome for u in msg.uavs] == [UavOutcome.SUCCESS, UavOutcome.FLYING, UavOutcome.COLLISION]
+    assert {o.name: o.value for o in Outcome} == {o.name: getattr(UavOutcome, o.name) for o in Outcome}
+    for garble in (lambda m: setattr(m.uavs[0], "outcome", 9), lambda m: setattr(m.uavs[1], "ns", "uav"),
+                   lambda m: setattr(m.uavs[2], "straight_time_s", math.inf),
+                   lambda m: m.uavs.append(UavOutcome(ns="uav0"))):
+        bad = conversions.outcomes_msg(5.0, rows)
+        garble(bad)
+        with pytest.raises(BadMessage):
+            conversions.outcomes_from_msg(bad)
 
 
 def test_gbs_goal_and_grid_messages():

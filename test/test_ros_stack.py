@@ -351,12 +351,11 @@ def _bad_odometry(rng, now_s):
 
 def test_policy_node_survives_bad_messages_and_keeps_publishing(tmp_path):
     import rclpy
-    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from geometry_msgs.msg import PoseArray, PoseStamped, TwistStamped
     from nav_msgs.msg import Odometry
     from rclpy.executors import SingleThreadedExecutor
     from rosgraph_msgs.msg import Clock
-    from uav_interfaces.msg import SinrMeasurement
+    from uav_interfaces.msg import FleetOutcomes, SinrMeasurement, UavOutcome
 
     from uav_msgs_py import conversions, qos
 
@@ -402,7 +401,7 @@ def test_policy_node_survives_bad_messages_and_keeps_publishing(tmp_path):
             ("sinr0", SinrMeasurement, "/uav0/sinr", qos.SENSOR_PUB),
             ("gbs", PoseArray, "/gbs", qos.LATCHED),
             ("goal0", PoseStamped, "/uav0/goal", qos.LATCHED),
-            ("outcomes", DiagnosticArray, "/world/outcomes", qos.LATCHED)]}
+            ("outcomes", FleetOutcomes, "/world/outcomes", qos.LATCHED)]}
         rng = np.random.default_rng(0)
         bad_odom = _bad_odometry(rng, lambda: sim_clock[0])
 
@@ -443,8 +442,7 @@ def test_policy_node_survives_bad_messages_and_keeps_publishing(tmp_path):
             pubs["goal0"].publish(bad_goal)
             bad_gbs = conversions.gbs_msg(0.0, np.array([[math.nan, 0.0]]), 32.0)
             pubs["gbs"].publish(bad_gbs)
-            garbage = DiagnosticArray(status=[DiagnosticStatus(name="uav0", message="exploded",
-                                                               values=[KeyValue(key="outcome", value="?")])])
+            garbage = FleetOutcomes(uavs=[UavOutcome(ns="uav0", outcome=200)])
             pubs["outcomes"].publish(garbage)
             sent += 7
             spin(0.01)

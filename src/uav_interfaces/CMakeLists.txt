@@ -25,6 +25,8 @@ endforeach()
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/SinrMeasurement.msg"
+  "msg/UavOutcome.msg"
+  "msg/FleetOutcomes.msg"
   DEPENDENCIES std_msgs
 )
 

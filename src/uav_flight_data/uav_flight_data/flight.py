@@ -18,6 +18,7 @@ from rosbags.rosbag2 import ReaderError
 
 from uav_flight_data.typestore import STORE
 from uav_msgs_py import conversions, frames, topics
+from uav_msgs_py.outcomes import OUTCOME_NAMES
 from uav_msgs_py.validation import BadMessage
 
 
@@ -101,6 +102,27 @@ def sinr_reading(msg) -> tuple[conversions.SinrReading, float]:
         raise BadMessage(f"sinr: missing or malformed value ({exc})") from None
 
 
+def outcome_table(msg) -> dict[int, conversions.OutcomeRow]:
+    """A ``/world/outcomes`` table: a ``uav_interfaces/FleetOutcomes``, or the
+    ``diagnostic_msgs/DiagnosticArray`` that bags recorded before it carried (one status per
+    UAV, ``name`` its namespace, string key/values ``outcome``, ``end_time_s``, ``straight_time_s``)."""
+    if hasattr(msg, "uavs"):
+        return conversions.outcomes_from_msg(msg)
+    rows = {}
+    for status in msg.status:
+        index = topics.parse_uav_ns(status.name)
+        values = {kv.key: kv.value for kv in status.values}
+        outcome = values.get("outcome", status.message)
+        if index is None or outcome not in OUTCOME_NAMES:
+            raise BadMessage(f"outcomes: malformed status {status.name!r}: {outcome!r}")
+        try:
+            rows[index] = conversions.OutcomeRow(index, outcome, float(values.get("end_time_s", "nan")),
+                                                 float(values.get("straight_time_s", "nan")))
+        except ValueError as exc:
+            raise BadMessage(f"outcomes: malformed time ({exc})") from None
+    return rows
+
+
 def read_flight(path: str | Path) -> Flight:
     """Everything ``uav-analyze`` needs from the bag at ``path`` (raises BagError)."""
     path = Path(path)
@@ -147,7 +169,7 @@ def _decode(path: Path, bag: AnyReader) -> Flight:
                 elif uav is not None and name == topics.GOAL:
                     goals[uav] = conversions.goal_from_msg(msg)
                 elif conn.topic == topics.OUTCOMES:
-                    table = conversions.outcomes_from_msg(msg)
+                    table = outcome_table(msg)
                     outcome_log.append((conversions.from_stamp(msg.header.stamp), table))
                 elif conn.topic == topics.GBS:
                     gbs = conversions.gbs_from_msg(msg)

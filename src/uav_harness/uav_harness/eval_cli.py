@@ -10,14 +10,13 @@ from pathlib import Path
 
 from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_nav_policy.networks import ModelFileError
-from uav_nav_policy.registry import make_policy, policy_names, register
+from uav_nav_policy.registry import make_policy, policy_names
 from uav_sim_world.cases import KINDS, SPLITS, CaseError, CaseGenerator
 from uav_harness.evaluate import EvalResult, run_policy
 from uav_harness.online_eval import BatchSinrLearning
-from uav_harness.oracle import OraclePolicy
+from uav_harness.ray_eval import PolicySpec, run_policy_on_ray
+from uav_harness import harness_policies  # noqa: F401  (registers oracle and the sb3-* agents)
 from uav_sim_world.plotting import save_trajectory_png
-
-register("oracle", lambda **_: OraclePolicy())  # privileged: reads the coverage map (oracle.py)
 
 JSON_KEYS = ("policy", "scenario", "agents", "episodes", "seed", "success_rate", "collision_rate",
              "disconnection_rate", "stuck_rate", "amt_s", "extra_time_p50_s", "extra_time_p90_s",
@@ -43,6 +42,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--online-sinr", action="store_true",
                    help="refit the SINR network on everything measured after each --batch of "
                         "episodes (the node's online learning, pooled) and report SR by batch")
+    p.add_argument("--workers", type=int, default=1,
+                   help="fly shares of the cases as this many Ray tasks at once (1: in this "
+                        "process); the metrics are the same whatever N")
+    p.add_argument("--ray-address", default=None,
+                   help="join this Ray cluster (e.g. ray://head:10001 or auto) instead of "
+                        "starting a local one; RAY_ADDRESS does the same (docs/scaling.md)")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     return p
 
@@ -65,9 +70,14 @@ def print_table(row: dict) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if args.agents < 1 or args.episodes < 1 or args.batch < 1 or args.plot_episodes < 0:
-        print("uav-eval: error: --agents, --episodes and --batch must be >= 1, --plot-episodes >= 0",
-              file=sys.stderr)
+    if min(args.agents, args.episodes, args.batch, args.workers) < 1 or args.plot_episodes < 0:
+        print("uav-eval: error: --agents, --episodes, --batch and --workers must be >= 1, "
+              "--plot-episodes >= 0", file=sys.stderr)
+        return 2
+    on_ray = args.workers > 1 or args.ray_address is not None
+    if on_ray and args.online_sinr:
+        print("uav-eval: error: --online-sinr learns batch after batch in one process; "
+              "it cannot run with --workers or --ray-address", file=sys.stderr)
         return 2
     try:
         scenario = load_scenario(args.scenario)
@@ -86,10 +96,14 @@ def main(argv: list[str] | None = None) -> int:
             print(f"uav-eval: error: {exc}", file=sys.stderr)
             return 2
     started = time.perf_counter()
-    result = run_policy(scenario, policy, cases, batch_size=args.batch,
-                        record=args.plot_episodes if args.plot else 0,
-                        progress=not args.no_progress and sys.stderr.isatty(),
-                        disconnection_ends_flight=not args.ignore_connectivity, learner=learner)
+    flight = {"batch_size": args.batch, "record": args.plot_episodes if args.plot else 0,
+              "progress": not args.no_progress and sys.stderr.isatty(),
+              "disconnection_ends_flight": not args.ignore_connectivity}
+    if on_ray:
+        spec = PolicySpec(args.policy, args.model, args.agents)
+        result = run_policy_on_ray(scenario, spec, cases, args.workers, args.ray_address, **flight)
+    else:
+        result = run_policy(scenario, policy, cases, learner=learner, **flight)
     row = report(result, args, time.perf_counter() - started)
     print_table(row)
     document = {k: row[k] for k in JSON_KEYS}

@@ -36,8 +36,7 @@ def run_policy(scenario: Scenario, policy: Policy, cases: list[Case], batch_size
     ``learner`` (``online_eval.BatchSinrLearning``) sees every observation and learns after
     each batch.
     """
-    parts: dict[str, list[np.ndarray]] = {k: [] for k in ("outcome", "end", "straight", "sep")}
-    trajectories: list[np.ndarray] = []
+    parts: list[EvalResult] = []
     bar = tqdm(total=len(cases), unit="episode", disable=not progress, desc=policy.name)
     for first in range(0, len(cases), batch_size):
         chunk = cases[first:first + batch_size]
@@ -52,15 +51,21 @@ def run_policy(scenario: Scenario, policy: Policy, cases: list[Case], batch_size
             world.step(policy.act(obs))
         if learner is not None:
             learner.end_batch(world.outcome)
-        parts["outcome"].append(world.outcome)
-        parts["end"].append(world.end_time)
-        parts["straight"].append(world.straight_time)
-        parts["sep"].append(world.min_separation)
-        if keep:
-            stacked = np.stack(world.trajectory)
-            trajectories += [stacked[:, b] for b in range(keep)]
+        stacked = np.stack(world.trajectory) if keep else None
+        parts.append(_result(chunk, world.outcome, world.end_time, world.straight_time,
+                             world.min_separation, [stacked[:, b] for b in range(keep)]))
         bar.update(len(chunk))
     bar.close()
-    outcome, end, straight, sep = (np.concatenate(parts[k]) for k in ("outcome", "end", "straight", "sep"))
-    return EvalResult(cases, outcome, end, straight, sep, trajectories,
-                      summarise(outcome, end, straight, sep))
+    return join_results(cases, parts)
+
+
+def _result(cases: list[Case], outcome: np.ndarray, end: np.ndarray, straight: np.ndarray,
+            sep: np.ndarray, trajectories: list[np.ndarray]) -> EvalResult:
+    return EvalResult(cases, outcome, end, straight, sep, trajectories, summarise(outcome, end, straight, sep))
+
+
+def join_results(cases: list[Case], parts: list[EvalResult]) -> EvalResult:
+    """One result of consecutive parts (their cases in order, together ``cases``)."""
+    outcome, end, straight, sep = (np.concatenate([getattr(r, k) for r in parts])
+                                   for k in ("outcome", "end_time", "straight_time", "min_separation"))
+    return _result(cases, outcome, end, straight, sep, [t for r in parts for t in r.trajectories])

@@ -15,7 +15,7 @@ Encodings (also in docs/interfaces.md, so a bag is readable without this project
   ``header.frame_id``: ``map`` = world ENU, ``<ns>/base_link`` = body FLU. ``linear.z`` and
   ``angular`` are ignored (fixed altitude; the heading follows the velocity).
 - ``/<ns>/sinr`` ``uav_interfaces/SinrMeasurement`` (see ``sinr_fields``).
-- ``/world/outcomes`` ``diagnostic_msgs/DiagnosticArray``, one status per UAV (``outcomes_msg``).
+- ``/world/outcomes`` ``uav_interfaces/FleetOutcomes``, one entry per UAV (``outcomes_msg``).
 - ``/gbs`` ``geometry_msgs/PoseArray`` in ``map``: the active GBSs at mast height, in the order the
   SINR message's ``serving_gbs`` index counts.
 - ``/coverage`` ``nav_msgs/OccupancyGrid``: 0 where covered (no-fading SINR >= T_s), 100 where not.
@@ -33,7 +33,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Pose, PoseArray, PoseStamped, TransformStamped, TwistStamped
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rosgraph_msgs.msg import Clock
-from uav_interfaces.msg import SinrMeasurement
+from uav_interfaces.msg import FleetOutcomes, SinrMeasurement, UavOutcome
 
 from uav_msgs_py import cdr, frames
 from uav_msgs_py.outcomes import OUTCOME_NAMES
@@ -41,9 +41,6 @@ from uav_msgs_py.topics import parse_uav_ns, uav_ns
 from uav_msgs_py.validation import (MAX_COORDINATE_M, MAX_SINR_DB, MAX_SPEED_MPS, BadMessage,
                                     require_bounded, require_finite)
 
-_OUTCOME_LEVEL = {"flying": DiagnosticStatus.OK, "success": DiagnosticStatus.OK,
-                  "stuck": DiagnosticStatus.WARN, "collision": DiagnosticStatus.ERROR,
-                  "disconnection": DiagnosticStatus.ERROR}
 COVERED, UNCOVERED = 0, 100
 
 
@@ -460,45 +457,35 @@ class OutcomeRow:
     straight_time_s: float
 
 
-def outcomes_msg(t_s: float, rows: list[OutcomeRow]) -> DiagnosticArray:
-    """Every UAV's state as one DiagnosticStatus each: ``name`` ``<ns>``, ``message`` the outcome.
-
-    Outcome is one of ``flying``, ``success``, ``collision``, ``disconnection``, ``stuck``;
-    ``level`` OK (flying, success), WARN (stuck), ERROR (collision, disconnection); values
-    ``outcome``, ``end_time_s`` (sim time of the terminal event, ``nan`` while flying),
-    ``straight_time_s`` (time to arrive flying straight at v_max).
-    """
-    msg = DiagnosticArray()
+def outcomes_msg(t_s: float, rows: list[OutcomeRow]) -> FleetOutcomes:
+    """Every UAV's state, one ``UavOutcome`` each: ``ns``, the outcome's code (the
+    ``Outcome`` enum), ``end_time_s`` (sim time of the terminal event, NaN while flying) and
+    ``straight_time_s`` (the time to arrive flying straight at v_max)."""
+    msg = FleetOutcomes()
     msg.header.stamp = to_stamp(t_s)
     msg.header.frame_id = frames.MAP_FRAME
     for row in rows:
         if row.outcome not in OUTCOME_NAMES:
             raise ValueError(f"unknown outcome {row.outcome!r}")
-        status = DiagnosticStatus()
-        status.name = status.hardware_id = uav_ns(row.uav)
-        status.level = _OUTCOME_LEVEL[row.outcome]
-        status.message = row.outcome
-        status.values = [KeyValue(key="outcome", value=row.outcome),
-                         KeyValue(key="end_time_s", value=repr(float(row.end_time_s))),
-                         KeyValue(key="straight_time_s", value=repr(float(row.straight_time_s)))]
-        msg.status.append(status)
+        msg.uavs.append(UavOutcome(ns=uav_ns(row.uav), outcome=OUTCOME_NAMES.index(row.outcome),
+                                   end_time_s=float(row.end_time_s), straight_time_s=float(row.straight_time_s)))
     return msg
 
 
-def outcomes_from_msg(msg: DiagnosticArray) -> dict[int, OutcomeRow]:
+def outcomes_from_msg(msg: FleetOutcomes) -> dict[int, OutcomeRow]:
+    """The rows of a table by UAV index; a malformed entry (namespace, code, a time that is
+    infinite, a UAV twice) makes the whole table a ``BadMessage``."""
     rows = {}
-    for status in msg.status:
-        index = parse_uav_ns(status.name)
-        values = {kv.key: kv.value for kv in status.values}
-        outcome = values.get("outcome", status.message)
-        if index is None or outcome not in OUTCOME_NAMES:
-            raise BadMessage(f"outcomes: malformed status {status.name!r}: {outcome!r}")
-        try:
-            end = float(values.get("end_time_s", "nan"))
-            straight = float(values.get("straight_time_s", "nan"))
-        except ValueError as exc:
-            raise BadMessage(f"outcomes: malformed time ({exc})") from None
-        rows[index] = OutcomeRow(index, outcome, end, straight)
+    for entry in msg.uavs:
+        index = parse_uav_ns(entry.ns)
+        if index is None or entry.outcome >= len(OUTCOME_NAMES):
+            raise BadMessage(f"outcomes: malformed entry {entry.ns!r}: outcome code {entry.outcome}")
+        if index in rows:
+            raise BadMessage(f"outcomes: {entry.ns} appears twice")
+        end, straight = float(entry.end_time_s), float(entry.straight_time_s)
+        if math.isinf(end) or not math.isfinite(straight):
+            raise BadMessage(f"outcomes: {entry.ns}: malformed time (end {end}, straight {straight})")
+        rows[index] = OutcomeRow(index, OUTCOME_NAMES[entry.outcome], end, straight)
     return rows
 
 

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import sys
 
-from diagnostic_msgs.msg import DiagnosticArray
+from uav_interfaces.msg import FleetOutcomes
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -62,7 +62,7 @@ class InputHub:
         host.throttle = self.throttle  # run_nodes logs each node's refusal counts at exit
         self.origins = OdomOrigins(host, self.throttle)
         host.create_timer(scans.period_s, self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
-        host.create_subscription(DiagnosticArray, topics.OUTCOMES, self.on_outcomes, qos.LATCHED)
+        host.create_subscription(FleetOutcomes, topics.OUTCOMES, self.on_outcomes, qos.LATCHED)
 
     def register(self, node: PolicyNode) -> None:
         self.nodes[node.own_id] = node
@@ -86,7 +86,7 @@ class InputHub:
                 node.view.add_known(j)
         self.scans.scanned(len(found), len(self.subs) - len(self.nodes))  # peers: not the hosted
 
-    def on_outcomes(self, msg: DiagnosticArray) -> None:
+    def on_outcomes(self, msg: FleetOutcomes) -> None:
         """Parse the table once; every hosted node applies it (each keeps its own newest stamp)."""
         table = read_outcomes(msg, self.throttle)
         if table is None:

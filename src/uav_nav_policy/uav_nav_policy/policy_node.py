@@ -35,7 +35,7 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from uav_interfaces.msg import SinrMeasurement
+from uav_interfaces.msg import FleetOutcomes, SinrMeasurement
 from uav_msgs_py import conversions, frames, params, qos, topics
 from uav_msgs_py.node_main import (clock_now_s, process_age_s, declare_executor, declare_scan_backoff,
                                    declare_stamp_window, run_nodes, uav_odometry_topics)
@@ -69,7 +69,7 @@ class Ready(NamedTuple):
     since: float
 
 
-def read_outcomes(msg: DiagnosticArray, throttle: Throttle) -> tuple[float, dict] | None:
+def read_outcomes(msg: FleetOutcomes, throttle: Throttle) -> tuple[float, dict] | None:
     """The stamp and rows of a ``/world/outcomes`` table; None (reported) if it has none."""
     try:
         rows = conversions.outcomes_from_msg(msg)
@@ -203,7 +203,7 @@ class PolicyNode(Node):
         self.create_subscription(SinrMeasurement, self.sinr_topic, self.on_sinr, qos.SENSOR_SUB, raw=True)
         self.create_subscription(PoseArray, topics.GBS, self.on_gbs, qos.LATCHED)
         if input_hub is None:
-            self.create_subscription(DiagnosticArray, topics.OUTCOMES, self.on_outcomes, qos.LATCHED)
+            self.create_subscription(FleetOutcomes, topics.OUTCOMES, self.on_outcomes, qos.LATCHED)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.COMMAND)
         self.peer_subs: dict[int, object] = {}
         wall = Clock(clock_type=ClockType.STEADY_TIME)
@@ -388,7 +388,7 @@ class PolicyNode(Node):
         self.view.gbs_xy = xy
         self.view.gbs_from_topic = True
 
-    def on_outcomes(self, msg: DiagnosticArray) -> None:
+    def on_outcomes(self, msg: FleetOutcomes) -> None:
         table = read_outcomes(msg, self.throttle)
         if table is not None:
             self.on_outcome_table(*table)

@@ -22,14 +22,13 @@ import sys
 import time
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from uav_interfaces.msg import SinrMeasurement
+from uav_interfaces.msg import FleetOutcomes, SinrMeasurement
 from uav_msgs_py import conversions, params, qos, topics
 from uav_msgs_py.command_gate import commander_present, resolve_commander
 from uav_msgs_py.command_inputs import declare_commander
@@ -84,7 +83,7 @@ class RefereeNode(Node):
         self.origins = OdomOrigins(self, self.throttle)
         self.altitudes = np.full(uavs, np.nan)
         self.clock_pub = self.create_publisher(ClockMsg, topics.CLOCK, qos.CLOCK_PUB)
-        self.outcome_pub = self.create_publisher(DiagnosticArray, topics.OUTCOMES, qos.LATCHED)
+        self.outcome_pub = self.create_publisher(FleetOutcomes, topics.OUTCOMES, qos.LATCHED)
         self.goal_pub = [self.create_publisher(PoseStamped, topics.uav_topic(j, topics.GOAL), qos.LATCHED)
                          for j in range(uavs)]
         for j in range(uavs):

@@ -32,12 +32,12 @@ import sys
 import time
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, TransformStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
+from uav_interfaces.msg import FleetOutcomes
 
 from uav_msgs_py import conversions, params, qos, topics
 from uav_msgs_py.command_inputs import CommandInput, declare_commander
@@ -139,7 +139,7 @@ class SimWorldNode(Node):
         self.goal_pub = [self.create_publisher(PoseStamped, topics.uav_topic(j, topics.GOAL), qos.LATCHED)
                          for j in range(uavs)]
         self.clock_pub = self.create_publisher(ClockMsg, topics.CLOCK, qos.CLOCK_PUB)
-        self.outcome_pub = self.create_publisher(DiagnosticArray, topics.OUTCOMES, qos.LATCHED)
+        self.outcome_pub = self.create_publisher(FleetOutcomes, topics.OUTCOMES, qos.LATCHED)
         # serialized commands (read by conversions' cdr path), from the plan's commander only
         self.commands = [CommandInput(self, topic, self.ns[j], commander,
                                       lambda data, j=j: self.on_command(j, data), self.throttle, f"cmd{j}")

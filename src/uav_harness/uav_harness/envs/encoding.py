@@ -24,7 +24,9 @@ from uav_msgs_py.observation import Observation
 from uav_msgs_py.scenario import Scenario
 from uav_nav_policy.actions import ActionSpace
 
-OWN_SIZE = 10
+OWN_FIELDS = ("x", "y", "vx", "vy", "heading", "goal_dx", "goal_dy", "max_speed", "radius", "sinr_db")
+"""The own part of the vector, in order (``goal_d*``: destination minus position)."""
+OWN_SIZE = len(OWN_FIELDS)
 NEIGHBOUR_SIZE = 6
 GBS_SIZE = 2
 SINR_CLIP_DB = 60.0
@@ -60,25 +62,37 @@ class Encoding:
     def size(self) -> int:
         return OWN_SIZE + NEIGHBOUR_SIZE * self.neighbours + GBS_SIZE * self.gbs
 
+    def observe_all(self, obs: Observation) -> np.ndarray:
+        """The vectors (B, J, size) of every UAV in every episode row of a batched observation."""
+        p = obs.position
+        sinr = np.where(np.isfinite(obs.sinr_db), np.clip(obs.sinr_db, -SINR_CLIP_DB, SINR_CLIP_DB),
+                        -SINR_CLIP_DB)
+        own = np.concatenate([p, obs.velocity, obs.heading[..., None], obs.goal - p,
+                              obs.max_speed[..., None], obs.radius[..., None], sinr[..., None]], axis=-1)
+        mask = obs.neighbour_mask[..., None]
+        nb = np.concatenate([obs.neighbour_position - p[:, :, None], obs.neighbour_velocity,
+                             obs.neighbour_radius[..., None], np.ones_like(mask, dtype=float)], axis=-1)
+        nb = np.where(mask, nb, 0.0)
+        gbs = obs.gbs_position - p[:, :, None]
+        batch, agents = obs.shape
+        out = np.concatenate([own, nb.reshape(batch, agents, -1), gbs.reshape(batch, agents, -1)],
+                             axis=-1).astype(np.float32)
+        return np.clip(out, self.observation_space.low, self.observation_space.high)
+
     def observe(self, obs: Observation, row: int, uav: int) -> np.ndarray:
         """The vector of UAV ``uav`` in episode row ``row`` of a batched observation."""
-        p = obs.position[row, uav]
-        sinr = obs.sinr_db[row, uav]
-        sinr = -SINR_CLIP_DB if not np.isfinite(sinr) else float(np.clip(sinr, -SINR_CLIP_DB, SINR_CLIP_DB))
-        own = [*p, *obs.velocity[row, uav], obs.heading[row, uav], *(obs.goal[row, uav] - p),
-               obs.max_speed[row, uav], obs.radius[row, uav], sinr]
-        mask = obs.neighbour_mask[row, uav]
-        nb = np.concatenate([obs.neighbour_position[row, uav] - p, obs.neighbour_velocity[row, uav],
-                             obs.neighbour_radius[row, uav][:, None], np.ones((len(mask), 1))], axis=1)
-        nb = np.where(mask[:, None], nb, 0.0)
-        gbs = obs.gbs_position[row, uav] - p
-        out = np.concatenate([own, nb.ravel(), gbs.ravel()]).astype(np.float32)
-        return np.clip(out, self.observation_space.low, self.observation_space.high)
+        return self.observe_all(obs)[row, uav]
 
     def command(self, action, obs: Observation, row: int, uav: int) -> np.ndarray:
         """The world-frame velocity command (2,) an action asks for."""
+        return self.command_all(np.asarray(action)[None, None], obs.heading[row:row + 1, uav:uav + 1],
+                                obs.max_speed[row:row + 1, uav:uav + 1])[0, 0]
+
+    def command_all(self, actions: np.ndarray, heading: np.ndarray, max_speed: np.ndarray) -> np.ndarray:
+        """Velocity commands (B, J, 2) for actions (B, J[, 2]) of UAVs with these headings and
+        speed limits (B, J)."""
         if self.action == "discrete":
-            velocity, _ = self.discrete.candidates(obs.heading[row, uav:uav + 1],
-                                                   obs.max_speed[row, uav:uav + 1])
-            return velocity[0, int(action)]
-        return np.asarray(action, dtype=float).reshape(2) * obs.max_speed[row, uav]
+            velocity, _ = self.discrete.candidates(heading, max_speed)             # (B, J, A, 2)
+            chosen = np.asarray(actions, dtype=int).reshape(*heading.shape, 1, 1)
+            return np.take_along_axis(velocity, chosen, axis=-2)[..., 0, :]
+        return np.asarray(actions, dtype=float).reshape(*heading.shape, 2) * max_speed[..., None]

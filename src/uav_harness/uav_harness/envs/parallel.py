@@ -64,8 +64,8 @@ class UavParallelEnv(ParallelEnv):
         return observations, rewards, terms, truncs, infos
 
     def _observations(self, agents: list[str] | None = None) -> dict:
-        obs = self.flight.world.observe()
-        return {a: self.encoding.observe(obs, 0, self.possible_agents.index(a))
+        vectors = self.encoding.observe_all(self.flight.world.observe())[0]
+        return {a: vectors[self.possible_agents.index(a)]
                 for a in (self.possible_agents if agents is None else agents)}
 
     def render(self):
