@@ -163,6 +163,19 @@ def training_section(log: Path, image: Path) -> list[str]:
     return lines
 
 
+DENSE_BEGIN, DENSE_END = "<!-- dense-fleets:begin -->", "<!-- dense-fleets:end -->"
+"""The block scripts/dense_fleets.py writes (its runs are not cells of reproduce_paper.sh): kept."""
+
+
+def dense_fleets_block(previous: Path) -> list[str]:
+    """The dense-fleet block of the results file being replaced, or a line saying how to make it."""
+    text = previous.read_text() if previous.is_file() else ""
+    if DENSE_BEGIN in text and DENSE_END in text:
+        start, end = text.index(DENSE_BEGIN), text.index(DENSE_END) + len(DENSE_END)
+        return text[start:end].splitlines()
+    return [DENSE_BEGIN, "", "Not measured yet: `python scripts/dense_fleets.py`.", "", DENSE_END]
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--results", type=Path, default=ROOT / "out/results")
@@ -190,6 +203,7 @@ def main() -> None:
              "beside the privileged oracle on the same test cases. Deployments not in the repository are "
              "drawn from the deployment family (`uav-scenario sample`) with test-range seeds.", "",
              *generalisation_table(args.results), "",
+             "## Dense fleets (`scripts/dense_fleets.py`)", "", *dense_fleets_block(args.out), "",
              "## Training of the shipped 2-UAV model (Fig. 4, Table I)", "",
              *training_section(MODELS / "rltcw_sp_2uav.train_log.csv", ROOT / "docs/img/training_rltcw_sp_2uav.png"), ""]
     for image in sorted((ROOT / "docs/img").glob("traj_rltcw-sp_*.png")):

@@ -16,7 +16,7 @@ from uav_nav_policy.registry import make_policy
 from uav_sim_world.cases import CaseGenerator
 from uav_harness import harness_policies  # noqa: F401  (oracle)
 from uav_harness.evaluate import run_policy
-from uav_harness.ray_eval import shares
+from uav_harness.ray_eval import SHARES_PER_FLYER, shares
 
 BIN = Path(sys.executable).parent
 SCENARIO = load_scenario("paper")
@@ -30,7 +30,7 @@ def test_shares_cover_the_cases_in_order_within_the_batch(count, workers, batch)
     assert all(a[1] == b[0] for a, b in zip(parts, parts[1:]))
     sizes = [b - a for a, b in parts]
     assert max(sizes) <= batch and max(sizes) - min(sizes) <= 1
-    assert len(parts) >= min(workers, count)
+    assert len(parts) >= min(workers * SHARES_PER_FLYER, count)
 
 
 @pytest.mark.parametrize("policy", ["rltcw-sp", "oracle", "orca"])

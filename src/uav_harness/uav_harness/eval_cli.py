@@ -43,11 +43,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="refit the SINR network on everything measured after each --batch of "
                         "episodes (the node's online learning, pooled) and report SR by batch")
     p.add_argument("--workers", type=int, default=1,
-                   help="fly shares of the cases as this many Ray tasks at once (1: in this "
-                        "process); the metrics are the same whatever N")
+                   help="fly shares of the cases N at a time: here and as N - 1 Ray tasks "
+                        "(1: all here); the metrics are the same whatever N")
     p.add_argument("--ray-address", default=None,
-                   help="join this Ray cluster (e.g. ray://head:10001 or auto) instead of "
-                        "starting a local one; RAY_ADDRESS does the same (docs/scaling.md)")
+                   help="with --workers: join this Ray cluster (auto, or HOST:6379 of "
+                        "`ray start --head`) instead of starting a local one; RAY_ADDRESS does "
+                        "the same (docs/scaling.md)")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     return p
 
@@ -74,10 +75,10 @@ def main(argv: list[str] | None = None) -> int:
         print("uav-eval: error: --agents, --episodes, --batch and --workers must be >= 1, "
               "--plot-episodes >= 0", file=sys.stderr)
         return 2
-    on_ray = args.workers > 1 or args.ray_address is not None
+    on_ray = args.workers > 1
     if on_ray and args.online_sinr:
         print("uav-eval: error: --online-sinr learns batch after batch in one process; "
-              "it cannot run with --workers or --ray-address", file=sys.stderr)
+              "it cannot run with --workers", file=sys.stderr)
         return 2
     try:
         scenario = load_scenario(args.scenario)
@@ -101,7 +102,7 @@ def main(argv: list[str] | None = None) -> int:
               "disconnection_ends_flight": not args.ignore_connectivity}
     if on_ray:
         spec = PolicySpec(args.policy, args.model, args.agents)
-        result = run_policy_on_ray(scenario, spec, cases, args.workers, args.ray_address, **flight)
+        result = run_policy_on_ray(scenario, policy, spec, cases, args.workers, args.ray_address, **flight)
     else:
         result = run_policy(scenario, policy, cases, learner=learner, **flight)
     row = report(result, args, time.perf_counter() - started)
