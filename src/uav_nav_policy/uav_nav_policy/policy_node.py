@@ -190,6 +190,7 @@ class PolicyNode(Node):
         self.last: tuple[float, bytes] | None = None  # last decision (stamp, serialized command)
         self.sinr_fallback = False
         self.first_stamp: float | None = None  # the mission's first decided stamp
+        self.first_inputs: dict[str, float] = {}  # until the first command: process age at each input's first
         self.learner = None
         self.unlabelled = None  # a SINR reading waiting for the own position of its stamp
         if self.online_learning:
@@ -223,6 +224,7 @@ class PolicyNode(Node):
         self.create_timer(self.odom_timeout / 4, self.check_odometry, clock=wall)
         if self.learner is not None:
             self.create_timer(10.0, lambda: self.get_logger().info(self.learning_status()), clock=wall)
+        self.first_input("node built")
         log.info(f"{self.ns}: variant {self.decider.variant}"
                  + (f" (requested {variant})" if self.decider.variant != variant else "")
                  + f", scenario {scenario.name}, sensing range {sensing:g} m, inference {inference}"
@@ -254,6 +256,12 @@ class PolicyNode(Node):
 
     def now_s(self) -> float:
         return clock_now_s(self)
+
+    def first_input(self, what: str) -> None:
+        """Note when ``what`` first arrived, for the first command's log line (how a restarted
+        node's time to command splits: imports, the graph, the latched topics, the clock)."""
+        if not self.commanded and what not in self.first_inputs:
+            self.first_inputs[what] = process_age_s()
 
     def state_of(self, msg: Odometry | bytes, namespace: str, what: str) -> State | Refused:
         """Validated state of an odometry message (serialized, from a raw subscription: rclpy's
@@ -300,6 +308,8 @@ class PolicyNode(Node):
 
     # --- callbacks ---------------------------------------------------------------------------
     def on_own_odom(self, msg: bytes) -> None:
+        if self.now_s() > 0.0:
+            self.first_input("clock")
         self.on_own_state(self.state_of(msg, self.ns, f"{self.ns}/odom"))
 
     def on_peer_odom(self, j: int, ns: str, msg: bytes) -> None:
@@ -322,6 +332,7 @@ class PolicyNode(Node):
                                       f"{time.monotonic() - self.own_wall:.1f} s: commanding again")
             self.odom_lost = False
         self.own_wall = time.monotonic()
+        self.first_input("own odometry")
         t = state.stamp_s
         if self.last is not None:
             last_t = self.last[0]
@@ -344,6 +355,7 @@ class PolicyNode(Node):
         self.try_decide()
 
     def on_peer_state(self, j: int, state: State) -> None:
+        self.first_input("peer odometry")
         self.view.set_peer(j, state)
         if self.pending is not None and j in self.waiting and state.stamp_s >= self.pending - STAMP_EPS:
             self.waiting.discard(j)
@@ -360,6 +372,7 @@ class PolicyNode(Node):
                                    "forgetting the last one's peers and filters")
             self.restart()
         self.view.goal = goal
+        self.first_input("goal")
         self.try_decide()
 
     def on_sinr(self, msg: bytes) -> None:
@@ -370,6 +383,7 @@ class PolicyNode(Node):
             self.throttle.report("sinr", f"{self.sinr_topic}: ignored: {exc}")
             return
         self.view.set_sinr(reading.stamp_s, reading.sinr_db)
+        self.first_input("sinr")
         if self.learner is not None:
             self.unlabelled = reading
             self.label_measurement()
@@ -509,9 +523,11 @@ class PolicyNode(Node):
         self.last = (ready.stamp_s, self.publish(ready.stamp_s, command))
         self.health.decided(time.monotonic() - ready.since)
         if not self.commanded:  # how long a (re)started node takes to command its UAV
+            inputs = ", ".join(f"{what} {age:.2f} s" for what, age in
+                               sorted(self.first_inputs.items(), key=lambda item: item[1]))
             self.commanded = True
             self.get_logger().info(f"{self.ns}: first decided command {process_age_s():.2f} s after "
-                                   "the process started")
+                                   f"the process started (first {inputs})")
 
     def check_odometry(self) -> None:
         """Wall-clock watchdog (the sim clock stops with the simulator): own odometry silent for
