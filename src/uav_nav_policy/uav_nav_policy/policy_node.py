@@ -178,7 +178,6 @@ class PolicyNode(Node):
                              f"{self.decider.error}")
         if "torch" in sys.modules:
             sys.modules["torch"].set_num_threads(torch_threads)
-        self.warm_up()
         self.health = NavigationHealth(self.view)
         self.own_outcome = "flying"
         self.pending_wall = 0.0                # when the pending stamp's own odometry arrived
@@ -224,6 +223,10 @@ class PolicyNode(Node):
         self.create_timer(self.odom_timeout / 4, self.check_odometry, clock=wall)
         if self.learner is not None:
             self.create_timer(10.0, lambda: self.get_logger().info(self.learning_status()), clock=wall)
+        # Last, once every subscription exists: DDS matches them and queues the latched goal,
+        # the clock and the odometry while the warm-up runs (a restarted node's first route
+        # imports scipy), so the first decision can follow as soon as the executor spins.
+        self.warm_up()
         self.first_input("node built")
         log.info(f"{self.ns}: variant {self.decider.variant}"
                  + (f" (requested {variant})" if self.decider.variant != variant else "")

@@ -112,18 +112,29 @@ class RouteFields:
         self.raster, self.cost, self.passable = raster, cost, passable
         self.graph, self.index = grid_graph(cost, passable, raster.resolution_m)
         self._cells = np.argwhere(passable)
-        self._fields: dict[tuple[float, float], np.ndarray] = {}
+        self.trace_cells = int(TRACE_M / raster.resolution_m)
+        self._pad = self.trace_cells + 1
+        """Each field is kept inside a border of inf this wide: a route traced from any cell stays
+        in the window around it, and never steps off the raster."""
+        self._fields: dict[tuple[float, float], np.ndarray] = {}   # padded fields by destination
+        self._max_fields = MAX_FIELDS
 
     def field(self, goal: np.ndarray) -> np.ndarray:
         """Route cost (rows, cols) from every cell to ``goal`` (2,); inf where no route exists.
 
         A destination outside the passable cells is reached from the passable cell nearest it."""
+        w = self._pad
+        return self._padded(goal)[w:-w, w:-w]
+
+    def _padded(self, goal: np.ndarray) -> np.ndarray:
         from scipy.sparse.csgraph import dijkstra
 
         key = (round(float(goal[0]), 2), round(float(goal[1]), 2))
         if key in self._fields:
             return self._fields[key]
-        out = np.full(self.passable.shape, np.inf, dtype=np.float32)
+        w = self._pad
+        padded = np.full((self.raster.rows + 2 * w, self.raster.cols + 2 * w), np.inf, dtype=np.float32)
+        out = padded[w:-w, w:-w]
         if len(self._cells):
             row, col = self.raster.cell_of(np.asarray(goal, dtype=float))
             offset = 0.0
@@ -132,10 +143,10 @@ class RouteFields:
                 row, col = self._cells[int(np.argmin(gap))]
                 offset = float(gap.min()) * self.raster.resolution_m * GAP_COST
             out[self.passable] = dijkstra(self.graph, indices=int(self.index[row, col])) + offset
-        if len(self._fields) >= MAX_FIELDS:
+        if len(self._fields) >= self._max_fields:
             self._fields.pop(next(iter(self._fields)))
-        self._fields[key] = out
-        return out
+        self._fields[key] = padded
+        return padded
 
     def line_cost(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
         """Cost (M,) of flying straight from ``start`` to ``end`` (M, 2) over the cell costs
@@ -161,41 +172,51 @@ class RouteFields:
         the distance a value network reads stays the route's."""
         out = np.array(goal, dtype=float, copy=True)
         res = self.raster.resolution_m
-        fields = [self.field(g) for g in goal]
+        # keep every destination in flight cached: evicting one a batch still flies to would
+        # recompute its Dijkstra at every step
+        self._max_fields = max(self._max_fields, 2 * len(goal))
+        fields = [self._padded(g) for g in goal]
         row, col = self.raster.cell_of(position)
-        here = np.array([f[r, c] for f, r, c in zip(fields, row, col)], dtype=float)
+        w = self._pad
+        here = np.array([f[r + w, c + w] for f, r, c in zip(fields, row, col)], dtype=float)
         straight = self.line_cost(position, goal)
-        detour = np.isfinite(here) & (straight > STRAIGHT_SLACK * here + 2 * res)
-        for m in np.flatnonzero(detour):
-            out[m] = self._pursue(position[m], fields[m], int(row[m]), int(col[m]), here[m])
+        detour = np.flatnonzero(np.isfinite(here) & (straight > STRAIGHT_SLACK * here + 2 * res))
+        if len(detour):
+            out[detour] = self._pursue([fields[m] for m in detour], position[detour], row[detour],
+                                       col[detour], here[detour])
         return out, here
 
-    def _pursue(self, position: np.ndarray, field: np.ndarray, row: int, col: int,
-                here: float) -> np.ndarray:
-        """Follow the field downhill for up to TRACE_M and aim at the farthest point in sight."""
-        res = self.raster.resolution_m
-        path = []
-        for _ in range(int(TRACE_M / res)):
-            r = np.clip(row + NEIGHBOURS[:, 0], 0, self.raster.rows - 1)
-            c = np.clip(col + NEIGHBOURS[:, 1], 0, self.raster.cols - 1)
-            best = int(np.argmin(field[r, c]))
-            if not field[r[best], c[best]] < field[row, col]:
-                break
-            row, col = int(r[best]), int(c[best])
-            path.append((row, col))
-        if not path:
-            return position
-        cells = np.array(path)
-        points = self.raster.centre_of(cells[:, 0], cells[:, 1])
-        remaining = field[cells[:, 0], cells[:, 1]].astype(float)
-        direct = self.line_cost(np.repeat(position[None], len(points), axis=0), points)
-        in_sight = direct <= STRAIGHT_SLACK * (here - remaining) + 2 * res
-        k = int(np.flatnonzero(in_sight)[-1]) if in_sight.any() else 0
-        step = points[k] - position
-        length = float(np.hypot(*step))
-        if length < 1e-9:
-            return points[k]
-        return position + step / length * (length + remaining[k])
+    def _pursue(self, fields: list[np.ndarray], position: np.ndarray, row: np.ndarray, col: np.ndarray,
+                here: np.ndarray) -> np.ndarray:
+        """For each of M UAVs (its padded field, position, cell and route cost): follow the field
+        downhill for up to TRACE_M and aim at the farthest point in sight (all UAVs at once)."""
+        res, steps, w = self.raster.resolution_m, self.trace_cells, self._pad
+        # the window of each field around its UAV's cell (window cell (w, w) is the UAV's)
+        window = np.stack([f[r:r + 2 * w + 1, c:c + 2 * w + 1] for f, r, c in zip(fields, row, col)])
+        m = np.arange(len(fields))
+        at_r, at_c = np.full(len(fields), w), np.full(len(fields), w)
+        path_r = np.zeros((len(fields), steps), dtype=np.int64)
+        path_c = np.zeros((len(fields), steps), dtype=np.int64)
+        moving = np.ones(len(fields), dtype=bool)
+        taken = np.zeros((len(fields), steps), dtype=bool)
+        for k in range(steps):
+            r, c = at_r[:, None] + NEIGHBOURS[:, 0], at_c[:, None] + NEIGHBOURS[:, 1]
+            best = np.argmin(window[m[:, None], r, c], axis=1)
+            br, bc = r[m, best], c[m, best]
+            moving &= window[m, br, bc] < window[m, at_r, at_c]
+            at_r, at_c = np.where(moving, br, at_r), np.where(moving, bc, at_c)
+            path_r[:, k], path_c[:, k], taken[:, k] = at_r, at_c, moving
+        points = self.raster.centre_of(path_r + (row - w)[:, None], path_c + (col - w)[:, None])
+        remaining = window[m[:, None], path_r, path_c].astype(float)
+        direct = self.line_cost(np.repeat(position, steps, axis=0), points.reshape(-1, 2)).reshape(-1, steps)
+        in_sight = taken & (direct <= STRAIGHT_SLACK * (here[:, None] - remaining) + 2 * res)
+        k = np.where(in_sight.any(axis=1), steps - 1 - np.argmax(in_sight[:, ::-1], axis=1), 0)
+        aim, rest = points[m, k], remaining[m, k]
+        step = aim - position
+        length = np.hypot(step[:, 0], step[:, 1])
+        ahead = position + step / np.maximum(length, 1e-300)[:, None] * (length + rest)[:, None]
+        out = np.where((length < 1e-9)[:, None], aim, ahead)
+        return np.where(taken[:, :1], out, position)
 
 
 PREDICTED_CELLS = 40_000

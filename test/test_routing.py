@@ -1,0 +1,87 @@
+"""Route guidance: the batched route trace equals the one-UAV-at-a-time trace it replaced (edge
+cells, gaps and UAVs with no downhill step included), and a batch keeps its fields cached."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from uav_nav_policy import routing
+from uav_nav_policy.routing import NEIGHBOURS, STRAIGHT_SLACK, TRACE_M, Raster, RouteFields
+
+
+def pursue_one(fields: RouteFields, position, field, row, col, here):
+    """The former per-UAV trace: clipped neighbour indices, a Python loop over the steps."""
+    raster, res = fields.raster, fields.raster.resolution_m
+    path = []
+    for _ in range(int(TRACE_M / res)):
+        r = np.clip(row + NEIGHBOURS[:, 0], 0, raster.rows - 1)
+        c = np.clip(col + NEIGHBOURS[:, 1], 0, raster.cols - 1)
+        best = int(np.argmin(field[r, c]))
+        if not field[r[best], c[best]] < field[row, col]:
+            break
+        row, col = int(r[best]), int(c[best])
+        path.append((row, col))
+    if not path:
+        return position
+    cells = np.array(path)
+    points = raster.centre_of(cells[:, 0], cells[:, 1])
+    remaining = field[cells[:, 0], cells[:, 1]].astype(float)
+    direct = fields.line_cost(np.repeat(position[None], len(points), axis=0), points)
+    in_sight = direct <= STRAIGHT_SLACK * (here - remaining) + 2 * res
+    k = int(np.flatnonzero(in_sight)[-1]) if in_sight.any() else 0
+    step = points[k] - position
+    length = float(np.hypot(*step))
+    return points[k] if length < 1e-9 else position + step / length * (length + remaining[k])
+
+
+def world(seed: int) -> RouteFields:
+    """A 300 m x 200 m raster with random coverage holes (gaps cost more) and impassable walls."""
+    rng = np.random.default_rng(seed)
+    raster = Raster.over(0.0, 300.0, 0.0, 200.0, 5.0)
+    centres = raster.centres()
+    cost = np.ones((raster.rows, raster.cols))
+    for _ in range(6):
+        hole = rng.uniform([0, 0], [300, 200])
+        cost[np.hypot(*(centres - hole).transpose(2, 0, 1)) < rng.uniform(15, 45)] = routing.GAP_COST
+    passable = rng.random(cost.shape) > 0.03
+    return RouteFields(raster, cost, passable)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_batched_trace_equals_the_one_uav_trace(seed):
+    fields = world(seed)
+    rng = np.random.default_rng(100 + seed)
+    position = rng.uniform([0, 0], [300, 200], size=(60, 2))
+    position[:6] = [[0, 0], [300, 200], [0, 200], [300, 0], [150, 0], [0, 100]]   # edge cells
+    goal = rng.uniform([0, 0], [300, 200], size=(60, 2))
+    out, here = fields.guide(position, goal)
+    row, col = fields.raster.cell_of(position)
+    straight = fields.line_cost(position, goal)
+    detoured = 0
+    for m in range(len(position)):
+        field = fields.field(goal[m])
+        assert here[m] == float(field[row[m], col[m]]) or np.isnan(here[m]) == np.isnan(field[row[m], col[m]])
+        if np.isfinite(here[m]) and straight[m] > STRAIGHT_SLACK * here[m] + 2 * fields.raster.resolution_m:
+            detoured += 1
+            expected = pursue_one(fields, position[m], field, int(row[m]), int(col[m]), here[m])
+        else:
+            expected = goal[m]
+        assert np.array_equal(out[m], expected), m
+    assert detoured > 5
+
+
+def test_a_batch_with_more_destinations_than_the_cache_keeps_them_all(monkeypatch):
+    """Evicting a destination a batch still flies to would recompute its Dijkstra every step."""
+    from scipy.sparse import csgraph
+
+    monkeypatch.setattr(routing, "MAX_FIELDS", 4)
+    fields = world(0)
+    goal = np.random.default_rng(1).uniform([0, 0], [300, 200], size=(10, 2))
+    position = np.full((10, 2), 150.0)
+    searches = []
+    original = csgraph.dijkstra
+    monkeypatch.setattr(csgraph, "dijkstra", lambda *a, **k: searches.append(1) or original(*a, **k))
+    first, _ = fields.guide(position, goal)
+    again, _ = fields.guide(position, goal)
+    assert len(searches) == 10 and np.array_equal(first, again)
