@@ -10,6 +10,7 @@ Both of rclpy's executors (the wait-set one and the EventsExecutor) run it like 
 from __future__ import annotations
 
 import ctypes
+import traceback
 from typing import Callable
 
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
@@ -130,7 +131,13 @@ class SourcedSubscription(Waitable):
 
     async def execute(self, taken_data: list[tuple[bytes, bytes]]) -> None:
         for data, gid in taken_data:
-            self.callback(data, gid)
+            try:
+                self.callback(data, gid)
+            except Exception:  # noqa: BLE001 - reported with its traceback; the node goes on
+                # rclpy 7.1's EventsExecutor ends the process with SIGSEGV when a waitable's task
+                # raises (ros2/rclpy#1641, its one-node error path): the error is logged here
+                self._node.get_logger().error(f"{self.topic}: a message's callback failed:\n"
+                                              f"{traceback.format_exc()}")
 
     def destroy(self) -> None:
         """Remove from the node and free the rcl subscription and the buffer."""
