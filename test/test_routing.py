@@ -61,7 +61,7 @@ def test_the_batched_trace_equals_the_one_uav_trace(seed):
     detoured = 0
     for m in range(len(position)):
         field = fields.field(goal[m])
-        assert here[m] == float(field[row[m], col[m]]) or np.isnan(here[m]) == np.isnan(field[row[m], col[m]])
+        assert here[m] == field[row[m], col[m]]
         if np.isfinite(here[m]) and straight[m] > STRAIGHT_SLACK * here[m] + 2 * fields.raster.resolution_m:
             detoured += 1
             expected = pursue_one(fields, position[m], field, int(row[m]), int(col[m]), here[m])

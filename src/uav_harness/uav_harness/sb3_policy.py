@@ -22,8 +22,9 @@ ALGORITHMS = {"sb3-ppo": "PPO", "sb3-a2c": "A2C", "sb3-sac": "SAC", "sb3-td3": "
 class Sb3Policy:
     """A stable-baselines3 agent deciding for every UAV from that UAV's observation vector."""
 
-    def __init__(self, name: str, model: str | Path, action: str | None = None):
+    def __init__(self, name: str, model: str | Path):
         import stable_baselines3
+        from gymnasium.spaces import Discrete
 
         path = Path(model)
         if not path.is_file():
@@ -34,8 +35,7 @@ class Sb3Policy:
         except Exception as exc:  # a zip of another algorithm, or not a zip: say which file
             raise ValueError(f"{name}: cannot load {path} as a stable-baselines3 "
                              f"{ALGORITHMS[name]} agent: {exc}") from exc
-        self.action = action or ("discrete" if self.agent.action_space.__class__.__name__ == "Discrete"
-                                 else "continuous")
+        self.action = "discrete" if isinstance(self.agent.action_space, Discrete) else "continuous"
         self.encoding: Encoding | None = None
 
     def reset(self, scenario: Scenario, batch: int, agents: int) -> None:

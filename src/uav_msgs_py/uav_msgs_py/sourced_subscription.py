@@ -49,13 +49,8 @@ class _MessageInfo(ctypes.Structure):
 
 
 def _load_rcl():
-    """librcl and librcutils as this process already loaded them (rclpy's extension links both).
-
-    librcl's functions are called holding the GIL (``PyDLL``), as rclpy's own takes are: rclpy
-    shuts a context down from its signal-handling thread under the GIL, so a take that released
-    it could run while the subscription's context goes away (a stop's SIGINT once ended a
-    simulator with SIGSEGV inside the executor). A take does not block, so nothing waits on it."""
-    rcl, rcutils = ctypes.PyDLL("librcl.so"), ctypes.CDLL("librcutils.so")
+    """librcl and librcutils as this process already loaded them (rclpy's extension links both)."""
+    rcl, rcutils = ctypes.CDLL("librcl.so"), ctypes.CDLL("librcutils.so")
     rcutils.rcutils_get_default_allocator.restype = _Allocator
     rcutils.rcutils_uint8_array_init.argtypes = [ctypes.POINTER(_SerializedMessage), ctypes.c_size_t,
                                                  ctypes.POINTER(_Allocator)]
@@ -119,7 +114,7 @@ class SourcedSubscription(Waitable):
     def take_data(self) -> list[tuple[bytes, bytes]]:
         """Every message waiting now (a wake-up may stand for several)."""
         taken = []
-        while self._node.context.ok():   # nothing is taken once a stop has shut the context down
+        while self._node.context.ok():   # a stop that shut the context down leaves the rest
             with self.handle:
                 ret = self._take(self.handle.pointer, ctypes.byref(self._buffer),
                                  ctypes.byref(self._info), None)

@@ -311,7 +311,7 @@ class PolicyNode(Node):
 
     # --- callbacks ---------------------------------------------------------------------------
     def on_own_odom(self, msg: bytes) -> None:
-        if self.now_s() > 0.0:
+        if not self.commanded and self.now_s() > 0.0:  # for the first command's log line only
             self.first_input("clock")
         self.on_own_state(self.state_of(msg, self.ns, f"{self.ns}/odom"))
 
