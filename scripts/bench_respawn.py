@@ -24,7 +24,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from uav_bringup.run_processes import pid_in_run
+from uav_bringup.processes import pid_in_run
 
 ROOT = Path(__file__).resolve().parent.parent
 LAUNCH = ROOT / "scripts" / "launch_sim.sh"

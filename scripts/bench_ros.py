@@ -3,7 +3,7 @@
 
     .venv/bin/python scripts/bench_ros.py --uavs 8 [--container K] [--policy V] [--json FILE]
 
-Runs the whole stack through launch_sim (realtime, ``--rate-hz`` steps per second, default 10;
+Runs the whole stack through uav-launch (realtime, ``--rate-hz`` steps per second, default 10;
 ``disconnection_ends_flight`` off so every UAV keeps flying until it arrives, collides or is
 stuck) for ``--episodes`` cases and reports:
 
@@ -17,7 +17,7 @@ stuck) for ``--episodes`` cases and reports:
   memory of every node process, read from /proc.
 
 ``--loop S`` instead flies one long run of S seconds that starts the next case whenever every
-UAV has finished (``launch_sim --loop``) and adds each node's memory growth: its resident memory
+UAV has finished (``uav-launch --loop``) and adds each node's memory growth: its resident memory
 at the end against a minute into the flight (the start-up allocations done).
 
 Ctrl-C stops the episode in flight and the benchmark: the summary covers the episodes flown to
@@ -36,10 +36,17 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "scripts"))
+try:
+    from uav_bringup import launcher
+    from uav_bringup.executables import NO_ENVIRONMENT, find_ros_environment
+    from uav_bringup.launcher import INTERRUPTED, LauncherOptions
+    from uav_bringup.plan import CPU_AFFINITIES, LaunchConfig
+    from uav_msgs_py.executors import DEFAULT_EXECUTOR, EXECUTORS
+except ImportError:
+    sys.exit("bench_ros: error: the project's packages are not importable: source scripts/env.sh "
+             "(or your ROS 2 / colcon install)")
 
-import launch_sim  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 CLK_TCK = os.sysconf("SC_CLK_TCK")
 SETTLED_S = 60.0
@@ -144,15 +151,12 @@ class Sampler(threading.Thread):
 
 
 def run_once(args, seed: int, run_dir: Path) -> dict:
-    launch_args = launch_sim.build_parser().parse_args([
-        "--uavs", str(args.uavs), "--scenario", args.scenario, "--policy", args.policy,
-        "--seed", str(seed), "--case", args.case, "--rate-hz", str(args.rate_hz),
-        "--container", str(args.container), "--run-dir", str(run_dir), "--quiet",
-        "--executor", args.executor, "--cpu-affinity", args.cpu_affinity,
-        *(["--cpu-dma-latency", str(args.cpu_dma_latency)] if args.cpu_dma_latency is not None else []),
-        "--sim-param", "disconnection_ends_flight:=false", "--sim-param", "startup_timeout:=300.0",
-        "--timeout", str(args.timeout)]
-        + (["--loop", "--duration", str(args.loop)] if args.loop else []))
+    config = LaunchConfig(uavs=args.uavs, scenario=args.scenario, policy=args.policy, seed=seed,
+                          case=args.case, rate_hz=args.rate_hz, container=args.container,
+                          executor=args.executor, cpu_affinity=args.cpu_affinity, loop=bool(args.loop),
+                          sim_params={"disconnection_ends_flight": False, "startup_timeout": 300.0})
+    options = LauncherOptions(run_dir=str(run_dir), quiet=True, timeout=args.timeout,
+                              cpu_dma_latency=args.cpu_dma_latency, duration=args.loop)
     holder = {}
 
     def on_started(children):
@@ -160,7 +164,7 @@ def run_once(args, seed: int, run_dir: Path) -> dict:
                                     period=1.0 if args.loop else 0.25)
         holder["sampler"].start()
 
-    status = launch_sim.run(launch_args, on_started=on_started)
+    status = launcher.run(config, options, on_started=on_started)
     sampler = holder["sampler"]
     sampler.stop_flag.set()
     sampler.join(5)
@@ -255,12 +259,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--policy", default="", help="default: rltcw-sp if its model loads, else orca")
     p.add_argument("--container", type=int, default=0, help="policy nodes per process (0: one each)")
     p.add_argument("--rate-hz", type=float, default=10.0)
-    p.add_argument("--executor", choices=("single", "events"), default="events",
+    p.add_argument("--executor", choices=EXECUTORS, default=DEFAULT_EXECUTOR,
                    help="rclpy executor of every node process")
-    p.add_argument("--cpu-affinity", choices=launch_sim.CPU_AFFINITIES, default="auto",
-                   help="launch_sim --cpu-affinity: which processes are pinned to the CPUs in turn")
+    p.add_argument("--cpu-affinity", choices=CPU_AFFINITIES, default="auto",
+                   help="uav-launch --cpu-affinity: which processes are pinned to the CPUs in turn")
     p.add_argument("--cpu-dma-latency", type=int, default=None, metavar="US",
-                   help="launch_sim --cpu-dma-latency: the CPUs' wake-up latency held at most US us")
+                   help="uav-launch --cpu-dma-latency: the CPUs' wake-up latency held at most US us")
     p.add_argument("--scenario", default="paper")
     p.add_argument("--case", default="circle")
     p.add_argument("--seed", type=int, default=2_000_000)
@@ -271,6 +275,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--run-dir", default="", help="default: runs/bench-<time>")
     p.add_argument("--json", type=Path, help="write the summary here")
     args = p.parse_args(argv)
+    if not find_ros_environment():
+        print(f"bench_ros: error: {NO_ENVIRONMENT}", file=sys.stderr)
+        return 2
     args.policy = args.policy or default_policy(args.uavs)
     base = Path(args.run_dir or ROOT / "runs" / time.strftime("bench-%Y%m%d-%H%M%S"))
     runs, interrupted = [], False
@@ -278,9 +285,9 @@ def main(argv: list[str] | None = None) -> int:
         run_dir = base / f"n{args.uavs}-c{args.container}-e{e}"
         try:
             run = run_once(args, args.seed + e, run_dir)
-        except KeyboardInterrupt:  # Ctrl-C between two runs, outside launch_sim's own handler
-            run = {"status": launch_sim.INTERRUPTED}
-        if run["status"] == launch_sim.INTERRUPTED:
+        except KeyboardInterrupt:  # Ctrl-C between two runs, outside the launcher's own handler
+            run = {"status": INTERRUPTED}
+        if run["status"] == INTERRUPTED:
             interrupted = True
             if args.loop and "record" in run:  # a loop's figures up to the interruption
                 runs.append(run)
@@ -293,14 +300,14 @@ def main(argv: list[str] | None = None) -> int:
         runs.append(run)
         print(f"episode {e}: exit {run['status']}, outcomes {run['record'].get('outcomes')}", flush=True)
     if not runs:
-        return launch_sim.INTERRUPTED
+        return INTERRUPTED
     summary = summarise(runs, args)
     print_summary(summary)
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(summary, indent=2) + "\n")
     if interrupted:
-        return launch_sim.INTERRUPTED
+        return INTERRUPTED
     return 0 if all(r["status"] == 0 for r in runs) else 1
 
 

@@ -14,7 +14,7 @@ fuzzer is not a UAV's commander: the simulator and the bridges refuse its ``cmd_
 command gate, before reading it (``uav_msgs_py.command_gate``; the commander's own bad commands
 are fuzzed in test_ros_stack).
 
-``--backend mavlink`` flies the same fuzz over ``launch_sim --backend mavlink`` instead: two
+``--backend mavlink`` flies the same fuzz over ``uav-launch --backend mavlink`` instead: two
 emulated vehicles behind their MAVLink bridges, judged by the referee (which subscribes to the
 odometry, SINR and origins), with the cellular and policy nodes; the bridges read ``cmd_vel``.
 
@@ -40,10 +40,10 @@ from typing import Callable
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "scripts"))
+from uav_bringup.executables import node_command
+from uav_bringup.isolation import claim_domain, isolated_env, isolated_mavlink_port
 
-import launch_sim  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 HUGE = 1e300
 CASE_SEED = 2_000_006
@@ -353,7 +353,7 @@ class Session:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
 
-        self.domain, self.lock = launch_sim.claim_domain()
+        self.domain, self.lock = claim_domain()
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=self.domain)
         self.node = rclpy.create_node("fuzzer", context=self.context)
@@ -392,6 +392,7 @@ def findings(fuzzer: Fuzzer, texts: dict[str, str], run_dir: Path) -> dict:
     record = json.loads(record_path.read_text()) if record_path.is_file() else {}
     return {
         "command": " ".join(sys.argv) if __name__ == "__main__" else None,
+        "topics": list(TOPICS),
         "sent": {t: dict(sorted(c.items())) for t, c in fuzzer.sent.items()},
         "sent_total": {t: sum(c.values()) for t, c in fuzzer.sent.items()},
         "reports_at_exit": {name: parse_summary(text) for name, text in texts.items()},
@@ -409,7 +410,7 @@ def fuzz(per_topic: int, seed: int, rate_hz: float, policy: str, run_dir: Path, 
     """Fly one case with the fuzzer injecting ``per_topic`` messages per topic; the findings."""
     run_dir.mkdir(parents=True, exist_ok=True)
     session = Session(seed)
-    env = launch_sim.isolated_env(session.domain)
+    env = isolated_env(session.domain)
     env.update(PYTHONUNBUFFERED="1", RCUTILS_COLORIZED_OUTPUT="0", OMP_NUM_THREADS="1",
                ROS_LOG_DIR=str(run_dir / "ros_log"))
     common = ["-p", "scenario:=paper"]
@@ -432,7 +433,7 @@ def fuzz(per_topic: int, seed: int, rate_hz: float, policy: str, run_dir: Path, 
     try:
         for name, (pkg, exe, ros_args) in specs.items():
             with open(logs[name], "w") as out:
-                procs[name] = subprocess.Popen(launch_sim.node_command(pkg, exe, ros_args), stdout=out,
+                procs[name] = subprocess.Popen(node_command(pkg, exe, ros_args), stdout=out,
                                                stderr=subprocess.STDOUT, env=env, start_new_session=True)
         deadline = time.monotonic() + 90
         while session.fuzzer.now_s <= 0 and time.monotonic() < deadline:
@@ -462,32 +463,32 @@ def fuzz(per_topic: int, seed: int, rate_hz: float, policy: str, run_dir: Path, 
 
 def fuzz_mavlink(per_topic: int, seed: int, policy: str, run_dir: Path, duration_s: float,
                  say: Callable[[str], None] = print) -> dict:
-    """The same fuzz over ``launch_sim --backend mavlink`` (two emulated vehicles, their MAVLink
+    """The same fuzz over ``uav-launch --backend mavlink`` (two emulated vehicles, their MAVLink
     bridges, the referee, the cellular and policy nodes): the findings, per node log."""
     run_dir.mkdir(parents=True, exist_ok=True)
     session = Session(seed)
-    port = launch_sim.MAVLINK_PORT_BASE + 32 * (session.domain - launch_sim.DOMAIN_RANGE.start)
-    cmd = [sys.executable, str(ROOT / "scripts" / "launch_sim.py"), "--uavs", "2", "--backend", "mavlink",
+    port = isolated_mavlink_port(session.domain)
+    cmd = [sys.executable, "-m", "uav_bringup.cli", "--uavs", "2", "--backend", "mavlink",
            "--scenario", "autopilot", "--case", MAVLINK_CASE[0], "--seed", str(MAVLINK_CASE[1]), "--policy", policy,
            "--no-isolate", "--domain-id", str(session.domain), "--mavlink-port", str(port), "--no-respawn",
            "--run-dir", str(run_dir), "--timeout", "300"]
     referee_log = run_dir / "logs" / "referee_node.log"
     started = time.monotonic()
     alive_through: dict[str, bool] = {}
-    with open(run_dir / "launch_sim.log", "w") as out:
+    with open(run_dir / "uav-launch.log", "w") as out:
         launcher = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT,
-                                    env=launch_sim.isolated_env(session.domain), start_new_session=True)
+                                    env=isolated_env(session.domain), start_new_session=True)
     try:
         deadline = time.monotonic() + 150
         while time.monotonic() < deadline and launcher.poll() is None and not (
                 referee_log.is_file() and "the flight starts" in referee_log.read_text(errors="replace")):
             session.spin(0.2)
         if launcher.poll() is not None or time.monotonic() >= deadline:
-            raise RuntimeError(f"the flight never started; see {run_dir / 'launch_sim.log'}")
+            raise RuntimeError(f"the flight never started; see {run_dir / 'uav-launch.log'}")
         say(f"fuzz: flight started after {time.monotonic() - started:.1f} s; sending {per_topic} "
             f"messages on each of {len(TOPICS)} topics over about {duration_s:g} s")
         fuzz_wall = session.send_all(per_topic, duration_s)
-        alive_through = {"launch_sim": launcher.poll() is None}
+        alive_through = {"uav-launch": launcher.poll() is None}
         say(f"fuzz: sent in {fuzz_wall:.1f} s; waiting for the flight to end")
         end = time.monotonic() + 300
         while launcher.poll() is None and time.monotonic() < end:
@@ -499,7 +500,7 @@ def fuzz_mavlink(per_topic: int, seed: int, policy: str, run_dir: Path, duration
     return {"backend": "mavlink", "per_topic": per_topic, "seed": seed, "policy": policy,
             "fuzz_wall_s": round(fuzz_wall, 1), "total_wall_s": round(time.monotonic() - started, 1),
             **findings(session.fuzzer, texts, run_dir), "alive_after_fuzz": alive_through,
-            "exit_codes": {"launch_sim": status}}
+            "exit_codes": {"uav-launch": status}}
 
 
 def _stop(proc: subprocess.Popen, timeout_s: float = 10.0) -> int:

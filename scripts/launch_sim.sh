@@ -1,17 +1,14 @@
 #!/usr/bin/env bash
-# Launch the ROS 2 stack: one sim_world_node, one cellular_node and N policy nodes.
+# Launch the ROS 2 stack from this checkout: sets up the environment, then runs uav-launch.
 #
-#   scripts/launch_sim.sh --uavs N --scenario NAME [--policy VARIANT] [--seed S] [--case K] [--lockstep]
-#                         [--rate-hz HZ] [--container K] [--run-dir DIR] [--domain-id ID] [--no-isolate]
-#                         [--record BAG_DIR] ...
+#   scripts/launch_sim.sh --uavs 3 --scenario paper --policy orca --lockstep
 #
-# Uses `ros2 run` when a ros2 command exists, otherwise the same executables resolved through
-# the ament index. With a sourced ROS 2 / colcon install it runs as is; otherwise it activates the
-# project venv (scripts/env.sh). All options: scripts/launch_sim.sh --help (scripts/launch_sim.py).
+# With a sourced ROS 2 / colcon install it runs as is; otherwise it activates the project venv
+# (scripts/env.sh). All options: scripts/launch_sim.sh --help (uav_bringup.cli).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
-if ! python3 -c 'import rclpy, ament_index_python, uav_sim_world' >/dev/null 2>&1; then
+if ! python3 -c 'import rclpy, ament_index_python, uav_bringup' >/dev/null 2>&1; then
     if [ -f "$ROOT/.venv/bin/activate" ]; then
         # shellcheck disable=SC1091
         source "$ROOT/scripts/env.sh"
@@ -20,4 +17,5 @@ if ! python3 -c 'import rclpy, ament_index_python, uav_sim_world' >/dev/null 2>&
         exit 2
     fi
 fi
-exec python3 "$ROOT/scripts/launch_sim.py" "$@"
+# uav-launch itself, as a module: a colcon install keeps console scripts under lib/<pkg>, off PATH
+exec python3 -m uav_bringup.cli "$@"

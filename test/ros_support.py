@@ -1,6 +1,6 @@
 """Helpers for the tests that run real ROS 2 processes (real DDS between processes).
 
-Every test claims its own ROS_DOMAIN_ID through the same lock-file allocator launch_sim.sh uses,
+Every test claims its own ROS_DOMAIN_ID through the same lock-file allocator uav-launch uses,
 with localhost-only discovery, so concurrent tests and runs never hear each other. Every process
 is started with a hard timeout.
 """
@@ -9,14 +9,12 @@ from __future__ import annotations
 
 import os
 import subprocess
-import sys
 from pathlib import Path
 
+from uav_bringup.executables import node_command
+from uav_bringup.isolation import claim_domain, isolated_env
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "scripts"))
-
-import launch_sim  # noqa: E402
-
 LAUNCH = ROOT / "scripts" / "launch_sim.sh"
 LEARNED = "rltcw-sp"
 
@@ -52,13 +50,13 @@ class Domain:
     """A claimed ROS_DOMAIN_ID and the environment for processes on it."""
 
     def __init__(self):
-        self.id, self._lock = launch_sim.claim_domain()
-        self.env = launch_sim.isolated_env(self.id)
+        self.id, self._lock = claim_domain()
+        self.env = isolated_env(self.id)
         self.env["PYTHONUNBUFFERED"] = "1"
         self.env["RCUTILS_COLORIZED_OUTPUT"] = "0"
 
     def node(self, package: str, executable: str, ros_args: list[str], log: Path) -> subprocess.Popen:
-        cmd = launch_sim.node_command(package, executable, ros_args)
+        cmd = node_command(package, executable, ros_args)
         out = open(log, "w")
         proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=self.env,
                                 start_new_session=True)

@@ -19,7 +19,9 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from ros_support import LAUNCH, Domain, launch_sim  # noqa: E402
+from ros_support import LAUNCH, Domain  # noqa: E402
+
+from uav_bringup.executables import node_command, resolve_executable  # noqa: E402
 
 BAD_FIELD = "extends: paper\nuav:\n  max_speed_mps: fast\n"
 CORRUPT = b"not a model\x00\x01garbage"
@@ -34,7 +36,7 @@ class Case:
 
 
 def _node(pkg: str, exe: str, *ros_args: str) -> tuple[str, ...]:
-    return tuple(launch_sim.node_command(pkg, exe, list(ros_args), use_ros2=False))
+    return tuple(node_command(pkg, exe, list(ros_args), use_ros2=False))
 
 
 POLICY = ("uav_nav_policy", "policy_node", "-r", "__ns:=/uav0")
@@ -104,7 +106,7 @@ def results(tmp_path_factory):
             argv += ["--quiet", "--run-dir", str(tmp / case.name.replace(" ", "_").replace(":", "")),
                      "--timeout", "60"]
         if argv[0] in ("uav-eval", "uav-train"):
-            argv[0] = launch_sim.resolve_executable("uav_harness", argv[0])
+            argv[0] = resolve_executable("uav_harness", argv[0])
         try:
             return subprocess.run(argv, capture_output=True, text=True, timeout=90, cwd=tmp, env=env)
         except subprocess.TimeoutExpired as exc:  # it did not refuse: kept running

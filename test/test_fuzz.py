@@ -13,6 +13,8 @@ the command gate (``cmd0-refused``, ``cmd_vel-refused``).
 
 from __future__ import annotations
 
+import json
+import subprocess
 import sys
 
 import pytest
@@ -20,10 +22,6 @@ import pytest
 pytest.importorskip("rclpy")
 
 from ros_support import ROOT  # noqa: E402
-
-sys.path.insert(0, str(ROOT / "scripts"))
-
-import fuzz_nodes  # noqa: E402
 
 PER_TOPIC = 1000
 SUBSCRIBED = {  # throttle keys each node reports its refusals under, one per topic it reads
@@ -35,11 +33,19 @@ SUBSCRIBED = {  # throttle keys each node reports its refusals under, one per to
 USE_SIM_TIME = ("cellular", "uav0", "uav1")  # their time sources read /clock
 
 
+def run_fuzz(run_dir, *options: str) -> dict:
+    """``scripts/fuzz_nodes.py`` as a user runs it, seeded; its findings (``--json``)."""
+    out = run_dir / "findings.json"
+    subprocess.run([sys.executable, str(ROOT / "scripts" / "fuzz_nodes.py"), "--per-topic", str(PER_TOPIC),
+                    "--seed", "0", "--duration", "8", "--policy", "rltcw-sp", "--run-dir", str(run_dir),
+                    "--json", str(out), *options], capture_output=True, timeout=600, cwd=ROOT)
+    assert out.is_file(), f"fuzz_nodes.py wrote no findings; see {run_dir}"
+    return json.loads(out.read_text())
+
+
 @pytest.fixture(scope="module")
 def findings(tmp_path_factory):
-    return fuzz_nodes.fuzz(PER_TOPIC, seed=0, rate_hz=4.0, policy="rltcw-sp",
-                           run_dir=tmp_path_factory.mktemp("fuzz"), duration_s=8.0,
-                           say=lambda _text: None)
+    return run_fuzz(tmp_path_factory.mktemp("fuzz"), "--rate-hz", "4")
 
 
 def test_no_node_crashes_or_prints_a_traceback(findings):
@@ -49,7 +55,7 @@ def test_no_node_crashes_or_prints_a_traceback(findings):
 
 
 def test_every_topic_got_its_share_of_every_kind(findings):
-    assert findings["sent_total"] == {topic: PER_TOPIC for topic in fuzz_nodes.TOPICS}
+    assert findings["sent_total"] == {topic: PER_TOPIC for topic in findings["topics"]}
     for topic, kinds in findings["sent"].items():
         assert len(kinds) >= 2 and min(kinds.values()) >= 10, (topic, kinds)
 
@@ -91,9 +97,7 @@ MAVLINK_SUBSCRIBED = {  # the nodes only the MAVLink backend runs, and their key
 
 @pytest.fixture(scope="module")
 def mavlink_findings(tmp_path_factory):
-    return fuzz_nodes.fuzz_mavlink(PER_TOPIC, seed=0, policy="rltcw-sp",
-                                   run_dir=tmp_path_factory.mktemp("fuzz_mavlink"), duration_s=8.0,
-                                   say=lambda _text: None)
+    return run_fuzz(tmp_path_factory.mktemp("fuzz_mavlink"), "--backend", "mavlink")
 
 
 def test_the_referee_and_the_mavlink_bridges_survive_the_fuzz_and_the_flight_ends(mavlink_findings):
@@ -103,8 +107,8 @@ def test_the_referee_and_the_mavlink_bridges_survive_the_fuzz_and_the_flight_end
     bridge."""
     found = mavlink_findings
     assert not any(found["tracebacks"].values()), found["tracebacks"]
-    assert found["exit_codes"] == {"launch_sim": 0}, found
-    assert found["sent_total"] == {topic: PER_TOPIC for topic in fuzz_nodes.TOPICS}
+    assert found["exit_codes"] == {"uav-launch": 0}, found
+    assert found["sent_total"] == {topic: PER_TOPIC for topic in found["topics"]}
     outcomes = found["outcomes"]
     assert outcomes and "flying" not in outcomes and "collision" not in outcomes, outcomes
     # the bridges run use_sim_time on the referee's /clock

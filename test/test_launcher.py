@@ -1,4 +1,5 @@
-"""The launch plan (shared by launch_sim.sh and sim.launch.py) and the launcher's respawn.
+"""The launch plan (shared by uav-launch and sim.launch.py), its one source of options, and the
+launcher's respawn.
 
 - the plan: which processes, in which order, with which parameters, for the launcher's options;
   ``sim.launch.py`` declares the plan's arguments and builds its actions from the plan alone
@@ -22,18 +23,20 @@ import signal
 import subprocess
 import sys
 import time
-from dataclasses import fields
+from dataclasses import fields, replace
 from pathlib import Path
 
 import pytest
 
-from ros_support import LAUNCH, ROOT, launch_sim
+from ros_support import LAUNCH, ROOT
 
+from uav_bringup import cli, launcher
 from uav_bringup.cpu_latency import DEVICE, CpuLatencyError, current_limit_us, hold_cpu_latency
 from uav_bringup.dds_shm import remove_stale_files, stale_files
+from uav_bringup.options import OptionError, options_of
 from uav_bringup.plan import (LAUNCH_ARGUMENTS, LaunchConfig, PlanError, config_from_launch_arguments,
                               launch_node_kwargs, parse_assignment, plan, render)
-from uav_bringup.run_processes import pid_in_run
+from uav_bringup.processes import Child, pid_in_run
 
 LAUNCH_FILE = ROOT / "src" / "uav_bringup" / "launch" / "sim.launch.py"
 
@@ -96,7 +99,7 @@ def test_processes_are_pinned_to_the_cpus_in_turn():
 def test_a_child_runs_on_the_cpus_its_spec_names(tmp_path):
     cpu = max(os.sched_getaffinity(0))
     probe = "import os; print('affinity', sorted(os.sched_getaffinity(0)))"
-    child = launch_sim.Child("probe", [sys.executable, "-c", probe], tmp_path / "probe.log", cpus=(cpu,))
+    child = Child("probe", [sys.executable, "-c", probe], tmp_path / "probe.log", cpus=(cpu,))
     child.start(dict(os.environ), tmp_path)
     assert child.proc.wait(30) == 0
     assert f"affinity [{cpu}]" in (tmp_path / "probe.log").read_text()
@@ -110,7 +113,7 @@ def test_parameter_values_render_as_rcl_reads_them():
         "'[ab]c'", "/uav[0-9]+/odom", "'true'", "''", "it's"]
     assert parse_assignment("rate_hz:=4") == ("rate_hz", 4)
     assert parse_assignment("case:=swap") == ("case", "swap")
-    with pytest.raises(PlanError, match="NAME:=VALUE"):
+    with pytest.raises(OptionError, match="NAME:=VALUE"):
         parse_assignment("rate_hz=4")
 
 
@@ -153,10 +156,54 @@ def test_the_launch_file_builds_its_actions_from_the_plan_only():
         ROOT / "src" / "uav_bringup" / "setup.py").read_text()
 
 
+def test_the_command_line_and_the_launch_arguments_come_from_the_configuration_alone():
+    """Every option of LaunchConfig is a command-line option and (unless marked otherwise) a
+    launch argument, with the field's default: nothing is defined twice."""
+    given = vars(cli.build_parser().parse_args([]))
+    for f, o in options_of(LaunchConfig):
+        if not o.cli:  # set by the launcher (the run record goes into the run directory)
+            assert f.name not in given and o.launch, f.name
+            continue
+        default = f.default_factory() if callable(f.default_factory) else f.default
+        assert given[f.name] == ([] if o.kind in ("list", "assignments") else default), f.name
+    assert set(LAUNCH_ARGUMENTS) == {f.name for f, o in options_of(LaunchConfig) if o.launch}
+    assert LAUNCH_ARGUMENTS["executor"][0] == "events" and LAUNCH_ARGUMENTS["uavs"][0] == "3"
+    config, options = cli.parse(["--uavs", "2", "--no-cellular", "--sim-param", "rate_hz:=4",
+                                 "--vehicle-url", "udp:a", "--vehicle-url", "udp:b", "--no-isolate"])
+    assert (config.uavs, config.cellular, config.sim_params, config.vehicle_urls) == (
+        2, False, {"rate_hz": 4}, ("udp:a", "udp:b"))
+    assert not options.isolate and options.timeout == 900.0
+    assert cli.parse([])[0] == replace(config_from_launch_arguments({}), cpus=())  # the same defaults
+
+
+def test_a_bare_node_and_the_launcher_default_to_the_same_executor():
+    from uav_msgs_py.executors import DEFAULT_EXECUTOR
+
+    assert LaunchConfig().executor == DEFAULT_EXECUTOR
+    node_main = (ROOT / "src" / "uav_msgs_py" / "uav_msgs_py" / "node_main.py").read_text()
+    assert 'params.declare(node, "executor", DEFAULT_EXECUTOR' in node_main
+
+
+def test_uav_launch_outside_the_checkout_flies_and_without_ros_says_what_to_source(tmp_path):
+    exe = Path(sys.executable).parent / "uav-launch"
+    bare = {"PATH": "/usr/bin:/bin", "HOME": os.environ.get("HOME", "/tmp")}
+    out = subprocess.run([str(exe), "--uavs", "2", "--lockstep", "--policy", "orca", "--quiet",
+                          "--run-dir", str(tmp_path / "run"), "--timeout", "120"],
+                         capture_output=True, text=True, timeout=150, cwd=tmp_path, env=bare)
+    assert out.returncode == 0, out.stderr
+    assert re.search(r"^SR \d\.\d{3}  CR 0\.000", out.stdout, re.M), out.stdout
+    # an environment that points at no install: one line saying what to source, no traceback
+    wrong = subprocess.run([str(exe), "--uavs", "2", "--run-dir", str(tmp_path / "wrong")],
+                           capture_output=True, text=True, timeout=60, cwd=tmp_path,
+                           env={**bare, "AMENT_PREFIX_PATH": str(tmp_path / "no_install")})
+    assert wrong.returncode == 2 and len(wrong.stderr.strip().splitlines()) == 1, wrong.stderr
+    assert "source" in wrong.stderr and "Traceback" not in wrong.stderr
+
+
 def test_launcher_and_plan_give_the_same_command_lines(tmp_path):
-    args = launch_sim.build_parser().parse_args(["--uavs", "2", "--lockstep", "--container", "2"])
-    children = launch_sim.stack(args, tmp_path, use_ros2=True)
-    specs = plan(launch_sim.launch_config(args, tmp_path))
+    config, _ = cli.parse(["--uavs", "2", "--lockstep", "--container", "2"])
+    children = launcher.children(config, tmp_path, use_ros2=True)
+    specs = plan(config)
     assert [c.cmd for c in children] == [["ros2", "run", s.package, s.executable, *s.ros_args()]
                                          for s in specs]
 
@@ -201,7 +248,7 @@ def test_a_cpu_latency_limit_that_cannot_be_held_says_why(tmp_path):
     out = subprocess.run(["bash", str(LAUNCH), "--uavs", "2", "--cpu-dma-latency", "-5", "--run-dir",
                           str(run_dir)], capture_output=True, text=True, timeout=60)
     assert out.returncode == 2, out
-    assert out.stderr.strip() == "launch_sim: error: --cpu-dma-latency: a CPU wake-up latency limit is >= 0 us, got -5"
+    assert out.stderr.strip() == "uav-launch: error: --cpu-dma-latency: a CPU wake-up latency limit is >= 0 us, got -5"
     assert not (run_dir / "logs").exists() or not any((run_dir / "logs").iterdir())  # no node started
 
 
@@ -246,7 +293,7 @@ def test_a_killed_policy_node_is_restarted_and_the_run_completes(tmp_path):
     log = (run_dir / "logs" / "policy_uav1.log").read_text()
     assert log.count("variant rltcw-sp") == 2  # the restarted node started again
     # the killed process's Fast DDS segment is gone with it
-    assert re.search(r"^launch_sim: removed [1-9]\d* shared-memory files \([\d.]+ MiB\) that Fast DDS "
+    assert re.search(r"^uav-launch: removed [1-9]\d* shared-memory files \([\d.]+ MiB\) that Fast DDS "
                      r"processes which died left in /dev/shm$", out, re.M), out
 
 

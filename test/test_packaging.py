@@ -36,7 +36,10 @@ EXPECTED_EXECUTABLES = {
         'uav-adapt': 'uav_harness.adapt_cli:main',
         'uav-export': 'uav_harness.export_cli:main',
     },
-    'uav_bringup': {},
+    'uav_bringup': {
+        'uav-launch': 'uav_bringup.cli:main',
+        'launch': 'uav_bringup.cli:main',
+    },
     'uav_flight_data': {
         'flight_recorder': 'uav_flight_data.recorder_node:main',
         'uav-analyze': 'uav_flight_data.analyze_cli:main',

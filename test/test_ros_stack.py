@@ -32,7 +32,9 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from ros_support import LEARNED, ROOT, Domain, launch, launch_sim, learned_fleet, learned_variant, stop  # noqa: E402
+from ros_support import LEARNED, ROOT, Domain, launch, learned_fleet, learned_variant, stop  # noqa: E402
+
+from uav_bringup.executables import node_command, resolve_executable  # noqa: E402
 
 from uav_msgs_py.outcomes import OUTCOME_NAMES  # noqa: E402
 from uav_msgs_py.scenario import load_scenario  # noqa: E402
@@ -221,7 +223,7 @@ def test_a_stray_cmd_vel_publisher_changes_nothing_and_is_refused(lockstep_run, 
     assert rc == 0, (out, err)
     assert outcome_rows(out) and outcome_rows(out) == outcome_rows(clean[0].stdout), (out, clean[0].stdout)
     assert read_record(tmp_path / "record.json")["positions"] == clean[1]["positions"]
-    refused = re.search(r"^launch_sim: /uav0/cmd_vel: refused (\d+) from /teleop", err, re.M)
+    refused = re.search(r"^uav-launch: /uav0/cmd_vel: refused (\d+) from /teleop", err, re.M)
     assert refused and int(refused.group(1)) > 10, err
     sim_log = (tmp_path / "logs" / "sim_world_node.log").read_text()
     assert "/uav0/cmd_vel: refused a command from /teleop: this UAV follows /uav0/policy_node only" in sim_log
@@ -233,7 +235,7 @@ def test_a_second_publisher_claiming_to_be_the_policy_node_is_an_error(tmp_path)
             "--duration", "10", *SINGLE)
     rc, out, err = launch_beside(tmp_path, args, "policy_node", "/uav0")
     assert rc == 1, (out, err)
-    assert re.search(r"^launch_sim: error: sim_world_node: /uav0/cmd_vel: two publishers named "
+    assert re.search(r"^uav-launch: error: sim_world_node: /uav0/cmd_vel: two publishers named "
                      r"/uav0/policy_node command at once", err, re.M), err
 
 
@@ -251,27 +253,26 @@ def test_executables_resolve_like_ros2_run():
     for pkg, exes in expected.items():
         lib = Path(get_package_prefix(pkg)) / "lib" / pkg
         for exe in exes:
-            path = Path(launch_sim.resolve_executable(pkg, exe))
+            path = Path(resolve_executable(pkg, exe))
             assert path.parent == lib and path.name == exe
             assert path.is_file() and os.access(path, os.X_OK)
-            assert launch_sim.node_command(pkg, exe, ["-p", "a:=1"], use_ros2=False) == \
+            assert node_command(pkg, exe, ["-p", "a:=1"], use_ros2=False) == \
                 [str(path), "--ros-args", "-p", "a:=1"]
-            assert launch_sim.node_command(pkg, exe, [], use_ros2=True) == ["ros2", "run", pkg, exe]
+            assert node_command(pkg, exe, [], use_ros2=True) == ["ros2", "run", pkg, exe]
     with pytest.raises(FileNotFoundError):
-        launch_sim.resolve_executable("uav_sim_world", "no_such_node")
+        resolve_executable("uav_sim_world", "no_such_node")
     with pytest.raises(FileNotFoundError):
-        launch_sim.resolve_executable("no_such_package", "x")
+        resolve_executable("no_such_package", "x")
 
 
 FAKE_ROS2 = """#!/usr/bin/env python3
 # Stand-in for the ros2 CLI: `ros2 run <pkg> <exe> [args]`, resolved as ros2run does; logs each call.
 import os, sys
-sys.path.insert(0, {scripts!r})
-import launch_sim
+from uav_bringup.executables import resolve_executable
 with open({calls!r}, "a") as f:
     f.write(" ".join(sys.argv[1:4]) + "\\n")
 assert sys.argv[1] == "run", sys.argv
-path = launch_sim.resolve_executable(sys.argv[2], sys.argv[3])
+path = resolve_executable(sys.argv[2], sys.argv[3])
 os.execv(path, [path] + sys.argv[4:])
 """
 
@@ -281,7 +282,7 @@ def test_launch_uses_ros2_run_when_available_in_realtime(tmp_path):
     bin_dir.mkdir()
     calls = tmp_path / "calls.txt"
     fake = bin_dir / "ros2"
-    fake.write_text(FAKE_ROS2.format(scripts=str(ROOT / "scripts"), calls=str(calls)))
+    fake.write_text(FAKE_ROS2.format(calls=str(calls)))
     fake.chmod(fake.stat().st_mode | stat.S_IXUSR)
     env_path = f"{bin_dir}{os.pathsep}{os.environ['PATH']}"
     run_dir = tmp_path / "run"

@@ -18,9 +18,12 @@ setup(
     zip_safe=True,
     maintainer='UAV Nav Team',
     maintainer_email='team@example.com',
-    description='Bringup: the launch plan, launch file, parameters file and RViz configuration of the stack.',
+    description='Bringup: the launch plan, the uav-launch launcher, the launch file, parameters file and RViz configuration of the stack.',
     license='Apache-2.0',
     python_requires='>=3.11',
     extras_require={'test': ['pytest']},
-    entry_points={'console_scripts': []},
+    entry_points={'console_scripts': [
+        'uav-launch = uav_bringup.cli:main',
+        'launch = uav_bringup.cli:main',  # ros2 run uav_bringup launch
+    ]},
 )

@@ -2,13 +2,13 @@
 #   ros2 run uav_nav_policy policy_node --ros-args -r __ns:=/uav0 --params-file stack.params.yaml
 #   ros2 launch uav_bringup sim.launch.py params_file:=<this file>
 #   scripts/launch_sim.sh --uavs 3 --params-file src/uav_bringup/config/stack.params.yaml
-# Copy it, change what you need. With launch_sim.sh or sim.launch.py what the launcher sets (the
+# Copy it, change what you need. With uav-launch or sim.launch.py what the launcher sets (the
 # run's identity: uavs, scenario, policy, seed, case, step mode, and any flag given) comes after
 # the file and wins; the file sets everything else. Every parameter: docs/interfaces.md.
 /**:
   ros__parameters:
     scenario: paper            # shipped scenario name or YAML path
-    executor: single           # single (rclpy SingleThreadedExecutor) | events (EventsExecutor)
+    executor: events           # events (rclpy EventsExecutor) | single (SingleThreadedExecutor)
 
 /sim_world_node:
   ros__parameters:

@@ -1,6 +1,6 @@
 """``ros2 launch uav_bringup sim.launch.py uavs:=3 policy:=rltcw-sp lockstep:=true``: the whole stack.
 
-The processes and their parameters come from ``uav_bringup.plan``, the plan ``launch_sim.sh``
+The processes and their parameters come from ``uav_bringup.plan``, the plan ``uav-launch``
 runs, so the two start the same stack; each UAV's policy node runs in a group under its
 namespace. ``ros2 launch uav_bringup sim.launch.py --show-args`` lists the arguments.
 """

@@ -1,1 +1,2 @@
-"""Bringup of the stack: the launch plan shared by ``launch_sim.sh`` and ``launch/sim.launch.py``."""
+"""Bringup of the stack: the launch plan, the ``uav-launch`` launcher that runs it, and the
+launch file ``launch/sim.launch.py`` built from the same plan."""

@@ -1,9 +1,11 @@
 """The launch plan: which processes one run of the stack starts, with which parameters (pure).
 
-``scripts/launch_sim.sh`` turns the plan into command lines (``ros2 run`` or the ament-index
-executables) and ``launch/sim.launch.py`` into ``launch_ros`` actions, so the two cannot drift.
-Each ``NodeSpec`` carries typed parameters; ``ros_args`` renders them as ``--ros-args`` and
-``launch_node_kwargs`` as the keyword arguments of ``launch_ros.actions.Node``.
+``uav-launch`` (``uav_bringup.launcher``) turns the plan into command lines (``ros2 run`` or the
+ament-index executables) and ``launch/sim.launch.py`` into ``launch_ros`` actions, so the two
+cannot drift. Each ``NodeSpec`` carries typed parameters; ``ros_args`` renders them as
+``--ros-args`` and ``launch_node_kwargs`` as the keyword arguments of ``launch_ros.actions.Node``.
+``LaunchConfig`` is the one source of the launch options: ``uav-launch``'s command line and
+``sim.launch.py``'s arguments are generated from its fields (``uav_bringup.options``).
 """
 
 from __future__ import annotations
@@ -15,60 +17,86 @@ from pathlib import Path
 
 import yaml
 
+from uav_bringup.options import (OptionError, from_launch_arguments, launch_arguments, option,
+                                 parse_assignment)
 from uav_msgs_py import topics
+from uav_msgs_py.executors import DEFAULT_EXECUTOR, EXECUTORS
 
 BACKENDS = ("sim", "mavlink")
-EXECUTORS = ("single", "events")
 CPU_AFFINITIES = ("auto", "all", "policies", "none")
 """How the launcher pins processes to CPUs (``LaunchConfig.cpus``, dealt in turn): ``all`` pins
 every process in start order, ``policies`` only the policy processes (the rest float), ``none``
 none; ``auto`` is ``all`` with one process per policy node and ``policies`` with containers
 (docs/performance.md, "Processes pinned to the CPUs")."""
+MAVLINK_PORT = 14540
+"""PX4 SITL's first offboard port: emulated vehicle i talks on MAVLINK_PORT + i unless told."""
+
+__all__ = ["BACKENDS", "CPU_AFFINITIES", "LAUNCH_ARGUMENTS", "LaunchConfig", "NodeSpec", "PlanError",
+           "available_cpus", "config_from_launch_arguments", "launch_node_kwargs", "parse_assignment",
+           "plan", "render"]
 
 
-class PlanError(ValueError):
+class PlanError(OptionError):
     """A launch configuration that cannot be run (the message names the argument)."""
 
 
 @dataclass(frozen=True)
 class LaunchConfig:
-    """The launch arguments (``launch_sim.sh --help`` and ``sim.launch.py`` show the same set)."""
+    """The launch options: ``uav-launch --help`` and ``sim.launch.py --show-args`` show these."""
 
-    uavs: int
-    scenario: str = "paper"
-    policy: str = "rltcw-sp"
-    model: str = ""
-    seed: int = 2_000_000
-    case: str = "random"
-    lockstep: bool = False
-    rate_hz: float | None = None
-    """Realtime steps per second; None: not passed, so a parameters file or the node default
-    (10) decides. The same for the other tunables set None."""
-    cmd_timeout: float | None = None
-    online_sinr_learning: bool = False
-    inference: str = ""
-    """What runs the policy nodes' networks (numpy, onnx or torch; the node checks the name);
-    '' = not passed (the parameters file's, else numpy)."""
-    container: int = 0
-    executor: str = "events"
-    cpu_affinity: str = "auto"
+    uavs: int = option(3, "number of UAVs (namespaces uav0..uav<N-1>)")
+    scenario: str = option("paper", "scenario name or YAML path")
+    policy: str = option("rltcw-sp", "policy variant of every policy node")
+    model: str = option("", "model file for learned variants ('' = the shipped one)")
+    seed: int = option(2_000_000, "case seed (as uav-eval --seed)")
+    case: str = option("random", "case kind: random, swap or circle")
+    lockstep: bool = option(False, "deterministic lockstep stepping")
+    rate_hz: float | None = option(None, "realtime steps per second (default: the parameters "
+                                   "file's, else 10)", kind="float", metavar="HZ")
+    """None: not passed, so a parameters file or the node default decides (the same for the
+    other tunables that default to None or '')."""
+    cmd_timeout: float | None = option(None, "command timeout, sim s (default: the parameters "
+                                       "file's, else 0.5)", kind="float", metavar="S")
+    online_sinr_learning: bool = option(False, "policy nodes learn SINR online")
+    inference: str = option("", "what runs the policy nodes' networks: numpy, onnx (onnxruntime) "
+                            "or torch (default: the parameters file's, else numpy)")
+    container: int = option(0, "host K policy nodes per process (policy_container); 0: one "
+                            "process each", metavar="K")
+    executor: str = option(DEFAULT_EXECUTOR, "rclpy executor of every node process: events "
+                           "(rclpy's EventsExecutor, about half the per-message cost) or single "
+                           "(SingleThreadedExecutor)", choices=EXECUTORS)
+    cpu_affinity: str = option("auto", "pin processes to the launcher's CPUs in turn: all (every "
+                               "process, in start order), policies (the policy processes; the rest "
+                               "float), none, or auto (all with one process per policy node, "
+                               "policies with containers)", choices=CPU_AFFINITIES)
     cpus: tuple[int, ...] = ()
     """The CPUs ``cpu_affinity`` deals processes over (the launcher's own: its affinity)."""
-    params_file: str = ""
-    sim_params: dict = field(default_factory=dict)
-    policy_params: dict = field(default_factory=dict)
-    cellular: bool = True
-    record: str = ""
-    record_topics: str = ""
-    backend: str = "sim"
-    vehicle_urls: tuple[str, ...] = ()
-    respawn: bool = True
-    run_record: str = ""
-    loop: bool = False
-    mavlink_port: int = 14540
-    emulator_args: tuple[str, ...] = ()
-    """mavlink backend: extra options of every emulated vehicle (e.g. ``--tau=0.1``)."""
-    """mavlink backend, emulated vehicles: UAV i's link is loopback UDP port mavlink_port + i."""
+    params_file: str = option("", "ROS parameters file passed to every node (e.g. "
+                              "src/uav_bringup/config/stack.params.yaml)", metavar="FILE")
+    sim_params: dict = option({}, "extra sim_world_node (or referee) parameter",
+                              flag="--sim-param", launch=False)
+    policy_params: dict = option({}, "extra policy node parameter", flag="--policy-param",
+                                 launch=False)
+    cellular: bool = option(True, "start the cellular node")
+    record: str = option("", "record every topic into a rosbag2 (MCAP) bag in DIR", metavar="DIR")
+    record_topics: str = option("", "with a recording: only the topics matching this regex",
+                                metavar="REGEX")
+    backend: str = option("sim", "sim: the world simulator; mavlink: one MAVLink bridge per UAV "
+                          "(to emulated vehicles, or real ones with vehicle URLs) and a referee "
+                          "judging outcomes", choices=BACKENDS)
+    vehicle_urls: tuple[str, ...] = option((), "mavlink backend: one vehicle's MAVLink URL per UAV, "
+                                           "in order (default: an emulated vehicle per UAV on "
+                                           "loopback UDP)", flag="--vehicle-url", metavar="URL")
+    respawn: bool = option(True, "restart a policy or cellular node that dies")
+    run_record: str = option("", "the simulator writes the run record (JSON) here", cli=False)
+    loop: bool = option(False, "fly the next case (seed + 1) whenever every UAV has finished, "
+                        "until stopped")
+    mavlink_port: int = option(0, "mavlink backend, emulated vehicles: UAV i talks on loopback UDP "
+                               "PORT + i (0: 14540, as PX4 SITL; uav-launch's isolated runs: a "
+                               "range of the run's own)", metavar="PORT")
+    emulator_args: tuple[str, ...] = option((), "mavlink backend: an option for every emulated "
+                                            "vehicle, e.g. --emulator-arg=--tau=0.1",
+                                            flag="--emulator-arg", metavar="OPTION", launch=False)
 
     def check(self) -> None:
         """Raise PlanError naming the first argument out of range."""
@@ -139,18 +167,6 @@ def render(value) -> str:
     return text if plain else "'" + text.replace("'", "''") + "'"  # a string rcl must not retype
 
 
-def parse_assignment(text: str) -> tuple[str, object]:
-    """``NAME:=VALUE`` (a ``--sim-param``) as (name, typed value), the value read as YAML."""
-    name, sep, raw = text.partition(":=")
-    if not sep or not name.strip():
-        raise PlanError(f"expected NAME:=VALUE, got {text!r}")
-    try:
-        value = yaml.safe_load(raw) if raw.strip() else ""
-    except yaml.YAMLError:
-        value = raw
-    return name.strip(), raw if value is None else value
-
-
 def launch_node_kwargs(spec: NodeSpec) -> dict:
     """Keyword arguments of ``launch_ros.actions.Node`` for a node; for a plain executable, those
     of ``ExecuteProcess`` less ``cmd``'s head (``ExecutableInPackage(executable, package)``)."""
@@ -169,54 +185,16 @@ def launch_node_kwargs(spec: NodeSpec) -> dict:
     return kwargs
 
 
-LAUNCH_ARGUMENTS: dict[str, tuple[str, str]] = {
-    "uavs": ("3", "number of UAVs (namespaces uav0..uav<N-1>)"),
-    "scenario": ("paper", "scenario name or YAML path"),
-    "policy": ("rltcw-sp", "policy variant of every policy node"),
-    "model": ("", "model file for learned variants ('' = shipped)"),
-    "seed": ("2000000", "case seed (as uav-eval --seed)"),
-    "case": ("random", "case kind: random, swap or circle"),
-    "lockstep": ("false", "deterministic lockstep stepping"),
-    "rate_hz": ("", "realtime steps per second ('' = the parameters file's or 10)"),
-    "container": ("0", "policy nodes per process (0: one process each)"),
-    "inference": ("", "what runs the policy nodes' networks: numpy, onnx or torch ('' = numpy)"),
-    "executor": ("events", "rclpy executor: events or single"),
-    "cpu_affinity": ("auto", "processes pinned to the CPUs in turn: auto, all, policies or none"),
-    "params_file": ("", "ROS parameters file for every node (e.g. config/stack.params.yaml)"),
-    "cellular": ("true", "start the cellular node"),
-    "record": ("", "record every topic into a rosbag2 (MCAP) bag in this directory"),
-    "backend": ("sim", "sim (the world simulator) or mavlink (one bridge per UAV)"),
-    "vehicle_urls": ("", "mavlink backend: comma-separated MAVLink URLs, one per UAV ('' = emulated)"),
-    "respawn": ("true", "restart a policy or cellular node that dies"),
-    "run_record": ("", "the simulator writes the run record (JSON) here"),
-    "loop": ("false", "fly the next case (seed + 1) whenever every UAV has finished, until stopped"),
-}
-"""``sim.launch.py``'s arguments: name -> (default, description); the same names as LaunchConfig."""
-
-
-def _flag(name: str, text: str) -> bool:
-    if text.lower() in ("true", "1", "yes", "on"):
-        return True
-    if text.lower() in ("false", "0", "no", "off"):
-        return False
-    raise PlanError(f"launch argument {name}: expected true or false, got {text!r}")
+LAUNCH_ARGUMENTS: dict[str, tuple[str, str]] = launch_arguments(LaunchConfig)
+"""``sim.launch.py``'s arguments: name -> (default as text, description), from LaunchConfig."""
 
 
 def config_from_launch_arguments(values: dict[str, str]) -> LaunchConfig:
     """A LaunchConfig from ``sim.launch.py``'s string arguments; PlanError names a bad one."""
-    v = {name: values.get(name, default) for name, (default, _) in LAUNCH_ARGUMENTS.items()}
     try:
-        numbers = {"uavs": int(v["uavs"]), "seed": int(v["seed"]), "container": int(v["container"]),
-                   "rate_hz": float(v["rate_hz"]) if v["rate_hz"] else None}
-    except ValueError as exc:
-        raise PlanError(f"launch argument: not a number ({exc})") from None
-    flags = {name: _flag(name, v[name]) for name in ("lockstep", "cellular", "respawn", "loop")}
-    urls = tuple(u.strip() for u in v["vehicle_urls"].split(",") if u.strip())
-    return LaunchConfig(scenario=v["scenario"], policy=v["policy"], model=v["model"], case=v["case"],
-                        executor=v["executor"], cpu_affinity=v["cpu_affinity"], cpus=available_cpus(),
-                        params_file=v["params_file"], record=v["record"], inference=v["inference"],
-                        backend=v["backend"], vehicle_urls=urls, run_record=v["run_record"],
-                        **numbers, **flags)
+        return from_launch_arguments(LaunchConfig, values, cpus=available_cpus())
+    except OptionError as exc:
+        raise PlanError(str(exc)) from None
 
 
 def available_cpus() -> tuple[int, ...]:
@@ -339,7 +317,7 @@ def mavlink_backend(config: LaunchConfig, common: dict, files: tuple[str, ...]) 
         if config.vehicle_urls:
             url = config.vehicle_urls[i]
         else:
-            port = config.mavlink_port + i
+            port = (config.mavlink_port or MAVLINK_PORT) + i
             url = f"udpin:127.0.0.1:{port}"
             specs.append(NodeSpec(
                 f"vehicle_uav{i}", "uav_mavlink_bridge", "mavlink_vehicle_emulator", ros=False,

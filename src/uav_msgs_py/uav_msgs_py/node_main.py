@@ -23,8 +23,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
-
-EXECUTORS = ("single", "events")
+from uav_msgs_py.executors import DEFAULT_EXECUTOR, EXECUTORS
 
 
 def make_executor(kind: str):
@@ -43,8 +42,8 @@ def run_nodes(build: Callable[[], list[Node]], argv: list[str] | None = None,
               hard_exit: bool | None = None) -> int:
     """Create the nodes ``build()`` returns, spin them in one executor until shutdown or ``done()``.
 
-    The executor is the one the first node's ``executor`` parameter names (``single``, the
-    default, or ``events``; see ``declare_executor``). After ``done()`` the nodes keep spinning
+    The executor is the one the first node's ``executor`` parameter names (``events``, the
+    default, or ``single``; see ``declare_executor``). After ``done()`` the nodes keep spinning
     for ``linger_s`` seconds (so latched or last messages reach their subscribers) before the
     process exits.
 
@@ -53,7 +52,7 @@ def run_nodes(build: Callable[[], list[Node]], argv: list[str] | None = None,
     Python's interpreter teardown: with torch loaded that teardown can take seconds of CPU, which
     dozens of nodes stopping together on two cores turn into a stop timeout.
     """
-    # `kill -USR1 <pid>` prints every thread's stack to the log (launch_sim does it to a node
+    # `kill -USR1 <pid>` prints every thread's stack to the log (uav-launch does it to a node
     # that does not stop in time, before killing it).
     faulthandler.register(signal.SIGUSR1, all_threads=True)
     guard_clock()
@@ -67,7 +66,7 @@ def run_nodes(build: Callable[[], list[Node]], argv: list[str] | None = None,
     try:
         nodes = build()
         freeze_start_up_objects()  # the nodes' own: a short pass, as the imports' are frozen
-        kind = nodes[0].get_parameter("executor").value if nodes[0].has_parameter("executor") else "single"
+        kind = nodes[0].get_parameter("executor").value if nodes[0].has_parameter("executor") else DEFAULT_EXECUTOR
         executor = make_executor(kind)
         for node in nodes:
             executor.add_node(node)
@@ -201,7 +200,7 @@ def declare_executor(node: Node) -> str:
     """Declare the ``executor`` parameter (read by ``run_nodes``) on a process's first node."""
     from uav_msgs_py import params
 
-    return params.declare(node, "executor", "single", "single | events (rclpy EventsExecutor)",
+    return params.declare(node, "executor", DEFAULT_EXECUTOR, "events (rclpy's EventsExecutor) | single",
                           params.one_of(*EXECUTORS))
 
 

@@ -108,7 +108,7 @@ class Referee:
         return self.world.track(position[None], sinr[None])
 
     def record(self) -> dict:
-        """The run record (the simulator's format, so launch_sim's table reads it alike)."""
+        """The run record (the simulator's format, so uav-launch's table reads it alike)."""
         zeros = np.zeros(self.case.agents, dtype=np.int64)
         return {**flight_record(self.scenario, self.case, self.world, held=zeros, commanded=zeros),
                 "extrapolated_steps": self.extrapolated.tolist()}

@@ -1,7 +1,7 @@
 """The record a ROS run leaves in its run directory, and the reports made from it (no rclpy).
 
 ``sim_world_node`` writes the record (``SimSession.record()`` plus node statistics) as JSON when
-the flight ends; ``launch_sim.sh`` prints ``outcome_table`` from it and ``scripts/demo.sh`` draws
+the flight ends; ``uav-launch`` prints ``outcome_table`` from it and ``scripts/demo.sh`` draws
 ``save_record_png``. Floats are written with Python's ``repr`` (JSON), so positions read back
 exactly; compactly (no indent), which lets json use its C encoder: a third of the time, and
 the simulator writes it during the flight.

@@ -4,7 +4,7 @@ The session wraps ``BatchedWorld`` with one episode (B = 1) of J UAVs and keeps,
 latest velocity command it received with its stamp. A step uses each flying UAV's latest command
 if it is no older than ``cmd_timeout_s`` on the sim clock (and not from the future), otherwise the
 UAV holds (zero velocity). ``has_command_for_now`` tells the lockstep driver when every flying UAV
-has answered the current step. ``record()`` is the run record that ``launch_sim.sh`` reports from
+has answered the current step. ``record()`` is the run record that ``uav-launch`` reports from
 and the demo plots (see ``run_record``).
 """
 
