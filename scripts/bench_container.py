@@ -31,7 +31,9 @@ from rclpy.parameter import Parameter  # noqa: E402
 
 from uav_msgs_py import conversions  # noqa: E402
 from uav_msgs_py.scenario import load_scenario  # noqa: E402
-from uav_nav_policy import fleet_view, policy_container, policy_node  # noqa: E402
+from uav_nav_policy.node import fleet_view  # noqa: E402
+from uav_nav_policy.node import policy_container  # noqa: E402
+from uav_nav_policy.node import policy_node  # noqa: E402
 from uav_sim_world.cases import SPLITS, CaseGenerator  # noqa: E402
 
 PARTS = {  # label: (object, attribute) timed per step

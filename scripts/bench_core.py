@@ -23,7 +23,7 @@ import numpy as np  # noqa: E402
 
 from uav_msgs_py.scenario import load_scenario  # noqa: E402
 from uav_cellular_model.radio import RadioModel  # noqa: E402
-from uav_nav_policy.baselines import StraightPolicy  # noqa: E402
+from uav_nav_policy.policies.baselines import StraightPolicy  # noqa: E402
 from uav_sim_world.cases import SPLITS, CaseGenerator  # noqa: E402
 from uav_sim_world.world import BatchedWorld  # noqa: E402
 

@@ -23,11 +23,11 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
 from uav_msgs_py.scenario import load_scenario  # noqa: E402
-from uav_nav_policy.batch_decider import decide_together  # noqa: E402
-from uav_nav_policy.decider import Decider  # noqa: E402
-from uav_nav_policy.networks import RltcwModel  # noqa: E402
-from uav_nav_policy.registry import shipped_model  # noqa: E402
-from uav_nav_policy.rltcw import RltcwPolicy  # noqa: E402
+from uav_nav_policy.node.batch_decider import decide_together  # noqa: E402
+from uav_nav_policy.node.decider import Decider  # noqa: E402
+from uav_nav_policy.networks.nets import RltcwModel  # noqa: E402
+from uav_nav_policy.policies.registry import shipped_model  # noqa: E402
+from uav_nav_policy.policies.rltcw import RltcwPolicy  # noqa: E402
 from uav_sim_world.cases import SPLITS, CaseGenerator  # noqa: E402
 from uav_sim_world.world import BatchedWorld  # noqa: E402
 

@@ -35,7 +35,7 @@ def import_seconds() -> float:
     """Wall seconds of a fresh interpreter importing the policy node module (interpreter start
     included, about 20 ms)."""
     started = time.perf_counter()
-    subprocess.run([sys.executable, "-c", "import uav_nav_policy.policy_node"], check=True)
+    subprocess.run([sys.executable, "-c", "import uav_nav_policy.node.policy_node"], check=True)
     return time.perf_counter() - started
 
 
@@ -70,7 +70,7 @@ def main() -> int:
     p.add_argument("--imports", type=int, default=5, help="fresh-interpreter imports timed")
     args = p.parse_args()
     imports = [import_seconds() for _ in range(args.imports)]
-    print("import uav_nav_policy.policy_node, wall s:", " ".join(f"{t:.3f}" for t in imports),
+    print("import uav_nav_policy.node.policy_node, wall s:", " ".join(f"{t:.3f}" for t in imports),
           f"(median {statistics.median(imports):.3f})")
     seconds = []
     with tempfile.TemporaryDirectory(prefix="bench_respawn_") as tmp:

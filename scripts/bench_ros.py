@@ -245,7 +245,7 @@ def print_summary(s: dict) -> None:
 
 def default_policy(agents: int) -> str:
     try:
-        from uav_nav_policy.registry import make_policy
+        from uav_nav_policy.policies.registry import make_policy
 
         make_policy("rltcw-sp", agents=agents)
         return "rltcw-sp"

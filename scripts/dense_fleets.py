@@ -21,7 +21,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from uav_msgs_py.scenario import Scenario, load_scenario
-from uav_nav_policy.registry import make_policy
+from uav_nav_policy.policies.registry import make_policy
 from uav_sim_world.cases import SPLITS, CaseGenerator
 from uav_harness import harness_policies  # noqa: F401  (oracle)
 from uav_harness.evaluate import run_policy

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from uav_msgs_py.scenario import available_scenarios, load_scenario
 from uav_cellular_model.coverage import coverage_map
-from uav_nav_policy.baselines import StraightPolicy
+from uav_nav_policy.policies.baselines import StraightPolicy
 from uav_sim_world.cases import SPLITS, CaseGenerator
 from uav_harness.evaluate import run_policy
 from uav_harness.oracle import OraclePolicy

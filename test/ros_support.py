@@ -21,7 +21,7 @@ LEARNED = "rltcw-sp"
 
 def learned_variant(agents: int) -> str | None:
     """``rltcw-sp`` if the registry has it and its shipped model for ``agents`` UAVs loads."""
-    from uav_nav_policy.registry import make_policy, policy_names
+    from uav_nav_policy.policies.registry import make_policy, policy_names
 
     if LEARNED not in policy_names():
         return None

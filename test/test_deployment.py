@@ -15,10 +15,10 @@ import torch
 from uav_msgs_py import conversions, qos
 from uav_msgs_py.scenario import load_scenario
 from uav_cellular_model.radio import RadioModel, to_db
-from uav_nav_policy.networks import RltcwModel
-from uav_nav_policy.registry import make_policy, shipped_model
-from uav_nav_policy.rltcw import Progress
-from uav_nav_policy.routing import GAP_COST, Raster, RouteFields
+from uav_nav_policy.networks.nets import RltcwModel
+from uav_nav_policy.policies.registry import make_policy, shipped_model
+from uav_nav_policy.policies.rltcw import Progress
+from uav_nav_policy.policies.routing import GAP_COST, Raster, RouteFields
 from uav_sim_world.cases import SPLITS, CaseGenerator
 from uav_harness.adapt_cli import main as adapt_main
 from uav_harness.evaluate import run_policy
@@ -254,7 +254,7 @@ def test_every_family_layout_places_the_gbs_count_it_draws(width, height, count)
 
 
 def test_training_draws_flyable_family_members_from_training_seeds():
-    from uav_nav_policy.trainer import TrainConfig
+    from uav_nav_policy.training.trainer import TrainConfig
     from uav_harness.train_cli import family_cases
 
     cfg = TrainConfig(deployment_family="full")
@@ -266,7 +266,7 @@ def test_training_draws_flyable_family_members_from_training_seeds():
 
 
 def test_surveys_start_the_sinr_memory_with_the_deployment_and_family_members(tmp_path):
-    from uav_nav_policy.trainer import TrainConfig, Trainer
+    from uav_nav_policy.training.trainer import TrainConfig, Trainer
     from uav_harness.train_cli import SimEpisodeSource
     from uav_sim_world.survey import survey
 

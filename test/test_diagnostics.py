@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from uav_msgs_py.scenario import load_scenario
-from uav_nav_policy.fleet_view import FleetView, State
-from uav_nav_policy.health import ERROR, OK, STALE, WARN, NavigationHealth
+from uav_nav_policy.node.fleet_view import FleetView, State
+from uav_nav_policy.node.health import ERROR, OK, STALE, WARN, NavigationHealth
 
 KEYS = {"outcome", "variant", "link", "sinr_db", "sinr_source", "peers_known", "peers_tracked",
         "peers_silent", "own_odometry_age_s", "decisions", "decision_latency_p50_ms",

@@ -66,7 +66,7 @@ def test_an_sb3_agent_trained_on_the_env_flies_as_a_uav_eval_policy(tmp_path):
     from stable_baselines3 import PPO
 
     from uav_msgs_py.scenario import load_scenario
-    from uav_nav_policy.registry import make_policy
+    from uav_nav_policy.policies.registry import make_policy
     from uav_sim_world.cases import CaseGenerator
     from uav_harness import harness_policies  # noqa: F401  (sb3-*)
     from uav_harness.envs.encoding import Encoding
@@ -96,7 +96,7 @@ def test_an_sb3_agent_trained_on_the_env_flies_as_a_uav_eval_policy(tmp_path):
 
 
 def test_the_sb3_policy_needs_its_model_file():
-    from uav_nav_policy.registry import make_policy
+    from uav_nav_policy.policies.registry import make_policy
     from uav_harness import harness_policies  # noqa: F401
 
     with pytest.raises(ValueError, match="--model"):

@@ -9,10 +9,10 @@ import onnxruntime
 import pytest
 
 from uav_msgs_py.scenario import load_scenario
-from uav_nav_policy.features import sinr_features
-from uav_nav_policy.inference import run_layers
-from uav_nav_policy.networks import RltcwModel, forward_numpy
-from uav_nav_policy.registry import make_policy, shipped_model
+from uav_nav_policy.networks.features import sinr_features
+from uav_nav_policy.networks.inference import run_layers
+from uav_nav_policy.networks.nets import RltcwModel, forward_numpy
+from uav_nav_policy.policies.registry import make_policy, shipped_model
 from uav_sim_world.cases import CaseGenerator
 from uav_sim_world.world import BatchedWorld
 from uav_harness.export_cli import main as export_main
@@ -82,8 +82,8 @@ def test_the_policy_node_imports_neither_torch_nor_scipy_and_decides_from_the_nu
     import subprocess
     import sys
 
-    probe = ("import sys, time; t = time.perf_counter(); import uav_nav_policy.policy_node; "
-             "from uav_nav_policy.decider import Decider; from uav_msgs_py.scenario import load_scenario; "
+    probe = ("import sys, time; t = time.perf_counter(); import uav_nav_policy.node.policy_node; "
+             "from uav_nav_policy.node.decider import Decider; from uav_msgs_py.scenario import load_scenario; "
              "d = Decider('rltcw-sp', None, load_scenario('paper'), fleet_size=3); "
              "print(type(d.policy.model).__name__, *(m in sys.modules for m in ('torch', 'scipy', 'filterpy')))")
     out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout
@@ -91,8 +91,8 @@ def test_the_policy_node_imports_neither_torch_nor_scipy_and_decides_from_the_nu
 
 
 def test_a_numpy_form_is_used_only_beside_the_model_file_it_was_made_from(tmp_path, capsys):
-    from uav_nav_policy.inference import FrozenModel
-    from uav_nav_policy.registry import load_model
+    from uav_nav_policy.networks.inference import FrozenModel
+    from uav_nav_policy.policies.registry import load_model
 
     path = RltcwModel.load(shipped_model("rltcw-sp", 2)).save(tmp_path / "m.pt")   # writes m.npz
     assert isinstance(load_model(path), FrozenModel)

@@ -26,8 +26,8 @@ import numpy as np
 import pytest
 
 from uav_msgs_py.scenario import load_scenario
-from uav_nav_policy.fleet_view import FleetView, State
-from uav_nav_policy.velocity_filter import FilterConfig, NeighbourTracker
+from uav_nav_policy.node.fleet_view import FleetView, State
+from uav_nav_policy.policies.velocity_filter import FilterConfig, NeighbourTracker
 
 DT = 0.5
 PEER = 9

@@ -5,10 +5,10 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from uav_msgs_py.scenario import load_scenario
-from uav_nav_policy.actions import ActionSpace
-from uav_nav_policy.features import OWN_FEATURES, sinr_features, value_features
-from uav_nav_policy.rltcw import layout_for
-from uav_nav_policy.velocity_filter import BatchedVelocityFilter, FilterConfig, NeighbourTracker
+from uav_nav_policy.policies.actions import ActionSpace
+from uav_nav_policy.networks.features import OWN_FEATURES, sinr_features, value_features
+from uav_nav_policy.policies.rltcw import layout_for
+from uav_nav_policy.policies.velocity_filter import BatchedVelocityFilter, FilterConfig, NeighbourTracker
 
 SCENARIO = load_scenario("paper")
 LAYOUT = layout_for(SCENARIO, "rltcw-sp")
@@ -131,7 +131,7 @@ def test_batched_filter_matches_filterpy():
 def test_a_kalman_track_computes_filterpys_kalman_filter_bit_for_bit():
     from filterpy.kalman import KalmanFilter
 
-    from uav_nav_policy.velocity_filter import _motion_model, initial_covariance, measurement_noise
+    from uav_nav_policy.policies.velocity_filter import _motion_model, initial_covariance, measurement_noise
 
     cfg = FilterConfig()
     rng = np.random.default_rng(9)

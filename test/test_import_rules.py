@@ -11,7 +11,8 @@
   every policy module, the node included, loads no uav_sim_world module).
 - The simulator package imports neither the navigator nor torch (AST scan, and importing the
   world and the sim node loads neither).
-- The policy node loads neither the simulator nor the trainer.
+- The policy node loads neither the simulator nor any training module, and uav_nav_policy's folders
+  import downwards only: node -> policies -> networks; training -> policies, networks.
 - The MAVLink bridge (uav_mavlink_bridge) imports neither the simulator nor the navigator: it
   takes the simulator's place for real or emulated vehicles (AST scan).
 - Core modules never import rclpy; only the ROS adapters do. The launch plan is core too.
@@ -98,8 +99,10 @@ def test_importing_the_world_and_the_sim_node_loads_neither_navigator_nor_torch(
 
 
 def _modules(package: str) -> list[str]:
+    """Every module of a package, its subpackages' included (``uav_nav_policy.node.policy_node``)."""
     src = ROOT / "src" / package / package
-    return sorted(f"{package}.{p.stem}" for p in src.glob("*.py") if p.stem != "__init__")
+    return sorted(".".join((package, *p.relative_to(src).with_suffix("").parts))
+                  for p in src.rglob("*.py") if p.stem != "__init__")
 
 
 def test_importing_every_policy_module_loads_no_simulator_module():
@@ -116,7 +119,7 @@ def test_importing_every_policy_module_loads_no_simulator_module():
 
 def test_core_modules_do_not_import_rclpy():
     core = [m for pkg, adapters in ROS_ADAPTERS.items() for m in _modules(pkg)
-            if m.split(".")[1] not in adapters and not m.endswith("_cli")]
+            if m.split(".")[-1] not in adapters and not m.endswith("_cli")]
     code = ("import importlib, sys\n"
             f"for m in {core!r}:\n"
             "    importlib.import_module(m)\n"
@@ -127,14 +130,34 @@ def test_core_modules_do_not_import_rclpy():
     assert out.stdout.strip() == "", f"core modules pulled in: {out.stdout.strip()}"
 
 
-def test_policy_node_does_not_load_the_trainer():
+def test_policy_node_loads_no_training_module():
     pytest.importorskip("rclpy")
-    trainer = ("uav_nav_policy.trainer", "uav_nav_policy.rollout")
-    code = ("import sys, uav_nav_policy.policy_node, uav_nav_policy.policy_container\n"
-            f"print(','.join(sorted(m for m in sys.modules if m in {trainer!r})))\n")
+    code = ("import sys, uav_nav_policy.node.policy_node, uav_nav_policy.node.policy_container\n"
+            "print(','.join(sorted(m for m in sys.modules if m.startswith('uav_nav_policy.training'))))\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "", f"the policy node loads the trainer: {out.stdout.strip()}"
+    assert out.stdout.strip() == "", f"the policy node loads training: {out.stdout.strip()}"
+
+
+FOLDER_RULES = {  # uav_nav_policy's folders: which of the others each may not import
+    "networks": ("node", "policies", "training"),
+    "policies": ("node", "training"),
+    "node": ("training",),
+    "training": ("node",),
+}
+
+
+def test_the_policy_packages_folders_import_only_downwards():
+    """node -> policies -> networks; training -> policies, networks; nothing -> training."""
+    src = POLICY_SRC / "uav_nav_policy"
+    assert {p.name for p in src.iterdir() if (p / "__init__.py").is_file()} == set(FOLDER_RULES)
+    assert not [p.name for p in src.glob("*.py") if p.name != "__init__.py"], "a module outside the folders"
+    offenders = []
+    for folder, banned in FOLDER_RULES.items():
+        for f in sorted((src / folder).rglob("*.py")):
+            offenders += [f"{f.relative_to(ROOT)}:{line}: {mod}" for line, mod in imports_of(f)
+                          for b in banned if _forbidden(mod, f"uav_nav_policy.{b}")]
+    assert not offenders, "an import against the folders' order:\n" + "\n".join(offenders)
 
 
 def test_the_launch_plan_imports_no_node_and_no_heavy_layer():

@@ -310,7 +310,7 @@ def test_the_shipped_parameters_file_names_declared_parameters_with_their_defaul
     import yaml
 
     from uav_cellular_model.cellular_node import CellularNode
-    from uav_nav_policy.policy_node import PolicyNode
+    from uav_nav_policy.node.policy_node import PolicyNode
     from uav_sim_world.sim_world_node import SimWorldNode
 
     path = ROOT / "src" / "uav_bringup" / "config" / "stack.params.yaml"

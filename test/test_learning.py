@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from uav_msgs_py.scenario import load_scenario
-from uav_nav_policy.networks import ModelFileError, RltcwModel
-from uav_nav_policy.reward import RewardConfig
-from uav_nav_policy.rltcw import RltcwPolicy, layout_for
-from uav_nav_policy.rollout import fly
-from uav_nav_policy.trainer import TrainConfig, Trainer
-from uav_nav_policy.value import straight_line_value, value_floor
+from uav_nav_policy.networks.nets import ModelFileError, RltcwModel
+from uav_nav_policy.policies.reward import RewardConfig
+from uav_nav_policy.policies.rltcw import RltcwPolicy, layout_for
+from uav_nav_policy.training.rollout import fly
+from uav_nav_policy.training.trainer import TrainConfig, Trainer
+from uav_nav_policy.policies.value import straight_line_value, value_floor
 from uav_cellular_model.levels import SinrLevels
 from uav_sim_world.cases import CaseGenerator
 from uav_harness.train_cli import SimEpisodeSource
@@ -133,7 +133,7 @@ def test_tiny_training_run_lowers_value_loss_and_raises_sinr_accuracy(tmp_path):
 
 
 def test_shipped_models_load_with_their_layout():
-    from uav_nav_policy.registry import SHIPPED_MODELS, shipped_model
+    from uav_nav_policy.policies.registry import SHIPPED_MODELS, shipped_model
 
     for variant in SHIPPED_MODELS:
         for agents in (2, 5):
@@ -143,7 +143,7 @@ def test_shipped_models_load_with_their_layout():
 
 
 def test_shipped_cadrl_model_flies_two_uavs_through_swap_cases():
-    from uav_nav_policy.registry import make_policy
+    from uav_nav_policy.policies.registry import make_policy
     from uav_harness.evaluate import run_policy
 
     cases = CaseGenerator(SCENARIO).make_many("swap", 2, 2_000_000, 20)
@@ -153,7 +153,7 @@ def test_shipped_cadrl_model_flies_two_uavs_through_swap_cases():
 
 
 def test_shipped_rltcw_sp_model_flies_two_uavs_through_swap_cases():
-    from uav_nav_policy.registry import make_policy
+    from uav_nav_policy.policies.registry import make_policy
     from uav_harness.evaluate import run_policy
 
     cases = CaseGenerator(SCENARIO).make_many("swap", 2, 2_000_000, 10)
@@ -167,7 +167,7 @@ def test_numpy_forward_matches_torch_and_follows_training_and_copies():
 
     import torch
 
-    from uav_nav_policy.networks import forward_numpy
+    from uav_nav_policy.networks.nets import forward_numpy
 
     model = fresh_model()
     net = model.sinr_net.net
@@ -186,7 +186,7 @@ def _forward_unflushed(net, x):
     """forward_numpy's arithmetic with the weights as stored (subnormals kept)."""
     import torch
 
-    from uav_nav_policy.networks import Standardise
+    from uav_nav_policy.networks.nets import Standardise
 
     y = np.asarray(x, dtype=np.float32)
     for module in net:
@@ -200,10 +200,10 @@ def _forward_unflushed(net, x):
 
 
 def test_flushing_subnormal_weights_keeps_every_shipped_network_output_bit_for_bit(monkeypatch):
-    import uav_nav_policy.inference as inference_module
-    from uav_nav_policy.networks import forward_numpy
+    import uav_nav_policy.networks.inference as inference_module
+    from uav_nav_policy.networks.nets import forward_numpy
     from uav_harness.evaluate import run_policy
-    from uav_nav_policy.registry import SHIPPED_MODELS, make_policy
+    from uav_nav_policy.policies.registry import SHIPPED_MODELS, make_policy
 
     subnormal, checked = 0, 0
     original = inference_module.run_layers
@@ -233,7 +233,7 @@ def test_flushing_subnormal_weights_keeps_every_shipped_network_output_bit_for_b
 
 
 def test_flush_subnormal_zeroes_only_the_subnormal_values():
-    from uav_nav_policy.networks import flush_subnormal
+    from uav_nav_policy.networks.nets import flush_subnormal
 
     tiny = np.finfo(np.float32).tiny
     weights = np.array([[1e-40, 1.0], [-1e-41, tiny]], dtype=np.float32)

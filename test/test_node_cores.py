@@ -14,10 +14,10 @@ import pytest
 from uav_msgs_py.observation import OBSTACLE_ID_BASE, ROW_FIELDS
 from uav_msgs_py.scenario import load_scenario
 from uav_cellular_model.radio import RadioModel
-from uav_nav_policy.baselines import JointOrcaPolicy
-from uav_nav_policy.decider import Decider
-from uav_nav_policy.fleet_view import FleetView, State, observe_together
-from uav_nav_policy.orca_local import PerUavOrcaPolicy
+from uav_nav_policy.policies.baselines import JointOrcaPolicy
+from uav_nav_policy.node.decider import Decider
+from uav_nav_policy.node.fleet_view import FleetView, State, observe_together
+from uav_nav_policy.policies.orca_local import PerUavOrcaPolicy
 from uav_sim_world.cases import CaseGenerator
 from uav_harness.evaluate import run_policy
 from uav_sim_world.run_record import outcome_table

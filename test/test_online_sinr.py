@@ -7,11 +7,11 @@ import pytest
 
 from uav_msgs_py.scenario import load_scenario
 from uav_cellular_model.radio import RadioModel, to_db
-from uav_nav_policy.online_sinr import OnlineSinrLearner
+from uav_nav_policy.node.online_sinr import OnlineSinrLearner
 
 
 def _policy(scenario):
-    from uav_nav_policy.registry import make_policy
+    from uav_nav_policy.policies.registry import make_policy
 
     try:
         return make_policy("rltcw-sp", agents=2, trainable=True)   # online learning trains it

@@ -1,8 +1,8 @@
 """The privileged oracle (ORCA along coverage-aware routes) and the straight-line-value baselines."""
 
 from uav_msgs_py.scenario import load_scenario
-from uav_nav_policy.baselines import StraightPolicy
-from uav_nav_policy.registry import make_policy
+from uav_nav_policy.policies.baselines import StraightPolicy
+from uav_nav_policy.policies.registry import make_policy
 from uav_sim_world.cases import SPLITS, CaseGenerator
 from uav_harness.eval_cli import main as eval_main
 from uav_harness.evaluate import run_policy

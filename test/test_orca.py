@@ -3,7 +3,7 @@
 import numpy as np
 
 from uav_msgs_py.scenario import load_scenario
-from uav_nav_policy.baselines import JointOrcaPolicy
+from uav_nav_policy.policies.baselines import JointOrcaPolicy
 from uav_sim_world.cases import SPLITS, CaseGenerator
 from uav_harness.evaluate import run_policy
 from uav_sim_world.metrics import summarise

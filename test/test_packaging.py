@@ -23,8 +23,8 @@ EXPECTED_EXECUTABLES = {
         'cellular_node': 'uav_cellular_model.cellular_node:main',
     },
     'uav_nav_policy': {
-        'policy_node': 'uav_nav_policy.policy_node:main',
-        'policy_container': 'uav_nav_policy.policy_container:main',
+        'policy_node': 'uav_nav_policy.node.policy_node:main',
+        'policy_container': 'uav_nav_policy.node.policy_container:main',
     },
     'uav_sim_world': {
         'sim_world_node': 'uav_sim_world.sim_world_node:main',

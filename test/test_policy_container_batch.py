@@ -15,11 +15,11 @@ from uav_msgs_py import cdr, conversions, topics
 from uav_msgs_py.node_main import ScanBackoff
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.scenario import load_scenario
-from uav_nav_policy import rltcw
-from uav_nav_policy.batch_decider import decide_together, filter_row
-from uav_nav_policy.decider import Decider
-from uav_nav_policy.policy_container import DecisionBatch, InputHub
-from uav_nav_policy.policy_node import PolicyNode
+from uav_nav_policy.policies import rltcw
+from uav_nav_policy.node.batch_decider import decide_together, filter_row
+from uav_nav_policy.node.decider import Decider
+from uav_nav_policy.node.policy_container import DecisionBatch, InputHub
+from uav_nav_policy.node.policy_node import PolicyNode
 from uav_sim_world.cases import CaseGenerator
 from uav_sim_world.world import BatchedWorld
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from uav_msgs_py.scenario import load_scenario
-from uav_nav_policy.registry import make_policy
+from uav_nav_policy.policies.registry import make_policy
 from uav_sim_world.cases import CaseGenerator
 from uav_harness import harness_policies  # noqa: F401  (oracle)
 from uav_harness.evaluate import run_policy

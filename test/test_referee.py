@@ -15,7 +15,7 @@ import pytest
 
 from uav_msgs_py.outcomes import Outcome
 from uav_msgs_py.scenario import load_scenario
-from uav_nav_policy.baselines import JointOrcaPolicy, StraightPolicy
+from uav_nav_policy.policies.baselines import JointOrcaPolicy, StraightPolicy
 from uav_sim_world.cases import CaseGenerator
 from uav_sim_world.referee import Referee, Track
 from uav_sim_world.world import BatchedWorld

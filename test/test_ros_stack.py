@@ -38,7 +38,7 @@ from uav_bringup.executables import node_command, resolve_executable  # noqa: E4
 
 from uav_msgs_py.outcomes import OUTCOME_NAMES  # noqa: E402
 from uav_msgs_py.scenario import load_scenario  # noqa: E402
-from uav_nav_policy.registry import make_policy  # noqa: E402
+from uav_nav_policy.policies.registry import make_policy  # noqa: E402
 from uav_sim_world.cases import CaseGenerator  # noqa: E402
 from uav_harness.evaluate import run_policy  # noqa: E402
 from uav_sim_world.run_record import read_record  # noqa: E402

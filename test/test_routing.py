@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uav_nav_policy import routing
-from uav_nav_policy.routing import NEIGHBOURS, STRAIGHT_SLACK, TRACE_M, Raster, RouteFields
+from uav_nav_policy.policies import routing
+from uav_nav_policy.policies.routing import NEIGHBOURS, STRAIGHT_SLACK, TRACE_M, Raster, RouteFields
 
 
 def pursue_one(fields: RouteFields, position, field, row, col, here):

@@ -28,8 +28,8 @@ setup(
     extras_require={'test': ['pytest']},
     entry_points={
         'console_scripts': [
-            'policy_node = uav_nav_policy.policy_node:main',
-            'policy_container = uav_nav_policy.policy_container:main',
+            'policy_node = uav_nav_policy.node.policy_node:main',
+            'policy_container = uav_nav_policy.node.policy_container:main',
         ],
     },
 )

@@ -29,10 +29,10 @@ import numpy as np
 
 from uav_msgs_py.cli import fail, parse_args
 from uav_msgs_py.scenario import ScenarioError, load_scenario
-from uav_nav_policy.networks import ModelFileError, RltcwModel
-from uav_nav_policy.registry import shipped_model
-from uav_nav_policy.rltcw import layout_for
-from uav_nav_policy.trainer import TrainConfig, Trainer
+from uav_nav_policy.networks.nets import ModelFileError, RltcwModel
+from uav_nav_policy.policies.registry import shipped_model
+from uav_nav_policy.policies.rltcw import layout_for
+from uav_nav_policy.training.trainer import TrainConfig, Trainer
 from uav_sim_world.cases import CaseError
 from uav_harness.train_cli import SimEpisodeSource
 
@@ -113,8 +113,8 @@ def adapt_to_scenario(args: argparse.Namespace, base_path: Path) -> int:
 
 def adapt_to_bags(args: argparse.Namespace, base_path: Path) -> int:
     from uav_flight_data.flight import BagError, read_flight
-    from uav_nav_policy.sinr_pairs import measured_pairs
-    from uav_nav_policy.sinr_refit import refit_sinr_network
+    from uav_nav_policy.training.sinr_pairs import measured_pairs
+    from uav_nav_policy.training.sinr_refit import refit_sinr_network
 
     try:
         model = RltcwModel.load(base_path)

@@ -9,8 +9,8 @@ import time
 from pathlib import Path
 
 from uav_msgs_py.scenario import ScenarioError, load_scenario
-from uav_nav_policy.networks import ModelFileError
-from uav_nav_policy.registry import make_policy, policy_names
+from uav_nav_policy.networks.nets import ModelFileError
+from uav_nav_policy.policies.registry import make_policy, policy_names
 from uav_sim_world.cases import KINDS, SPLITS, CaseError, CaseGenerator
 from uav_harness.evaluate import EvalResult, run_policy
 from uav_harness.online_eval import BatchSinrLearning

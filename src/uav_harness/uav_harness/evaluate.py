@@ -8,7 +8,7 @@ import numpy as np
 from tqdm import tqdm
 
 from uav_msgs_py.scenario import Scenario
-from uav_nav_policy.policy import Policy
+from uav_nav_policy.policies.policy import Policy
 from uav_sim_world.cases import Case
 from uav_sim_world.metrics import Metrics, summarise
 from uav_sim_world.world import BatchedWorld

@@ -2,9 +2,9 @@
 navigator's networks for runtimes without torch.
 
 ``--onnx DIR``: the value and SINR networks as ONNX files with their normalisation inside, and
-``inputs.json`` saying what each input column holds (``uav_nav_policy.export``). ``--numpy``:
+``inputs.json`` saying what each input column holds (``uav_nav_policy.networks.export``). ``--numpy``:
 their numpy form beside the model file (``model.npz``, as training writes it), which a policy
-node loads instead of the ``.pt`` so that it never imports torch (``uav_nav_policy.inference``).
+node loads instead of the ``.pt`` so that it never imports torch (``uav_nav_policy.networks.inference``).
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ import sys
 from pathlib import Path
 
 from uav_msgs_py.cli import fail, parse_args
-from uav_nav_policy.networks import ModelFileError, RltcwModel
-from uav_nav_policy.registry import SHIPPED_MODELS, shipped_model
+from uav_nav_policy.networks.nets import ModelFileError, RltcwModel
+from uav_nav_policy.policies.registry import SHIPPED_MODELS, shipped_model
 
 PROG = "uav-export"
 
@@ -48,11 +48,11 @@ def main(argv: list[str] | None = None) -> int:
         return fail(PROG, str(exc))
     written = []
     if args.onnx is not None:
-        from uav_nav_policy.export import export_onnx
+        from uav_nav_policy.networks.export import export_onnx
 
         written += export_onnx(model, args.onnx, source=str(path))
     if args.numpy:
-        from uav_nav_policy.inference import write_frozen
+        from uav_nav_policy.networks.inference import write_frozen
 
         written.append(write_frozen(model, Path(path).with_suffix(".npz"), source=path))
     for file in written:

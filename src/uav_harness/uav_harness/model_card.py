@@ -8,10 +8,10 @@ import platform
 from pathlib import Path
 
 from uav_msgs_py.scenario import load_scenario
-from uav_nav_policy.trainer import TrainConfig
-from uav_nav_policy.networks import RltcwModel
-from uav_nav_policy.registry import straight_value_name
-from uav_nav_policy.rltcw import RltcwPolicy
+from uav_nav_policy.training.trainer import TrainConfig
+from uav_nav_policy.networks.nets import RltcwModel
+from uav_nav_policy.policies.registry import straight_value_name
+from uav_nav_policy.policies.rltcw import RltcwPolicy
 from uav_sim_world.cases import SPLITS, CaseGenerator
 from uav_harness.evaluate import run_policy
 
@@ -45,7 +45,7 @@ def evaluate_and_write_card(model_path: Path, cfg: TrainConfig, episodes: int, l
         "",
         f"RLTCW networks (variant `{cfg.variant}`) for {cfg.agents} UAV(s), trained by this project's "
         "own `uav-train` (Algorithm 1 of the paper) on the batched world. The value network learns "
-        "a non-positive correction to the straight-line value (`uav_nav_policy/value.py`); the "
+        "a non-positive correction to the straight-line value (`uav_nav_policy/policies/value.py`); the "
         "second row of the table flies the same SINR network with the straight-line value alone, "
         "so the gain from learning is the difference.",
         "",

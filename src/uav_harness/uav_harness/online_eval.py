@@ -13,9 +13,9 @@ import numpy as np
 
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.outcomes import Outcome
-from uav_nav_policy.rltcw import RltcwPolicy
-from uav_nav_policy.sinr_pairs import measured_pairs
-from uav_nav_policy.sinr_refit import refit_sinr_network
+from uav_nav_policy.policies.rltcw import RltcwPolicy
+from uav_nav_policy.training.sinr_pairs import measured_pairs
+from uav_nav_policy.training.sinr_refit import refit_sinr_network
 
 EPOCHS = 5
 """Passes over D_w after each batch."""

@@ -10,7 +10,7 @@ import numpy as np
 
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.scenario import Scenario
-from uav_nav_policy.baselines import JointOrcaPolicy
+from uav_nav_policy.policies.baselines import JointOrcaPolicy
 from uav_sim_world.cases import CaseGenerator
 from uav_harness.planner import RoutePlanner
 

@@ -14,7 +14,7 @@ import numpy as np
 from scipy.sparse.csgraph import dijkstra
 
 from uav_msgs_py.observation import Observation
-from uav_nav_policy.routing import cell_costs, grid_graph
+from uav_nav_policy.policies.routing import cell_costs, grid_graph
 from uav_sim_world.cases import CaseGenerator
 
 LOOKAHEAD_M = 10.0

@@ -21,7 +21,7 @@ from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
 from uav_msgs_py.scenario import Scenario
-from uav_nav_policy.policy import Policy
+from uav_nav_policy.policies.policy import Policy
 from uav_sim_world.cases import Case
 from uav_harness.evaluate import EvalResult, join_results, run_policy
 
@@ -39,7 +39,7 @@ class PolicySpec:
     agents: int
 
     def build(self) -> Policy:
-        from uav_nav_policy.registry import make_policy
+        from uav_nav_policy.policies.registry import make_policy
         from uav_harness import harness_policies  # noqa: F401  (oracle, sb3-*)
 
         return make_policy(self.name, model=self.model, agents=self.agents)

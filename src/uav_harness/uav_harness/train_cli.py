@@ -1,6 +1,6 @@
 """``uav-train --config FILE``: train RLTCW networks (Algorithm 1) on the batched world.
 
-The learning algorithm lives in ``uav_nav_policy.trainer`` and never imports the simulator;
+The learning algorithm lives in ``uav_nav_policy.training.trainer`` and never imports the simulator;
 this module only hands it worlds: warm-up and training episodes (optionally in deployments drawn
 from the family of ``uav_cellular_model.deployments``) and the fixed validation set, all from the training and validation seed ranges. After training it saves the model and, with ``--evaluate``, measures it on test cases and
 writes a model card.
@@ -22,9 +22,9 @@ import yaml
 
 from uav_msgs_py.scenario import Scenario, ScenarioError, load_scenario, scenario_from_mapping
 from uav_cellular_model.deployments import sample_deployment
-from uav_nav_policy.networks import RltcwModel
-from uav_nav_policy.rltcw import layout_for
-from uav_nav_policy.trainer import TrainConfig, Trainer
+from uav_nav_policy.networks.nets import RltcwModel
+from uav_nav_policy.policies.rltcw import layout_for
+from uav_nav_policy.training.trainer import TrainConfig, Trainer
 from uav_sim_world.cases import SPLITS, Case, CaseError, CaseGenerator
 from uav_sim_world.survey import Survey, survey
 from uav_sim_world.world import BatchedWorld

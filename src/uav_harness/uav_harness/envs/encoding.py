@@ -22,7 +22,7 @@ from gymnasium import spaces
 
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.scenario import Scenario
-from uav_nav_policy.actions import ActionSpace
+from uav_nav_policy.policies.actions import ActionSpace
 
 OWN_FIELDS = ("x", "y", "vx", "vy", "heading", "goal_dx", "goal_dy", "max_speed", "radius", "sinr_db")
 """The own part of the vector, in order (``goal_d*``: destination minus position)."""

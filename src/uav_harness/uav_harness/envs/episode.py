@@ -8,8 +8,8 @@ import numpy as np
 from uav_msgs_py.outcomes import OUTCOME_NAMES, Outcome
 from uav_msgs_py.scenario import Scenario, load_scenario
 from uav_cellular_model.levels import SinrLevels
-from uav_nav_policy.reward import RewardConfig
-from uav_nav_policy.rollout import actual_reward
+from uav_nav_policy.policies.reward import RewardConfig
+from uav_nav_policy.training.rollout import actual_reward
 from uav_sim_world.cases import SPLITS, CaseGenerator
 from uav_sim_world.world import BatchedWorld
 

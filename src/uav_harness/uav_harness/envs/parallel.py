@@ -14,7 +14,7 @@ import numpy as np
 from pettingzoo import ParallelEnv
 
 from uav_msgs_py.scenario import Scenario
-from uav_nav_policy.reward import RewardConfig
+from uav_nav_policy.policies.reward import RewardConfig
 from uav_harness.envs.encoding import Encoding
 from uav_harness.envs.episode import Flight
 

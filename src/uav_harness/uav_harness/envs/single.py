@@ -8,8 +8,8 @@ import gymnasium
 import numpy as np
 
 from uav_msgs_py.scenario import Scenario
-from uav_nav_policy.registry import make_policy
-from uav_nav_policy.reward import RewardConfig
+from uav_nav_policy.policies.registry import make_policy
+from uav_nav_policy.policies.reward import RewardConfig
 from uav_harness.envs.encoding import Encoding
 from uav_harness.envs.episode import Flight
 

@@ -43,11 +43,11 @@ from uav_msgs_py.observation import Observation, split_rows
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
-from uav_nav_policy.batch_decider import decide_together
-from uav_nav_policy.decider import Decider, node_variants
-from uav_nav_policy.inference import INFERENCE
-from uav_nav_policy.fleet_view import FleetView, State, ViewSnapshot, observe_together
-from uav_nav_policy.health import NavigationHealth
+from uav_nav_policy.node.batch_decider import decide_together
+from uav_nav_policy.node.decider import Decider, node_variants
+from uav_nav_policy.networks.inference import INFERENCE
+from uav_nav_policy.node.fleet_view import FleetView, State, ViewSnapshot, observe_together
+from uav_nav_policy.node.health import NavigationHealth
 
 DEFAULT_VARIANT = "rltcw-sp"
 STAMP_EPS = 1e-9
@@ -577,7 +577,7 @@ class PolicyNode(Node):
         self.deadline.cancel()
 
     def _make_learner(self):
-        from uav_nav_policy.online_sinr import OnlineSinrLearner
+        from uav_nav_policy.node.online_sinr import OnlineSinrLearner
 
         learner = OnlineSinrLearner.for_policy(self.decider.policy, self.scenario,
                                                report=self.get_logger().warning)

@@ -15,8 +15,8 @@ import numpy as np
 import torch
 from torch import nn
 
-from uav_nav_policy.features import FEATURE_LAYOUT_VERSION, FeatureLayout
-from uav_nav_policy.inference import run_layers, write_frozen
+from uav_nav_policy.networks.features import FEATURE_LAYOUT_VERSION, FeatureLayout
+from uav_nav_policy.networks.inference import run_layers, write_frozen
 
 MODEL_FORMAT = "uav-rltcw-model"
 VALUE_HIDDEN = (64, 32, 16)

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uav_nav_policy.features import FeatureLayout
+from uav_nav_policy.networks.features import FeatureLayout
 
 INFERENCE = ("numpy", "onnx", "torch")
 """How the decision runs the networks: float32 numpy (the default), ONNX Runtime (the graph
@@ -113,7 +113,7 @@ def layers_of(network) -> list[tuple]:
     """A network's numpy layers: a ``FrozenNetwork``'s own, or a torch network's (cached)."""
     if isinstance(network, FrozenNetwork):
         return network.layers
-    from uav_nav_policy.networks import cached_layers
+    from uav_nav_policy.networks.nets import cached_layers
 
     return cached_layers(network.net)
 
@@ -140,7 +140,7 @@ def onnx_session(network):
     layers change (training, or an online update), as its numpy layers are."""
     import onnxruntime
 
-    from uav_nav_policy.export import onnx_graph
+    from uav_nav_policy.networks.export import onnx_graph
 
     layers = layers_of(network)
     cached = network.__dict__.get("_onnx_session")

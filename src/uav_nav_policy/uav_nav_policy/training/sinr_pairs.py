@@ -6,8 +6,8 @@ import numpy as np
 
 from uav_msgs_py.observation import nearest_gbs
 from uav_cellular_model.levels import SinrLevels
-from uav_nav_policy.features import sinr_features
-from uav_nav_policy.networks import RltcwModel
+from uav_nav_policy.networks.features import sinr_features
+from uav_nav_policy.networks.nets import RltcwModel
 
 
 def measured_pairs(model: RltcwModel, positions: np.ndarray, gbs_xy: np.ndarray,

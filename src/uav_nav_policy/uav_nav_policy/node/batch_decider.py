@@ -16,10 +16,10 @@ from typing import Sequence
 import numpy as np
 
 from uav_msgs_py.observation import Observation, stack_rows
-from uav_nav_policy.decider import Decider
-from uav_nav_policy.rltcw import Progress, RltcwPolicy, TrackerFilter
-from uav_nav_policy.tracker_batch import StackedTrackers
-from uav_nav_policy.velocity_filter import NeighbourTracker
+from uav_nav_policy.node.decider import Decider
+from uav_nav_policy.policies.rltcw import Progress, RltcwPolicy, TrackerFilter
+from uav_nav_policy.policies.tracker_batch import StackedTrackers
+from uav_nav_policy.policies.velocity_filter import NeighbourTracker
 
 
 def filter_row(decider: Decider) -> NeighbourTracker | None:

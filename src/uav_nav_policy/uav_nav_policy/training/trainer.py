@@ -32,13 +32,13 @@ from tqdm import tqdm
 
 from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.levels import SinrLevels
-from uav_nav_policy.networks import SINR_HIDDEN, VALUE_HIDDEN, RltcwModel
-from uav_nav_policy.replay import Memory
-from uav_nav_policy.reward import RewardConfig
-from uav_nav_policy.rltcw import COLLISION_HORIZON_S, VARIANTS, RltcwPolicy, layout_for
-from uav_nav_policy.rollout import World, fly, summary
-from uav_nav_policy.sinr_pairs import measured_pairs
-from uav_nav_policy.value import state_value
+from uav_nav_policy.networks.nets import SINR_HIDDEN, VALUE_HIDDEN, RltcwModel
+from uav_nav_policy.networks.replay import Memory
+from uav_nav_policy.policies.reward import RewardConfig
+from uav_nav_policy.policies.rltcw import COLLISION_HORIZON_S, VARIANTS, RltcwPolicy, layout_for
+from uav_nav_policy.training.rollout import World, fly, summary
+from uav_nav_policy.training.sinr_pairs import measured_pairs
+from uav_nav_policy.policies.value import state_value
 
 
 DEPLOYMENT_FAMILIES = ("none", "layouts", "full")

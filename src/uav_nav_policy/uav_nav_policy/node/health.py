@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from uav_cellular_model.levels import SinrLevels
-from uav_nav_policy.fleet_view import FleetView
+from uav_nav_policy.node.fleet_view import FleetView
 
 OK, WARN, ERROR, STALE = 0, 1, 2, 3  # diagnostic_msgs/DiagnosticStatus levels
 LATENCY_WINDOW = 100

@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from uav_nav_policy.features import D_GOAL, MAX_SPEED, RADIUS
-from uav_nav_policy.inference import forward
-from uav_nav_policy.reward import RewardConfig
+from uav_nav_policy.networks.features import D_GOAL, MAX_SPEED, RADIUS
+from uav_nav_policy.networks.inference import forward
+from uav_nav_policy.policies.reward import RewardConfig
 
 
 def straight_line_value(rows: np.ndarray, reward: RewardConfig, step_s: float) -> np.ndarray:

@@ -18,7 +18,7 @@ import numpy as np
 
 from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation
 from uav_msgs_py.scenario import Scenario
-from uav_nav_policy.baselines import JointOrcaPolicy
+from uav_nav_policy.policies.baselines import JointOrcaPolicy
 
 PARK_XY = 1e7
 """Masked slots are parked around (PARK_XY, PARK_XY), far beyond any sensing range."""

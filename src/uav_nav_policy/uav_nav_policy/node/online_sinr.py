@@ -27,8 +27,8 @@ from torch import nn
 from uav_msgs_py.observation import nearest_gbs
 from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.levels import SinrLevels
-from uav_nav_policy.features import sinr_features
-from uav_nav_policy.replay import Memory
+from uav_nav_policy.networks.features import sinr_features
+from uav_nav_policy.networks.replay import Memory
 
 
 class OnlineSinrLearner:

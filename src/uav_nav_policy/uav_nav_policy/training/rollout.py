@@ -18,10 +18,10 @@ from uav_msgs_py.observation import Observation
 from uav_msgs_py.outcomes import Outcome
 from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.levels import SinrLevels
-from uav_nav_policy.features import sinr_features
-from uav_nav_policy.reward import RewardConfig, collision_reward, sinr_reward
-from uav_nav_policy.rltcw import RltcwPolicy
-from uav_nav_policy.value import bounded_correction, straight_line_value, value_floor
+from uav_nav_policy.networks.features import sinr_features
+from uav_nav_policy.policies.reward import RewardConfig, collision_reward, sinr_reward
+from uav_nav_policy.policies.rltcw import RltcwPolicy
+from uav_nav_policy.policies.value import bounded_correction, straight_line_value, value_floor
 
 TERMINAL_EVENTS = (Outcome.SUCCESS, Outcome.COLLISION, Outcome.DISCONNECTION)
 

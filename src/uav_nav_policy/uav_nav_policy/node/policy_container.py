@@ -37,9 +37,9 @@ from uav_msgs_py.node_main import (ScanBackoff, declare_executor, declare_scan_b
 from uav_msgs_py.observation import Observation, split_rows
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.validation import Throttle
-from uav_nav_policy.batch_decider import decide_together
-from uav_nav_policy.fleet_view import State
-from uav_nav_policy.policy_node import PolicyNode, Ready, observe_rows, read_outcomes
+from uav_nav_policy.node.batch_decider import decide_together
+from uav_nav_policy.node.fleet_view import State
+from uav_nav_policy.node.policy_node import PolicyNode, Ready, observe_rows, read_outcomes
 
 
 def _uav_list(value) -> str | None:

@@ -13,12 +13,12 @@ from pathlib import Path
 
 import numpy as np
 
-from uav_nav_policy.inference import layers_of
+from uav_nav_policy.networks.inference import layers_of
 
 OPSET = 17
 NETWORKS = {
     "value": "the learned correction to the straight-line value; V = V_sl + min(correction, 0) "
-             "(uav_nav_policy/value.py)",
+             "(uav_nav_policy/policies/value.py)",
     "sinr": "logits over the SINR levels whose edges are level_edges_db (level 0: below T_s)",
 }
 
@@ -49,7 +49,7 @@ def onnx_graph(layers: list[tuple], inputs: int, outputs: int, name: str):
         nodes, name, [helper.make_tensor_value_info("input", TensorProto.FLOAT, ["N", inputs])],
         [helper.make_tensor_value_info("output", TensorProto.FLOAT, ["N", outputs])], weights)
     model = helper.make_model(graph, opset_imports=[helper.make_opsetid("", OPSET)],
-                              producer_name="uav_nav_policy.export")
+                              producer_name="uav_nav_policy.networks.export")
     onnx.checker.check_model(model)
     return model
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from uav_nav_policy.velocity_filter import FilterConfig, NeighbourTracker, _motion_model, _prototype
+from uav_nav_policy.policies.velocity_filter import FilterConfig, NeighbourTracker, _motion_model, _prototype
 
 EYE = np.eye(4)
 

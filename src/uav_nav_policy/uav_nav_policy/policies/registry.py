@@ -5,12 +5,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Callable
 
-from uav_nav_policy.baselines import JointOrcaPolicy, StraightPolicy
-from uav_nav_policy.inference import frozen_beside
-from uav_nav_policy.policy import Policy
-from uav_nav_policy.rltcw import VARIANTS, RltcwPolicy
+from uav_nav_policy.policies.baselines import JointOrcaPolicy, StraightPolicy
+from uav_nav_policy.networks.inference import frozen_beside
+from uav_nav_policy.policies.policy import Policy
+from uav_nav_policy.policies.rltcw import VARIANTS, RltcwPolicy
 
-MODEL_DIR = Path(__file__).resolve().parent / "models"
+MODEL_DIR = Path(__file__).resolve().parents[1] / "models"
 SHIPPED_MODELS = {
     # variant: (model for one or two UAVs, model for more UAVs)
     "rltcw-sp": ("rltcw_sp_2uav.pt", "rltcw_sp_multi.pt"),
@@ -43,7 +43,7 @@ def load_model(path: Path, trainable: bool = False):
         frozen = frozen_beside(path)
         if frozen is not None:
             return frozen
-    from uav_nav_policy.networks import RltcwModel
+    from uav_nav_policy.networks.nets import RltcwModel
 
     return RltcwModel.load(path)
 

@@ -15,9 +15,9 @@ import numpy as np
 import torch
 from torch import nn
 
-from uav_nav_policy.networks import RltcwModel
-from uav_nav_policy.replay import Memory
-from uav_nav_policy.trainer import _fit
+from uav_nav_policy.networks.nets import RltcwModel
+from uav_nav_policy.networks.replay import Memory
+from uav_nav_policy.training.trainer import _fit
 
 HOLDOUT_FRACTION = 0.2
 

@@ -41,16 +41,16 @@ from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation, nearest_gbs
 from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.levels import DISCONNECTED, SinrLevels
 from uav_cellular_model.radio import received_power, serving_sinr
-from uav_nav_policy.actions import ActionSpace
-from uav_nav_policy.features import FeatureLayout, sinr_features, value_features
-from uav_nav_policy.inference import INFERENCE, FrozenModel, forward
-from uav_nav_policy.reward import RewardConfig, collision_reward, sinr_reward
-from uav_nav_policy.routing import RouteFields, predicted_routes
-from uav_nav_policy.value import state_value
-from uav_nav_policy.velocity_filter import BatchedVelocityFilter, FilterConfig, NeighbourTracker
+from uav_nav_policy.policies.actions import ActionSpace
+from uav_nav_policy.networks.features import FeatureLayout, sinr_features, value_features
+from uav_nav_policy.networks.inference import INFERENCE, FrozenModel, forward
+from uav_nav_policy.policies.reward import RewardConfig, collision_reward, sinr_reward
+from uav_nav_policy.policies.routing import RouteFields, predicted_routes
+from uav_nav_policy.policies.value import state_value
+from uav_nav_policy.policies.velocity_filter import BatchedVelocityFilter, FilterConfig, NeighbourTracker
 
 if TYPE_CHECKING:
-    from uav_nav_policy.networks import RltcwModel
+    from uav_nav_policy.networks.nets import RltcwModel
 
 VARIANTS = ("rltcw-sp", "rltcw-aw", "rltcw", "cadrl")
 COLLISION_HORIZON_S = 1.0

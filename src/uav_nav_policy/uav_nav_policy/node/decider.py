@@ -19,9 +19,9 @@ import numpy as np
 
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.scenario import Scenario
-from uav_nav_policy.orca_local import PerUavOrcaPolicy
-from uav_nav_policy.policy import Policy
-from uav_nav_policy.registry import SHIPPED_MODELS, STRAIGHT_VALUE_BASELINES, make_policy, policy_names
+from uav_nav_policy.policies.orca_local import PerUavOrcaPolicy
+from uav_nav_policy.policies.policy import Policy
+from uav_nav_policy.policies.registry import SHIPPED_MODELS, STRAIGHT_VALUE_BASELINES, make_policy, policy_names
 
 PER_UAV_FORMS: dict[str, Callable[[], Policy]] = {"orca": PerUavOrcaPolicy}
 HOLD = "hold"
