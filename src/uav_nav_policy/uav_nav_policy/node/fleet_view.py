@@ -208,3 +208,16 @@ def observe_together(scenario: Scenario, sensing_range_m: float,
         np.full(ids.shape, radius), ids, valid, scenario.obstacles, first.gbs_xy,
         uav.observed_neighbours, sensing_range_m, scenario.radio.observed_gbs,
         np.array([[s.sinr_db] for s in snapshots]))
+
+
+def made_up_snapshot(own_id: int, scenario: Scenario, sensing_range_m: float) -> ViewSnapshot:
+    """A made-up situation to warm a policy up on: this UAV in a corner of the area, its goal in
+    the opposite one, two peers close by (their filter tracks run too)."""
+    area = scenario.area
+    view = FleetView(own_id, scenario, sensing_range_m)
+    view.goal = np.array([area.x_max, area.y_max])
+    start = np.array([area.x_min, area.y_min])
+    view.set_own(State(0.0, start, np.zeros(2), 0.0))
+    for j, offset in ((own_id + 1, (5.0, 0.0)), (own_id + 2, (0.0, 8.0))):
+        view.set_peer(j, State(0.0, start + offset, np.zeros(2), 0.0))
+    return view.snapshot()

@@ -29,6 +29,7 @@ from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.levels import SinrLevels
 from uav_nav_policy.networks.features import sinr_features
 from uav_nav_policy.networks.replay import Memory
+from uav_nav_policy.node.decision_sync import STAMP_EPS
 
 
 class OnlineSinrLearner:
@@ -57,6 +58,7 @@ class OnlineSinrLearner:
         self.last_loss = float("nan")
         self._since = 0
         self._optimiser_state = None
+        self._unlabelled = None  # a SINR reading waiting for the own state of its stamp
         self.thread = threading.Thread(target=self._loop, name="online-sinr", daemon=True)
         self.thread.start()
 
@@ -70,6 +72,20 @@ class OnlineSinrLearner:
         return cls(model, scenario.radio.observed_gbs, layout=getattr(policy, "layout", None), **options)
 
     # --- control thread ----------------------------------------------------------------------
+    def offer(self, own, gbs_xy: np.ndarray, reading=None) -> None:
+        """Pair the latest SINR ``reading`` with the own state ``own`` of the same stamp (they
+        arrive in either order) and add the pair to D_w; a reading waits for its own state."""
+        if reading is not None:
+            self._unlabelled = reading
+        reading = self._unlabelled
+        if own is not None and reading is not None and abs(own.stamp_s - reading.stamp_s) <= STAMP_EPS:
+            self.add(own.position, gbs_xy, reading.sinr_db)
+            self._unlabelled = None
+
+    def status(self) -> str:
+        return (f"online SINR learning: {self.memory.size} pairs in D_w ({self.added} measured), "
+                f"{self.rounds} refits, last loss {self.last_loss:.3f}")
+
     def add(self, position: np.ndarray, gbs_xy: np.ndarray, sinr_db: float) -> None:
         """One measurement at ``position`` (map frame) with the GBSs known then."""
         position = np.asarray(position, dtype=float)

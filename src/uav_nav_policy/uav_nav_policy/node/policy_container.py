@@ -39,7 +39,8 @@ from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.validation import Throttle
 from uav_nav_policy.node.batch_decider import decide_together
 from uav_nav_policy.node.fleet_view import State
-from uav_nav_policy.node.policy_node import PolicyNode, Ready, observe_rows, read_outcomes
+from uav_nav_policy.node.decision_inputs import Ready, observe_rows, read_outcomes
+from uav_nav_policy.node.policy_node import PolicyNode
 
 
 def _uav_list(value) -> str | None:

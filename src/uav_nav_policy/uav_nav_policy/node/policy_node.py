@@ -24,9 +24,6 @@ from __future__ import annotations
 import math
 import sys
 import time
-from enum import Enum
-from dataclasses import replace
-from typing import NamedTuple
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
@@ -36,68 +33,20 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from uav_interfaces.msg import FleetOutcomes, SinrMeasurement
-from uav_msgs_py import conversions, frames, params, qos, topics
-from uav_msgs_py.node_main import (clock_now_s, process_age_s, declare_executor, declare_scan_backoff,
-                                   declare_stamp_window, run_nodes, uav_odometry_topics)
-from uav_msgs_py.observation import Observation, split_rows
+from uav_msgs_py import conversions, frames, qos, topics
+from uav_msgs_py.node_main import clock_now_s, process_age_s, run_nodes, uav_odometry_topics
+from uav_msgs_py.observation import Observation
 from uav_msgs_py.origins import OdomOrigins
-from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
 from uav_nav_policy.node.batch_decider import decide_together
-from uav_nav_policy.node.decider import Decider, node_variants
-from uav_nav_policy.networks.inference import INFERENCE
-from uav_nav_policy.node.fleet_view import FleetView, State, ViewSnapshot, observe_together
+from uav_nav_policy.node.decision_sync import STAMP_EPS, DecisionSync, Next, OwnStamp
+from uav_nav_policy.node.decider import Decider
+from uav_nav_policy.node.decision_inputs import Ready, Refused, observe_rows, read_outcomes
+from uav_nav_policy.node.fleet_view import FleetView, State, ViewSnapshot, made_up_snapshot, observe_together
 from uav_nav_policy.node.health import NavigationHealth
-
-DEFAULT_VARIANT = "rltcw-sp"
-STAMP_EPS = 1e-9
-
-
-class Refused(Enum):
-    """Why an odometry message was not taken."""
-
-    BAD = "bad"                # untrustworthy: the own UAV holds
-    NO_ORIGIN = "no origin"    # posed in a frame whose latched origin has not arrived yet
-
-
-class Ready(NamedTuple):
-    """A stamp ready to decide: what its observation is built from, frozen when it became ready,
-    and when its own odometry arrived (monotonic s)."""
-
-    stamp_s: float
-    snapshot: ViewSnapshot
-    since: float
-
-
-def read_outcomes(msg: FleetOutcomes, throttle: Throttle) -> tuple[float, dict] | None:
-    """The stamp and rows of a ``/world/outcomes`` table; None (reported) if it has none."""
-    try:
-        rows = conversions.outcomes_from_msg(msg)
-        if not rows:
-            raise BadMessage("outcomes: empty table")
-    except BadMessage as exc:
-        throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: {exc}")
-        return None
-    return conversions.from_stamp(msg.header.stamp), rows
-
-
-def observe_rows(entries: list[tuple[PolicyNode, Ready]]) -> list[Observation | None]:
-    """Each entry's (1, 1) observation, several built in one call (entries of nodes with equal
-    ``observation_key``); if that fails, one by one, and an entry whose own fails gets None (its
-    node holds, reported)."""
-    if len(entries) > 1:
-        try:
-            return split_rows(entries[0][0].observe([ready.snapshot for _, ready in entries]))
-        except Exception:  # noqa: BLE001 - find the rows that fail alone
-            pass
-    out: list[Observation | None] = []
-    for node, ready in entries:
-        try:
-            out.append(node.observe([ready.snapshot]))
-        except Exception as exc:  # noqa: BLE001 - nothing the node was told may kill it
-            node.cannot_observe(ready.stamp_s, exc)
-            out.append(None)
-    return out
+from uav_nav_policy.node.policy_params import declare_policy_params
+from uav_nav_policy.node.start_up import StartUpLog
+from uav_nav_policy.node.watchdog import OdometryWatchdog
 
 
 class PolicyNode(Node):
@@ -116,84 +65,29 @@ class PolicyNode(Node):
         self.batcher = batcher
         log = self.get_logger()
         self.throttle = Throttle(log.warning)
-        declare_executor(self)
-        scenario_name = params.declare(self, "scenario", "paper", "scenario name or YAML path "
-                                       "(static data: limits, obstacles, GBSs until /gbs arrives)",
-                                       fatal=True)
-        try:
-            scenario = load_scenario(scenario_name)
-        except ScenarioError as exc:
-            raise SystemExit(f"policy_node: parameter scenario: {exc}") from None
-        variant = params.declare(self, "variant", DEFAULT_VARIANT,
-                                 f"policy: {', '.join(node_variants())}", fatal=True)
-        model = params.declare(self, "model", "", "model file ('' = the shipped weights)", fatal=True)
-        fleet_size = params.declare(self, "fleet_size", 2, "fleet size the shipped weights are "
-                                    "chosen for (as uav-eval --agents); ignored with model set",
-                                    params.at_least(1))
-        fallback = params.declare(self, "fallback_variant", "",
-                                  "used (with an error in the log) if variant or model is "
-                                  "unavailable; 'hold' = zero velocity; '' = refuse to start",
-                                  fatal=True)
-        sensing = params.declare(self, "sensing_range_m", float(scenario.uav.sensing_range_m),
-                                 "neighbours farther than this are not observed", params.positive)
-        self.online_learning = params.declare(self, "online_sinr_learning", False,
-                                              "learn the SINR network from own measurements")
-        neighbour_timeout = params.declare(self, "neighbour_timeout", 0.25,
-                                           "s: peer odometry older than this is not observed",
-                                           params.positive)
-        peer_timeout = params.declare(self, "peer_timeout", 1.0,
-                                      "s: a peer silent this long is not waited for", params.positive)
-        sinr_timeout = params.declare(self, "sinr_timeout", 1.0,
-                                      "s: an older SINR counts as missing", params.positive)
-        sync_timeout = params.declare(self, "sync_timeout", 0.05,
-                                      "wall s a decision waits for peers and SINR", params.positive)
-        # No policy decides on the measured SINR (they predict it); only online learning labels
-        # its data with it, so by default only a learning node waits for the measurement.
-        self.wait_for_sinr = params.declare(self, "wait_for_sinr", self.online_learning,
-                                            "a decision waits for the SINR measured at its stamp "
-                                            "(default: online_sinr_learning; false: the latest)")
-        self.max_future, self.max_age = declare_stamp_window(self, "odometry or SINR")
-        self.scans = declare_scan_backoff(self, 0.5, "peers")
-        diagnostics_period = params.declare(self, "diagnostics_period", 1.0,
-                                            f"wall s between {topics.DIAGNOSTICS} reports", params.positive)
-        self.odom_timeout = params.declare(self, "odom_timeout", 2.0,
-                                           "wall s without own odometry while flying after which "
-                                           "the node reports its source gone", params.positive)
-        if sensing != scenario.uav.sensing_range_m:
-            scenario = replace(scenario, uav=replace(scenario.uav, sensing_range_m=sensing))
-        self.scenario = scenario
-        self.view = FleetView(own, scenario, sensing, neighbour_timeout, peer_timeout, sinr_timeout)
-        self.commanded = False
-        torch_threads = params.declare(self, "torch_threads", 1, "torch intra-op threads (small "
-                                       "networks, many nodes: 1)", params.at_least(1))
-        inference = params.declare(self, "inference", "numpy",
-                                   f"backend that runs the networks: {' | '.join(INFERENCE)}",
-                                   params.one_of(*INFERENCE), fatal=True)
-        self.decider = Decider(variant, model or None, scenario, fallback,
-                               report=log.error if fallback else (lambda _text: None),
-                               fleet_size=fleet_size, inference=inference,
-                               trainable=self.online_learning)
-        if self.decider.error is not None and not fallback:
-            raise SystemExit(f"policy_node: parameter {'model' if model else 'variant'}: "
+        p = declare_policy_params(self)
+        self.scenario, self.online_learning, self.wait_for_sinr = p.scenario, p.online_learning, p.wait_for_sinr
+        self.max_future, self.max_age, self.scans = p.max_future, p.max_age, p.scans
+        self.diagnostics_period, self.odom_timeout = p.diagnostics_period, p.odom_timeout
+        self.view = FleetView(own, p.scenario, p.sensing_range_m, p.neighbour_timeout, p.peer_timeout,
+                              p.sinr_timeout)
+        self.start_up = StartUpLog()
+        self.decider = Decider(p.variant, p.model or None, p.scenario, p.fallback,
+                               report=log.error if p.fallback else (lambda _text: None),
+                               fleet_size=p.fleet_size, inference=p.inference,
+                               trainable=p.online_learning)
+        if self.decider.error is not None and not p.fallback:
+            raise SystemExit(f"policy_node: parameter {'model' if p.model else 'variant'}: "
                              f"{self.decider.error}")
         if "torch" in sys.modules:
-            sys.modules["torch"].set_num_threads(torch_threads)
+            sys.modules["torch"].set_num_threads(p.torch_threads)
         self.health = NavigationHealth(self.view)
         self.own_outcome = "flying"
-        self.pending_wall = 0.0                # when the pending stamp's own odometry arrived
-        self.own_wall: float | None = None     # when the latest valid own odometry arrived
-        self.odom_lost = False                 # the odometry watchdog has fired
+        self.watchdog = OdometryWatchdog(self.odom_timeout)
         self.outcomes_stamp = -math.inf        # stamp of the outcome table held
-        self.pending: float | None = None      # own stamp a decision is being prepared for
-        self.waiting: set[int | str] = set()   # what the pending decision still waits for
-        self.last: tuple[float, bytes] | None = None  # last decision (stamp, serialized command)
         self.sinr_fallback = False
         self.first_stamp: float | None = None  # the mission's first decided stamp
-        self.first_inputs: dict[str, float] = {}  # until the first command: process age at each input's first
-        self.learner = None
-        self.unlabelled = None  # a SINR reading waiting for the own position of its stamp
-        if self.online_learning:
-            self.learner = self._make_learner()
+        self.learner = self._make_learner() if p.online_learning else None
 
         self.sinr_topic = topics.uav_topic(own, topics.SINR)
         self.cmd_pub = self.create_publisher(TwistStamped, topics.uav_topic(own, topics.CMD_VEL),
@@ -207,7 +101,8 @@ class PolicyNode(Node):
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.COMMAND)
         self.peer_subs: dict[int, object] = {}
         wall = Clock(clock_type=ClockType.STEADY_TIME)
-        self.deadline = self.create_timer(sync_timeout, self.on_deadline, clock=wall, autostart=False)
+        self.deadline = self.create_timer(p.sync_timeout, self.on_deadline, clock=wall, autostart=False)
+        self.sync = DecisionSync(self.view.waiting_for, self.arm_deadline, self.deadline.cancel)
         self.origins = OdomOrigins(self, self.throttle) if input_hub is None else input_hub.origins
         if input_hub is None:
             self.origins.watch(own)
@@ -217,20 +112,20 @@ class PolicyNode(Node):
             self.discover()
         else:
             input_hub.register(self)
-        self.diagnostics_period = diagnostics_period
         if input_hub is None:  # a container staggers its hosted nodes' reports instead
             self.start_health_reports(0.0)
         self.create_timer(self.odom_timeout / 4, self.check_odometry, clock=wall)
         if self.learner is not None:
-            self.create_timer(10.0, lambda: self.get_logger().info(self.learning_status()), clock=wall)
+            self.create_timer(10.0, lambda: self.get_logger().info(self.learner.status()), clock=wall)
         # Last, once every subscription exists: DDS matches them and queues the latched goal,
         # the clock and the odometry while the warm-up runs (a restarted node's first route
         # imports scipy), so the first decision can follow as soon as the executor spins.
         self.warm_up()
         self.first_input("node built")
         log.info(f"{self.ns}: variant {self.decider.variant}"
-                 + (f" (requested {variant})" if self.decider.variant != variant else "")
-                 + f", scenario {scenario.name}, sensing range {sensing:g} m, inference {inference}"
+                 + (f" (requested {p.variant})" if self.decider.variant != p.variant else "")
+                 + f", scenario {p.scenario.name}, sensing range {p.sensing_range_m:g} m, "
+                 f"inference {p.inference}"
                  + (", online SINR learning" if self.learner is not None else ""))
 
     # --- helpers -----------------------------------------------------------------------------
@@ -246,25 +141,14 @@ class PolicyNode(Node):
         self.decider.reset()
 
     def warm_up_snapshot(self) -> ViewSnapshot:
-        """A made-up situation to warm up on: this UAV in a corner of the area, its goal in the
-        opposite one, two peers close by (their filter tracks run too)."""
-        area = self.scenario.area
-        view = FleetView(self.own_id, self.scenario, self.view.sensing_range_m)
-        view.goal = np.array([area.x_max, area.y_max])
-        start = np.array([area.x_min, area.y_min])
-        view.set_own(State(0.0, start, np.zeros(2), 0.0))
-        for j, offset in ((self.own_id + 1, (5.0, 0.0)), (self.own_id + 2, (0.0, 8.0))):
-            view.set_peer(j, State(0.0, start + offset, np.zeros(2), 0.0))
-        return view.snapshot()
+        return made_up_snapshot(self.own_id, self.scenario, self.view.sensing_range_m)
 
     def now_s(self) -> float:
         return clock_now_s(self)
 
     def first_input(self, what: str) -> None:
-        """Note when ``what`` first arrived, for the first command's log line (how a restarted
-        node's time to command splits: imports, the graph, the latched topics, the clock)."""
-        if not self.commanded and what not in self.first_inputs:
-            self.first_inputs[what] = process_age_s()
+        """Note when ``what`` first arrived, for the first command's log line."""
+        self.start_up.note(what, process_age_s())
 
     def state_of(self, msg: Odometry | bytes, namespace: str, what: str) -> State | Refused:
         """Validated state of an odometry message (serialized, from a raw subscription: rclpy's
@@ -311,7 +195,7 @@ class PolicyNode(Node):
 
     # --- callbacks ---------------------------------------------------------------------------
     def on_own_odom(self, msg: bytes) -> None:
-        if not self.commanded and self.now_s() > 0.0:  # for the first command's log line only
+        if not self.start_up.commanded and self.now_s() > 0.0:  # for the first command's log line only
             self.first_input("clock")
         self.on_own_state(self.state_of(msg, self.ns, f"{self.ns}/odom"))
 
@@ -330,38 +214,31 @@ class PolicyNode(Node):
         if state is Refused.BAD:
             self.hold()
             return
-        if self.odom_lost:
-            self.get_logger().warning(f"odometry on /{self.ns}/odom is back after "
-                                      f"{time.monotonic() - self.own_wall:.1f} s: commanding again")
-            self.odom_lost = False
-        self.own_wall = time.monotonic()
+        silence = self.watchdog.arrived(time.monotonic())
+        if silence is not None:
+            self.get_logger().warning(f"odometry on /{self.ns}/odom is back after {silence:.1f} s: "
+                                      "commanding again")
         self.first_input("own odometry")
         t = state.stamp_s
-        if self.last is not None:
-            last_t = self.last[0]
-            if t < last_t - STAMP_EPS:
-                if self.now_s() < last_t - self.max_age:
-                    self.get_logger().warning(f"clock went back from {last_t:.2f} s: restarting")
-                    self.restart()
-                else:
-                    return  # an old or reordered message
-            elif t <= last_t + STAMP_EPS:
-                self.cmd_pub.publish(self.last[1])  # the simulator re-sent this step
-                return
-        if self.pending is not None and t <= self.pending + STAMP_EPS:
+        verdict = self.sync.classify(t, self.now_s(), self.max_age)
+        if verdict is OwnStamp.REPEAT:
+            self.cmd_pub.publish(self.sync.last[1])  # the simulator re-sent this step
             return
+        if verdict is OwnStamp.STALE:
+            return  # an old or reordered message, or the pending stamp again
+        if verdict is OwnStamp.CLOCK_BACK:
+            self.get_logger().warning(f"clock went back from {self.sync.last[0]:.2f} s: restarting")
+            self.restart()
         self.view.set_own(state)
         if self.learner is not None:
-            self.label_measurement()
-        self.pending, self.pending_wall = t, time.monotonic()
-        self.waiting = self.view.waiting_for(t)
+            self.learner.offer(self.view.own, self.view.gbs_xy)
+        self.sync.begin(t, time.monotonic())
         self.try_decide()
 
     def on_peer_state(self, j: int, state: State) -> None:
         self.first_input("peer odometry")
         self.view.set_peer(j, state)
-        if self.pending is not None and j in self.waiting and state.stamp_s >= self.pending - STAMP_EPS:
-            self.waiting.discard(j)
+        if self.sync.heard(j, state.stamp_s):
             self.try_decide()
 
     def on_goal(self, msg: PoseStamped) -> None:
@@ -388,10 +265,8 @@ class PolicyNode(Node):
         self.view.set_sinr(reading.stamp_s, reading.sinr_db)
         self.first_input("sinr")
         if self.learner is not None:
-            self.unlabelled = reading
-            self.label_measurement()
-        if self.pending is not None and reading.stamp_s >= self.pending - STAMP_EPS:
-            self.waiting.discard("sinr")
+            self.learner.offer(self.view.own, self.view.gbs_xy, reading)
+        if self.sync.heard("sinr", reading.stamp_s):
             self.try_decide()
 
     def on_gbs(self, msg: PoseArray) -> None:
@@ -421,42 +296,39 @@ class PolicyNode(Node):
         self.view.set_departed(j for j, row in rows.items() if row.outcome != "flying")
         mine = rows.get(self.own_id)
         self.own_outcome = mine.outcome if mine is not None else self.own_outcome
-        if mine is not None and mine.outcome != "flying" and self.pending is not None:
-            self.pending = None
-            self.deadline.cancel()
-        if self.pending is not None:
-            self.waiting &= self.view.waiting_for(self.pending)
+        if mine is not None and mine.outcome != "flying":
+            self.sync.drop()
+        if self.sync.refresh():
             self.try_decide()
+
+    def arm_deadline(self) -> None:
+        if self.deadline.is_canceled():
+            self.deadline.reset()
 
     def on_deadline(self) -> None:
         self.deadline.cancel()
-        if self.pending is None or self.view.goal is None:
+        if self.sync.pending is None or self.view.goal is None:
             return
-        waiting = self.view.waiting_for(self.pending) & self.waiting
-        if waiting:
-            self.view.give_up(waiting)
+        missing = self.sync.missing()
+        if missing:
+            self.view.give_up(missing)
             names = ", ".join(str(w) if w == "sinr" else topics.uav_ns(int(w))
-                              for w in sorted(waiting, key=str))
-            self.throttle.report("sync", f"decided at t = {self.pending:.2f} s without data from {names}")
+                              for w in sorted(missing, key=str))
+            self.throttle.report("sync", f"decided at t = {self.sync.pending:.2f} s without data from {names}")
         self.decide()
 
     # --- decisions ---------------------------------------------------------------------------
     def try_decide(self) -> None:
         """Decide for the pending stamp once nothing it waits for is missing (and a goal is known).
 
-        ``waiting`` is computed once per stamp (FleetView.waiting_for) and shrinks as the data
-        arrives, so a message costs O(1) here, not a scan of the fleet.
+        What a stamp waits for is computed once (FleetView.waiting_for) and shrinks as the data
+        arrives (DecisionSync), so a message costs O(1) here, not a scan of the fleet.
         """
-        if self.pending is None:
-            return
-        if self.view.goal is None:
+        step = self.sync.next(has_goal=self.view.goal is not None)
+        if step is Next.GOAL:
             self.throttle.report("no-goal", f"no goal on {self.ns}/goal yet: holding")
-            return
-        if self.waiting:
-            if self.deadline.is_canceled():
-                self.deadline.reset()
-            return
-        self.decide()
+        elif step is Next.DECIDE:
+            self.decide()
 
     def decide(self) -> None:
         """Decide the pending stamp now, or hand it to the container's batch (``batcher``)."""
@@ -482,21 +354,18 @@ class PolicyNode(Node):
     def cannot_observe(self, stamp_s: float, exc: Exception) -> None:
         """The observation for ``stamp_s`` cannot be built: reported, and the UAV holds."""
         self.throttle.report("observation", f"cannot build the observation ({exc!r}): holding")
-        self.last = (stamp_s, self.publish(stamp_s, (0.0, 0.0)))
+        self.sync.answered(stamp_s, self.publish(stamp_s, (0.0, 0.0)))
 
     def owes(self, stamp_s: float) -> bool:
         """Whether this node may still become ready to decide ``stamp_s``: flying, commanding, with a
         goal, and not yet answered that stamp."""
-        return (self.own_outcome == "flying" and not self.odom_lost and self.own_wall is not None
-                and self.view.goal is not None
-                and (self.last is None or self.last[0] < stamp_s - STAMP_EPS))
+        return (self.own_outcome == "flying" and self.watchdog.live
+                and self.view.goal is not None and self.sync.owes(stamp_s))
 
     def take_pending(self) -> Ready | None:
         """The pending stamp's observation inputs, frozen now; None (a hold sent) if they cannot
         be taken."""
-        t, self.pending = self.pending, None
-        self.waiting = set()
-        self.deadline.cancel()
+        t, since = self.sync.take()
         try:
             snapshot = self.view.snapshot()
         except Exception as exc:  # noqa: BLE001 - nothing the node was told may kill it
@@ -515,7 +384,7 @@ class PolicyNode(Node):
         elif self.sinr_fallback:
             self.get_logger().info(f"SINR measurements on {self.sinr_topic} are back")
             self.sinr_fallback = False
-        return Ready(t, snapshot, self.pending_wall)
+        return Ready(t, snapshot, since)
 
     def answer(self, ready: Ready, command: np.ndarray | Exception) -> None:
         """Publish the command for a taken stamp; a policy that failed (``command`` its
@@ -523,25 +392,18 @@ class PolicyNode(Node):
         if isinstance(command, Exception):
             self.throttle.report("policy", f"policy {self.decider.variant} failed ({command}): holding")
             command = np.zeros(2)
-        self.last = (ready.stamp_s, self.publish(ready.stamp_s, command))
+        self.sync.answered(ready.stamp_s, self.publish(ready.stamp_s, command))
         self.health.decided(time.monotonic() - ready.since)
-        if not self.commanded:  # how long a (re)started node takes to command its UAV
-            inputs = ", ".join(f"{what} {age:.2f} s" for what, age in
-                               sorted(self.first_inputs.items(), key=lambda item: item[1]))
-            self.commanded = True
-            self.get_logger().info(f"{self.ns}: first decided command {process_age_s():.2f} s after "
-                                   f"the process started (first {inputs})")
+        line = self.start_up.first_command(self.ns, process_age_s())
+        if line is not None:  # how long a (re)started node takes to command its UAV
+            self.get_logger().info(line)
 
     def check_odometry(self) -> None:
-        """Wall-clock watchdog (the sim clock stops with the simulator): own odometry silent for
-        ``odom_timeout`` while flying is reported once and the pending decision dropped."""
-        if self.odom_lost or self.own_wall is None or self.own_outcome != "flying":
-            return
-        silent = time.monotonic() - self.own_wall
-        if silent > self.odom_timeout:
-            self.odom_lost = True
-            self.pending, self.waiting = None, set()
-            self.deadline.cancel()
+        """Own odometry silent for ``odom_timeout`` while flying: reported once, the pending
+        decision dropped, no command until it returns."""
+        silent = self.watchdog.check(time.monotonic(), self.own_outcome == "flying")
+        if silent is not None:
+            self.sync.drop()
             self.get_logger().error(f"no odometry on /{self.ns}/odom for {silent:.1f} s: the "
                                     "simulator or flight controller is gone; not commanding until "
                                     "it returns")
@@ -572,9 +434,8 @@ class PolicyNode(Node):
             self.batcher.release(self)
         self.view.reset()
         self.decider.reset()
-        self.pending, self.last, self.first_stamp = None, None, None
-        self.waiting = set()
-        self.deadline.cancel()
+        self.sync.reset()
+        self.first_stamp = None
 
     def _make_learner(self):
         from uav_nav_policy.node.online_sinr import OnlineSinrLearner
@@ -586,22 +447,9 @@ class PolicyNode(Node):
                                     "SINR network to learn; ignored")
         return learner
 
-    def label_measurement(self) -> None:
-        """Add the latest SINR reading to D_w with the own position of the same stamp (the SINR
-        and the odometry of a step may arrive in either order)."""
-        own, reading = self.view.own, self.unlabelled
-        if own is not None and reading is not None and abs(own.stamp_s - reading.stamp_s) <= STAMP_EPS:
-            self.learner.add(own.position, self.view.gbs_xy, reading.sinr_db)
-            self.unlabelled = None
-
-    def learning_status(self) -> str:
-        lr = self.learner
-        return (f"online SINR learning: {lr.memory.size} pairs in D_w ({lr.added} measured), "
-                f"{lr.rounds} refits, last loss {lr.last_loss:.3f}")
-
     def destroy_node(self):
         if self.learner is not None:
-            self.get_logger().info(self.learning_status())
+            self.get_logger().info(self.learner.status())
             self.learner.close()
         return super().destroy_node()
 

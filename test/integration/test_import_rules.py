@@ -25,7 +25,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 POLICY_SRC = ROOT / "src" / "uav_nav_policy"
 SIM_SRC = ROOT / "src" / "uav_sim_world"
 FORBIDDEN = "uav_sim_world"
@@ -33,11 +33,11 @@ ROS_ADAPTERS = {
     "uav_msgs_py": {"qos", "conversions", "params", "node_main", "origins", "command_inputs",
                     "sourced_subscription"},
     "uav_cellular_model": {"cellular_node"},
-    "uav_nav_policy": {"policy_node", "policy_container"},
+    "uav_nav_policy": {"policy_node", "policy_container", "policy_params", "decision_inputs"},
     "uav_sim_world": {"sim_world_node", "referee_node"},
     "uav_bringup": set(),
     "uav_flight_data": {"recorder_node"},
-    "uav_mavlink_bridge": {"bridge_node", "px4_msgs_adapter"},
+    "uav_mavlink_bridge": {"bridge_node"},
 }
 
 

@@ -10,7 +10,7 @@ pytest.importorskip("pymavlink")
 
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
-from uav_mavlink_bridge import link, modes, ned, px4_dds, px4_msgs_adapter, setpoints  # noqa: E402
+from uav_mavlink_bridge import link, modes, ned, setpoints  # noqa: E402
 from uav_msgs_py import frames  # noqa: E402
 from uav_msgs_py.validation import BadMessage  # noqa: E402
 
@@ -158,68 +158,3 @@ def test_bad_connection_urls_are_one_line_errors(url):
     with pytest.raises(link.LinkError) as info:
         link.parse_url(url)
     assert "\n" not in str(info.value) and repr(url) in str(info.value)
-
-
-def test_px4_namespaces_and_topics():
-    assert px4_dds.namespace(0) == "" and px4_dds.namespace(2) == "/px4_2"
-    assert px4_dds.topic(0, px4_dds.TRAJECTORY_SETPOINT) == "/fmu/in/trajectory_setpoint"
-    assert px4_dds.topic(1, px4_dds.OFFBOARD_CONTROL_MODE) == "/px4_1/fmu/in/offboard_control_mode"
-    assert px4_dds.topic(3, px4_dds.VEHICLE_ODOMETRY) == "/px4_3/fmu/out/vehicle_odometry"
-    assert px4_dds.system_id(0) == 1 and px4_dds.system_id(3) == 4
-    with pytest.raises(ValueError):
-        px4_dds.namespace(-1)
-
-
-def test_px4_trajectory_setpoint_and_offboard_mode():
-    ts = px4_dds.trajectory_setpoint((2.0, 1.0, 0.5), 123456)
-    assert ts["timestamp"] == 123456
-    assert all(math.isnan(v) for v in ts["position"] + ts["acceleration"] + ts["jerk"])
-    assert ts["velocity"] == [1.0, 2.0, -0.5]                  # NED
-    assert math.isnan(ts["yaw"]) and math.isnan(ts["yawspeed"])
-    assert px4_dds.trajectory_setpoint((1.0, 0.0, 0.0), 0, yaw_enu=HALF_PI)["yaw"] == pytest.approx(0.0)
-    mode = px4_dds.offboard_control_mode(5)
-    assert mode["velocity"] is True
-    assert not any(mode[k] for k in ("position", "acceleration", "attitude", "body_rate",
-                                     "thrust_and_torque", "direct_actuator"))
-    assert px4_dds.offboard_rate_ok(10.0) and px4_dds.offboard_rate_ok(2.5)
-    assert not px4_dds.offboard_rate_ok(2.0) and not px4_dds.offboard_rate_ok(1.0)
-    arm = px4_dds.arm_command(7, px4_dds.system_id(2))
-    assert (arm["command"], arm["param1"], arm["target_system"], arm["from_external"]) == (400, 1.0, 3, True)
-    off = px4_dds.offboard_mode_command(7, 1)
-    assert (off["command"], off["param1"], off["param2"]) == (176, 1.0, 6.0)
-
-
-def _odometry(**overrides):
-    fields = dict(pose_frame=px4_dds.POSE_FRAME_NED, position=[1.0, 2.0, -3.0], q=[1.0, 0.0, 0.0, 0.0],
-                  velocity_frame=px4_dds.VELOCITY_FRAME_NED, velocity=[4.0, 0.0, -1.0],
-                  angular_velocity=[0.0, 0.0, 0.2])
-    fields.update(overrides)
-    return fields
-
-
-def test_px4_vehicle_odometry_to_enu():
-    out = px4_dds.vehicle_odometry_to_enu(_odometry())
-    assert out["position"] == (2.0, 1.0, 3.0)
-    approx(out["orientation"], (0.0, 0.0, math.sin(math.pi / 4), math.cos(math.pi / 4)))   # facing north
-    approx(out["velocity"], (0.0, 4.0, 1.0))                   # 4 m/s north, 1 m/s up
-    approx(out["body_velocity"], (4.0, 0.0, 1.0))              # forward, climbing
-    approx(out["body_rates"], (0.0, 0.0, -0.2))                # turning right (clockwise)
-    body = px4_dds.vehicle_odometry_to_enu(_odometry(velocity_frame=px4_dds.VELOCITY_FRAME_BODY_FRD,
-                                                     velocity=[4.0, 0.0, -1.0]))
-    approx(body["velocity"], out["velocity"])
-    for bad in (dict(pose_frame=px4_dds.POSE_FRAME_FRD), dict(pose_frame=0),
-                dict(velocity_frame=px4_dds.VELOCITY_FRAME_FRD), dict(position=[math.nan, 0.0, 0.0]),
-                dict(q=[0.0, 0.0, 0.0, 0.0])):
-        with pytest.raises((BadMessage, ValueError)):
-            px4_dds.vehicle_odometry_to_enu(_odometry(**bad))
-
-
-def test_px4_msgs_import_is_guarded():
-    try:
-        import px4_msgs  # noqa: F401
-    except ImportError:
-        assert px4_msgs_adapter.AVAILABLE is False
-        with pytest.raises(RuntimeError, match="px4_msgs is not installed"):
-            px4_msgs_adapter.trajectory_setpoint_msg(px4_dds.trajectory_setpoint((1.0, 0.0, 0.0), 0))
-    else:
-        assert px4_msgs_adapter.AVAILABLE is True

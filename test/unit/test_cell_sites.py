@@ -15,7 +15,7 @@ from uav_cellular_model.cell_sites import (OPENCELLID_COLUMNS, LocalProjection, 
 from uav_cellular_model.radio import RadioModel
 from uav_cellular_model.scenario_cli import main
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 EXAMPLE = REPO / "examples" / "cells" / "example_opencellid.csv"
 CENTER = (48.1374, 11.5755)
 M_PER_DEG_LAT = 111_132.0

@@ -1,0 +1,64 @@
+"""What a policy node decides from, shared with the container that batches its decisions:
+why an odometry was refused, a stamp ready to decide, the outcome table read, and observations
+built for several ready stamps in one call."""
+
+from __future__ import annotations
+
+from enum import Enum
+from typing import TYPE_CHECKING, NamedTuple
+
+from uav_interfaces.msg import FleetOutcomes
+from uav_msgs_py import conversions, topics
+from uav_msgs_py.observation import Observation, split_rows
+from uav_msgs_py.validation import BadMessage, Throttle
+from uav_nav_policy.node.fleet_view import ViewSnapshot
+
+if TYPE_CHECKING:
+    from uav_nav_policy.node.policy_node import PolicyNode
+
+
+class Refused(Enum):
+    """Why an odometry message was not taken."""
+
+    BAD = "bad"                # untrustworthy: the own UAV holds
+    NO_ORIGIN = "no origin"    # posed in a frame whose latched origin has not arrived yet
+
+
+class Ready(NamedTuple):
+    """A stamp ready to decide: what its observation is built from, frozen when it became ready,
+    and when its own odometry arrived (monotonic s)."""
+
+    stamp_s: float
+    snapshot: ViewSnapshot
+    since: float
+
+
+def read_outcomes(msg: FleetOutcomes, throttle: Throttle) -> tuple[float, dict] | None:
+    """The stamp and rows of a ``/world/outcomes`` table; None (reported) if it has none."""
+    try:
+        rows = conversions.outcomes_from_msg(msg)
+        if not rows:
+            raise BadMessage("outcomes: empty table")
+    except BadMessage as exc:
+        throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: {exc}")
+        return None
+    return conversions.from_stamp(msg.header.stamp), rows
+
+
+def observe_rows(entries: list[tuple["PolicyNode", Ready]]) -> list[Observation | None]:
+    """Each entry's (1, 1) observation, several built in one call (entries of nodes with equal
+    ``observation_key``); if that fails, one by one, and an entry whose own fails gets None (its
+    node holds, reported)."""
+    if len(entries) > 1:
+        try:
+            return split_rows(entries[0][0].observe([ready.snapshot for _, ready in entries]))
+        except Exception:  # noqa: BLE001 - find the rows that fail alone
+            pass
+    out: list[Observation | None] = []
+    for node, ready in entries:
+        try:
+            out.append(node.observe([ready.snapshot]))
+        except Exception as exc:  # noqa: BLE001 - nothing the node was told may kill it
+            node.cannot_observe(ready.stamp_s, exc)
+            out.append(None)
+    return out
