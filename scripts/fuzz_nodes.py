@@ -248,8 +248,9 @@ class Fuzzer:
         from uav_interfaces.msg import UavOutcome
 
         from uav_msgs_py import conversions
+        from uav_msgs_py.outcomes import Outcome, OutcomeRow
 
-        rows = [conversions.OutcomeRow(j, "flying", math.nan, 20.0) for j in range(2)]
+        rows = [OutcomeRow(j, Outcome.FLYING, math.nan, 20.0) for j in range(2)]
         msg = conversions.outcomes_msg(max(self.now_s, 0.0), rows)
 
         def garble_name():

@@ -10,15 +10,6 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ],
-    # Ship data files that live inside the python package (scenarios, models, ...).
-    package_data={
-        package_name: [
-            '*.yaml', '*.json', '*.pt',
-            '**/*.yaml', '**/*.json', '**/*.pt',
-            'scenarios/*.yaml',
-            'models/*',
-        ],
-    },
     zip_safe=True,
     maintainer='UAV Nav Team',
     maintainer_email='team@example.com',

@@ -25,7 +25,7 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
 from uav_flight_data.typestore import STORE
 from uav_msgs_py import conversions, qos
-from uav_msgs_py.outcomes import Outcome
+from uav_msgs_py.outcomes import Outcome, OutcomeRow
 from uav_msgs_py.scenario import load_scenario
 from uav_sim_world.run_record import read_record, record_metrics
 
@@ -76,7 +76,7 @@ def write_synthetic_bag(path: Path) -> None:
     for j in END:
         goal = conversions.goal_msg(0.0, uav_xy(j, STEPS * DT), 50.0)
         put(f"/uav{j}/goal", "geometry_msgs/msg/PoseStamped", goal, 0, qos.LATCHED)
-    flying = [conversions.OutcomeRow(j, "flying", math.nan, END[j][2]) for j in END]
+    flying = [OutcomeRow(j, Outcome.FLYING, math.nan, END[j][2]) for j in END]
     put("/world/outcomes", "uav_interfaces/msg/FleetOutcomes", conversions.outcomes_msg(0.0, flying), 0,
         qos.LATCHED)
     last1 = int(END[1][1] / DT)
@@ -93,7 +93,7 @@ def write_synthetic_bag(path: Path) -> None:
             sinr = THRESHOLD_DB - 1.0 - 0.1 * k if below else 4.0 + 0.1 * k
             put(f"/uav{j}/sinr", "uav_interfaces/msg/SinrMeasurement",
                 conversions.sinr_msg(f"uav{j}", t, sinr, k % 2, (0.0, 30.0), THRESHOLD_DB, -2.0, 5, k), t)
-    final = [conversions.OutcomeRow(j, *END[j]) for j in END]
+    final = [OutcomeRow(j, Outcome.from_label(END[j][0]), *END[j][1:]) for j in END]
     put("/world/outcomes", "uav_interfaces/msg/FleetOutcomes", conversions.outcomes_msg(STEPS * DT, final),
         STEPS * DT, qos.LATCHED)
     writer.close()
@@ -188,15 +188,15 @@ def test_outcomes_read_from_the_typed_table_and_from_bags_recorded_before_it():
     from uav_flight_data.flight import outcome_table
     from uav_msgs_py import cdr
 
-    rows = [conversions.OutcomeRow(0, "success", 12.5, 10.0), conversions.OutcomeRow(1, "flying", math.nan, 9.0)]
+    rows = [OutcomeRow(0, Outcome.SUCCESS, 12.5, 10.0), OutcomeRow(1, Outcome.FLYING, math.nan, 9.0)]
     typed = conversions.outcomes_msg(13.0, rows)
     legacy = conversions.diagnostic_array_msg(cdr.DiagnosticArrayFields(13, 0, "map", tuple(
-        cdr.StatusFields(0, f"uav{r.uav}", r.outcome, f"uav{r.uav}",
-                         (("outcome", r.outcome), ("end_time_s", repr(r.end_time_s)),
+        cdr.StatusFields(0, f"uav{r.uav}", r.outcome.label, f"uav{r.uav}",
+                         (("outcome", r.outcome.label), ("end_time_s", repr(r.end_time_s)),
                           ("straight_time_s", repr(r.straight_time_s)))) for r in rows)))
     for msg in (typed, legacy):
         table = outcome_table(msg)
-        assert [table[0].outcome, table[1].outcome] == ["success", "flying"]
+        assert [table[0].outcome, table[1].outcome] == [Outcome.SUCCESS, Outcome.FLYING]
         assert table[0].end_time_s == 12.5 and math.isnan(table[1].end_time_s) and table[1].straight_time_s == 9.0
 
 

@@ -8,8 +8,10 @@ import time
 import numpy as np
 import pytest
 
+from uav_msgs_py.outcomes import Outcome
 from uav_msgs_py.scenario import load_scenario
-from uav_nav_policy.node.fleet_view import FleetView, State
+from uav_msgs_py.odometry import OdomState
+from uav_nav_policy.node.fleet_view import FleetView
 from uav_nav_policy.node.health import ERROR, OK, STALE, WARN, NavigationHealth
 
 KEYS = {"outcome", "variant", "link", "sinr_db", "sinr_source", "peers_known", "peers_tracked",
@@ -19,7 +21,7 @@ KEYS = {"outcome", "variant", "link", "sinr_db", "sinr_source", "peers_known", "
 
 def _view() -> FleetView:
     view = FleetView(0, load_scenario("paper"), 50.0)
-    view.set_own(State(10.0, np.array([100.0, 100.0]), np.zeros(2), 0.0))
+    view.set_own(OdomState(10.0, np.array([100.0, 100.0]), np.zeros(2), 0.0))
     return view
 
 
@@ -29,16 +31,16 @@ def test_health_levels_follow_link_outcome_and_staleness():
     threshold_db, marginal_db = health.levels.edges_db[:2]
     view.set_sinr(10.0, marginal_db + 3.0)
     health.decided(0.002)
-    report = health.report(10.1, "flying", "orca", sinr_predicted=False)
+    report = health.report(10.1, Outcome.FLYING, "orca", sinr_predicted=False)
     assert report.level == OK and set(report.values) == KEYS
     assert report.values["decision_latency_p50_ms"] == "2.00" and report.values["decisions"] == "1"
     view.set_sinr(10.0, (threshold_db + marginal_db) / 2)
-    assert health.report(10.1, "flying", "orca", False).level == WARN
+    assert health.report(10.1, Outcome.FLYING, "orca", False).level == WARN
     view.set_sinr(10.0, threshold_db - 1.0)
-    assert health.report(10.1, "flying", "orca", False).level == ERROR
-    assert health.report(10.1, "success", "orca", False).level == OK   # the link no longer matters
-    assert health.report(10.1, "collision", "orca", False).level == ERROR
-    stale = health.report(10.0 + 5.0, "flying", "orca", False)
+    assert health.report(10.1, Outcome.FLYING, "orca", False).level == ERROR
+    assert health.report(10.1, Outcome.SUCCESS, "orca", False).level == OK   # the link no longer matters
+    assert health.report(10.1, Outcome.COLLISION, "orca", False).level == ERROR
+    stale = health.report(10.0 + 5.0, Outcome.FLYING, "orca", False)
     assert stale.level == STALE and "no recent own odometry" in stale.message
 
 
@@ -47,7 +49,7 @@ def test_silent_peers_and_predicted_sinr_are_reported():
     view.add_known(1)
     view.give_up({1})
     view.set_sinr(10.0, 20.0)
-    report = NavigationHealth(view).report(10.0, "flying", "rltcw-sp", sinr_predicted=True)
+    report = NavigationHealth(view).report(10.0, Outcome.FLYING, "rltcw-sp", sinr_predicted=True)
     assert report.level == WARN and "1 peer(s) silent" in report.message
     assert report.values["sinr_source"] == "predicted" and report.values["peers_known"] == "1"
 

@@ -26,7 +26,8 @@ import numpy as np
 import pytest
 
 from uav_msgs_py.scenario import load_scenario
-from uav_nav_policy.node.fleet_view import FleetView, State
+from uav_msgs_py.odometry import OdomState
+from uav_nav_policy.node.fleet_view import FleetView
 from uav_nav_policy.policies.velocity_filter import FilterConfig, NeighbourTracker
 
 DT = 0.5
@@ -41,8 +42,8 @@ def _view() -> FleetView:
     return view
 
 
-def _peer(t: float) -> State:
-    return State(t, np.array([130.0 + 2.0 * t, 100.0]), np.array([2.0, 0.0]), 0.0)
+def _peer(t: float) -> OdomState:
+    return OdomState(t, np.array([130.0 + 2.0 * t, 100.0]), np.array([2.0, 0.0]), 0.0)
 
 
 @pytest.mark.parametrize("gap_s", [1.0, 2.0, 3.0, 4.0, 5.0])
@@ -50,13 +51,13 @@ def test_a_silent_neighbour_times_out_and_is_reacquired(gap_s):
     view, tracker = _view(), NeighbourTracker(FilterConfig())
     t = 0.0
     for t in np.arange(0.0, 2.0 + 1e-9, DT):           # the peer reports every step
-        view.set_own(State(t, np.array([100.0, 100.0]), np.zeros(2), 0.0))
+        view.set_own(OdomState(t, np.array([100.0, 100.0]), np.zeros(2), 0.0))
         view.set_peer(PEER, _peer(t))
         assert [j for j, _ in view.observed_peers(t)] == [PEER]
         tracker.update(PEER, _peer(t).position, _peer(t).velocity, t)
     last, given_up = t, False
     for t in np.arange(last + DT, last + gap_s + 1e-9, DT):  # silent: not observed, waited once
-        view.set_own(State(t, np.array([100.0, 100.0]), np.zeros(2), 0.0))
+        view.set_own(OdomState(t, np.array([100.0, 100.0]), np.zeros(2), 0.0))
         assert view.observed_peers(t) == []
         waited = PEER in view.waiting_for(t)
         assert waited == (not given_up and t - last <= view.peer_timeout_s + 1e-9)
@@ -64,8 +65,8 @@ def test_a_silent_neighbour_times_out_and_is_reacquired(gap_s):
             view.give_up({PEER})                      # the node's deadline passes
             given_up = True
     resumed = last + gap_s + DT
-    view.set_own(State(resumed, np.array([100.0, 100.0]), np.zeros(2), 0.0))
-    new = State(resumed, _peer(resumed).position, np.array([5.0, 0.0]), 0.0)  # it sped up
+    view.set_own(OdomState(resumed, np.array([100.0, 100.0]), np.zeros(2), 0.0))
+    new = OdomState(resumed, _peer(resumed).position, np.array([5.0, 0.0]), 0.0)  # it sped up
     view.set_peer(PEER, new)
     assert [j for j, _ in view.observed_peers(resumed)] == [PEER]
     assert PEER not in view.silent
@@ -80,18 +81,18 @@ def test_a_silent_neighbour_times_out_and_is_reacquired(gap_s):
 
 def test_duplicated_reordered_and_early_peer_odometry():
     view = _view()
-    view.set_own(State(5.0, np.array([100.0, 100.0]), np.zeros(2), 0.0))
+    view.set_own(OdomState(5.0, np.array([100.0, 100.0]), np.zeros(2), 0.0))
     view.set_peer(PEER, _peer(5.0))
     once = view.observation()
     view.set_peer(PEER, _peer(5.0))                    # duplicated: the same observation
     np.testing.assert_array_equal(view.observation().neighbour_position, once.neighbour_position)
     view.set_peer(PEER, _peer(4.0))                    # reordered: the older one is not kept
     assert view.peers[PEER].stamp_s == 5.0
-    view.set_own(State(4.5, np.array([100.0, 100.0]), np.zeros(2), 0.0))  # the peer a step early
+    view.set_own(OdomState(4.5, np.array([100.0, 100.0]), np.zeros(2), 0.0))  # the peer a step early
     obs = view.observation()
     assert obs.neighbour_mask[0, 0, 0]
     np.testing.assert_allclose(obs.neighbour_position[0, 0, 0], _peer(4.5).position)  # extrapolated back
-    view.set_own(State(3.5, np.array([100.0, 100.0]), np.zeros(2), 0.0))  # three steps early: not seen
+    view.set_own(OdomState(3.5, np.array([100.0, 100.0]), np.zeros(2), 0.0))  # three steps early: not seen
     assert view.observed_peers(3.5) == []
 
 

@@ -14,6 +14,7 @@ from ros_support import Domain
 from uav_msgs_py import cdr, conversions, topics
 from uav_msgs_py.node_main import ScanBackoff
 from uav_msgs_py.observation import Observation
+from uav_msgs_py.outcomes import Outcome, OutcomeRow
 from uav_msgs_py.scenario import load_scenario
 from uav_nav_policy.policies import rltcw
 from uav_nav_policy.node.batch_decider import decide_together, filter_row
@@ -124,7 +125,7 @@ def test_container_runs_one_batch_once_no_hosted_node_owes_the_stamp():
             assert not batch.entries and calls == []  # batched, not one by one
             command = np.zeros((1, agents, 2))
             for i in range(hosted):
-                mine = np.array(cdr.twist_stamped_fields(sent[i][-1]).linear[:2])  # as sent: serialized
+                mine = np.array(cdr.read_twist_stamped(sent[i][-1]).linear[:2])  # as sent: serialized
                 command[0, i] = alone[i].act(own_row(obs, i))
                 np.testing.assert_allclose(mine, command[0, i], rtol=0, atol=1e-9)
             world.step(command)
@@ -158,14 +159,14 @@ def test_container_parses_the_outcomes_table_once_for_every_hosted_node(monkeypa
                 node.view.add_known(k)
         subscribed = [sub.topic_name for node in nodes for sub in node.subscriptions]
         assert topics.OUTCOMES not in subscribed
-        rows = [conversions.OutcomeRow(j, outcome, 4.0 if outcome != "flying" else float("nan"), 20.0)
-                for j, outcome in enumerate(["flying", "success", "flying", "collision"])]
+        rows = [OutcomeRow(j, outcome, 4.0 if outcome is not Outcome.FLYING else float("nan"), 20.0)
+                for j, outcome in enumerate([Outcome.FLYING, Outcome.SUCCESS, Outcome.FLYING, Outcome.COLLISION])]
         parsed = []
         real = conversions.outcomes_from_msg
         monkeypatch.setattr(conversions, "outcomes_from_msg", lambda msg: parsed.append(1) or real(msg))
         hub.on_outcomes(conversions.outcomes_msg(5.0, rows))
         assert len(parsed) == 1
-        assert [node.own_outcome for node in nodes] == ["flying", "success", "flying"]
+        assert [node.own_outcome for node in nodes] == [Outcome.FLYING, Outcome.SUCCESS, Outcome.FLYING]
         for node in nodes:
             assert node.view.departed >= {1, 3} - {node.own_id}
     finally:

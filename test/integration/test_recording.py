@@ -42,12 +42,13 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from uav_interfaces.msg import FleetOutcomes, SinrMeasurement
 from uav_msgs_py import conversions, qos
+from uav_msgs_py.outcomes import Outcome, OutcomeRow
 
 steps, uavs, rate_hz = int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3])
 rclpy.init()
 node = rclpy.create_node("test_publisher")
 latched = node.create_publisher(FleetOutcomes, "/world/outcomes", qos.LATCHED)
-rows = [conversions.OutcomeRow(j, "flying", float("nan"), 10.0 + j) for j in range(uavs)]
+rows = [OutcomeRow(j, Outcome.FLYING, float("nan"), 10.0 + j) for j in range(uavs)]
 latched.publish(conversions.outcomes_msg(0.0, rows))
 clock = node.create_publisher(Clock, "/clock", qos.CLOCK_PUB)
 odom = [node.create_publisher(Odometry, f"/uav{j}/odom", qos.SENSOR_PUB) for j in range(uavs)]

@@ -59,7 +59,7 @@ def _same(a, b) -> bool:
 
 def test_odometry_fields_match_the_deserialised_message():
     for msg in _odometries(300):
-        fields = cdr.odometry_fields(serialize_message(msg))
+        fields = cdr.read_odometry(serialize_message(msg))
         p, q, t = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist
         assert (fields.sec, fields.nanosec) == (msg.header.stamp.sec, msg.header.stamp.nanosec)
         assert (fields.frame_id, fields.child_frame_id) == (msg.header.frame_id, msg.child_frame_id)
@@ -114,8 +114,8 @@ def _odometry_cdr(fields: cdr.OdometryFields, order: str, double_align: int, kin
 @pytest.mark.parametrize("order,align,kind", [(">", 8, 0x0000), ("<", 4, 0x0007), (">", 4, 0x0006)])
 def test_other_encapsulations_are_read_too(order, align, kind):
     for msg in _odometries(30, seed=3):
-        reference = cdr.odometry_fields(serialize_message(msg))
-        again = cdr.odometry_fields(_odometry_cdr(reference, order, align, kind))
+        reference = cdr.read_odometry(serialize_message(msg))
+        again = cdr.read_odometry(_odometry_cdr(reference, order, align, kind))
         assert again[:4] == reference[:4]
         np.testing.assert_array_equal(np.concatenate(again[4:]), np.concatenate(reference[4:]))
 
@@ -170,13 +170,13 @@ def _diagnostic_arrays(count: int, seed: int = 6):
 
 def test_diagnostic_arrays_read_from_bytes_and_written_back_equal_the_message():
     for msg in _diagnostic_arrays(300):
-        fields = cdr.diagnostic_array_fields(serialize_message(msg))
+        fields = cdr.read_diagnostic_array(serialize_message(msg))
         h = msg.header
         assert (fields.sec, fields.nanosec, fields.frame_id) == (h.stamp.sec, h.stamp.nanosec, h.frame_id)
         read = [(bytes([s.level]), s.name, s.message, s.hardware_id,
                  [KeyValue(key=k, value=v) for k, v in s.values]) for s in fields.status]
         assert read == [(s.level, s.name, s.message, s.hardware_id, list(s.values)) for s in msg.status]
-        assert deserialize_message(cdr.diagnostic_array_bytes(fields), DiagnosticArray) == msg
+        assert deserialize_message(cdr.write_diagnostic_array(fields), DiagnosticArray) == msg
 
 
 def test_sinr_readings_from_bytes_equal_the_readings_from_the_message():

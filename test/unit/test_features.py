@@ -1,7 +1,6 @@
 """Agent-centric features, the action set and the velocity filters of the learned navigator."""
 
 import numpy as np
-import pytest
 from hypothesis import given, settings, strategies as st
 
 from uav_msgs_py.scenario import load_scenario
@@ -131,7 +130,7 @@ def test_batched_filter_matches_filterpy():
 def test_a_kalman_track_computes_filterpys_kalman_filter_bit_for_bit():
     from filterpy.kalman import KalmanFilter
 
-    from uav_nav_policy.policies.velocity_filter import _motion_model, initial_covariance, measurement_noise
+    from uav_nav_policy.policies.velocity_filter import motion_model, initial_covariance, measurement_noise
 
     cfg = FilterConfig()
     rng = np.random.default_rng(9)
@@ -146,7 +145,7 @@ def test_a_kalman_track_computes_filterpys_kalman_filter_bit_for_bit():
         if last is None:
             reference.x = z.copy()
         else:
-            reference.F, reference.Q = _motion_model(t - last, cfg.accel_std)
+            reference.F, reference.Q = motion_model(t - last, cfg.accel_std)
             reference.predict()
             reference.update(z)
         last = t

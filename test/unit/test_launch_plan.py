@@ -204,3 +204,13 @@ def test_the_mavlink_backend_replaces_the_simulator_and_leaves_the_policy_nodes_
     assert [s.name for s in real if not s.ros] == []   # real vehicles: no emulators
     assert _params(real, "bridge_uav1")["connection_url"] == "udpin:0.0.0.0:14541"
 
+
+
+def test_a_recording_waits_for_the_cellular_nodes_topics_before_the_flight_starts():
+    """The recorder holds back its odometry subscriptions (which the simulator waits for) until it
+    records the cellular node's topics, so a short flight cannot end before they are found."""
+    recorder = _params(plan(LaunchConfig(uavs=2, record="bag")), "flight_recorder")
+    assert recorder["odometry_after_commands"] is True
+    assert recorder["odometry_after_topics"] == ["/gbs", "/coverage", "/uav0/sinr", "/uav1/sinr"]
+    alone = _params(plan(LaunchConfig(uavs=2, record="bag", cellular=False)), "flight_recorder")
+    assert "odometry_after_topics" not in alone

@@ -12,7 +12,6 @@ from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
 from uav_mavlink_bridge import link, modes, ned, setpoints  # noqa: E402
 from uav_msgs_py import frames  # noqa: E402
-from uav_msgs_py.validation import BadMessage  # noqa: E402
 
 HALF_PI = 0.5 * math.pi
 

@@ -14,9 +14,10 @@ import pytest
 from uav_msgs_py.observation import OBSTACLE_ID_BASE, ROW_FIELDS
 from uav_msgs_py.scenario import load_scenario
 from uav_cellular_model.radio import RadioModel
+from uav_msgs_py.odometry import OdomState
 from uav_nav_policy.policies.baselines import JointOrcaPolicy
 from uav_nav_policy.node.decider import Decider
-from uav_nav_policy.node.fleet_view import FleetView, State, observe_together
+from uav_nav_policy.node.fleet_view import FleetView, observe_together
 from uav_nav_policy.policies.orca_local import PerUavOrcaPolicy
 from uav_sim_world.cases import CaseGenerator
 from uav_harness.evaluate import run_policy
@@ -38,16 +39,16 @@ def view_of(world: BatchedWorld, j: int, scenario) -> FleetView:
     view = FleetView(j, scenario, scenario.uav.sensing_range_m)
     t = world.time_s
     view.goal = world.goal[0, j].copy()
-    view.set_own(State(t, world.position[0, j].copy(), world.velocity[0, j].copy(),
+    view.set_own(OdomState(t, world.position[0, j].copy(), world.velocity[0, j].copy(),
                        float(world.heading[0, j])))
     for k in range(world.shape[1]):
         if k != j:
             view.add_known(k)
             if world.active[0, k]:
-                view.set_peer(k, State(t, world.position[0, k].copy(), world.velocity[0, k].copy(),
+                view.set_peer(k, OdomState(t, world.position[0, k].copy(), world.velocity[0, k].copy(),
                                        float(world.heading[0, k])))
             else:  # a finished UAV's last odometry is a step old, and outcomes report it
-                view.set_peer(k, State(t - world.dt, world.position[0, k].copy(), np.zeros(2), 0.0))
+                view.set_peer(k, OdomState(t - world.dt, world.position[0, k].copy(), np.zeros(2), 0.0))
     view.set_departed(np.flatnonzero(~world.active[0]))
     return view
 
@@ -105,14 +106,14 @@ def replace_gbs(view: FleetView) -> FleetView:
 def test_fleet_view_waits_only_for_peers_that_matter():
     sc = load_scenario("paper")
     view = FleetView(0, sc, 100.0)
-    view.set_own(State(1.0, np.array([0.0, 0.0]), np.zeros(2), 0.0))
+    view.set_own(OdomState(1.0, np.array([0.0, 0.0]), np.zeros(2), 0.0))
     view.add_known(1)
     view.add_known(2)
     view.add_known(3)
     assert view.waiting_for(1.0) == {1, 2, 3}           # never heard from
-    view.set_peer(1, State(1.0, np.array([50.0, 0.0]), np.zeros(2), 0.0))    # up to date
-    view.set_peer(2, State(0.5, np.array([300.0, 0.0]), np.zeros(2), 0.0))   # far: cannot matter
-    view.set_peer(3, State(0.5, np.array([104.0, 0.0]), np.zeros(2), 0.0))   # may have come in range
+    view.set_peer(1, OdomState(1.0, np.array([50.0, 0.0]), np.zeros(2), 0.0))    # up to date
+    view.set_peer(2, OdomState(0.5, np.array([300.0, 0.0]), np.zeros(2), 0.0))   # far: cannot matter
+    view.set_peer(3, OdomState(0.5, np.array([104.0, 0.0]), np.zeros(2), 0.0))   # may have come in range
     assert view.waiting_for(1.0) == {3}
     view.set_departed([3])
     assert view.waiting_for(1.0) == set()
@@ -131,7 +132,7 @@ def test_fleet_view_waits_only_for_peers_that_matter():
     sc_obst = load_scenario("obstacles")
     v2 = FleetView(0, sc_obst, 1000.0)
     v2.goal = np.zeros(2)
-    v2.set_own(State(0.0, sc_obst.obstacles[0, :2] + [0.0, 30.0], np.zeros(2), 0.0))
+    v2.set_own(OdomState(0.0, sc_obst.obstacles[0, :2] + [0.0, 30.0], np.zeros(2), 0.0))
     assert v2.observation().neighbour_id[0, 0, 0] == OBSTACLE_ID_BASE
 
 

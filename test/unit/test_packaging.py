@@ -139,3 +139,11 @@ def test_bringup_data_is_installed_where_ros2_launch_finds_it(ament_env):
     assert (share / 'launch' / 'sim.launch.py').is_file()
     assert (share / 'config' / 'stack.params.yaml').is_file()
     assert (share / 'rviz' / 'uav_stack.rviz').is_file()
+
+
+@pytest.mark.parametrize('pkg', PACKAGES)
+def test_package_data_names_only_files_the_package_has(pkg):
+    text = (ROOT / 'src' / pkg / 'setup.py').read_text()
+    found = re.search(r"package_data=\{package_name: \[(.*?)\]\}", text)
+    for pattern in re.findall(r"'([^']+)'", found.group(1)) if found else []:
+        assert list((ROOT / 'src' / pkg / pkg).glob(pattern)), f"{pkg}: package_data {pattern!r} matches nothing"

@@ -165,14 +165,16 @@ def test_sinr_encoding_is_typed_and_exact():
 def test_outcomes_round_trip():
     from uav_interfaces.msg import UavOutcome
 
-    from uav_msgs_py.outcomes import Outcome
+    from uav_msgs_py.outcomes import Outcome, OutcomeRow
 
-    rows = [conversions.OutcomeRow(0, "success", 12.25, 11.0),
-            conversions.OutcomeRow(1, "flying", math.nan, 9.0),
-            conversions.OutcomeRow(2, "collision", 3.5, 20.0)]
+    rows = [OutcomeRow(0, Outcome.SUCCESS, 12.25, 11.0), OutcomeRow(1, Outcome.FLYING, math.nan, 9.0),
+            OutcomeRow(2, Outcome.COLLISION, 3.5, 20.0)]
     msg = conversions.outcomes_msg(5.0, rows)
     back = conversions.outcomes_from_msg(msg)
-    assert [back[i].outcome for i in range(3)] == ["success", "flying", "collision"]
+    assert [back[i].outcome for i in range(3)] == [Outcome.SUCCESS, Outcome.FLYING, Outcome.COLLISION]
+    assert Outcome.from_label("stuck") is Outcome.STUCK and Outcome.STUCK.label == "stuck"
+    with pytest.raises(ValueError, match="unknown outcome 'lost'"):
+        Outcome.from_label("lost")
     assert back[0].end_time_s == 12.25 and math.isnan(back[1].end_time_s)
     assert [u.outcome for u in msg.uavs] == [UavOutcome.SUCCESS, UavOutcome.FLYING, UavOutcome.COLLISION]
     assert {o.name: o.value for o in Outcome} == {o.name: getattr(UavOutcome, o.name) for o in Outcome}

@@ -231,12 +231,17 @@ def plan(config: LaunchConfig) -> list[NodeSpec]:
     common = {"scenario": config.scenario, "executor": config.executor}
     specs: list[NodeSpec] = []
     if config.record:
-        # odometry_after_commands: the simulator's wait for the recorder covers the commands too;
-        # custom_data: the run's description in the bag, for uav-analyze
+        # odometry_after_commands / _topics: the simulator's wait for the recorder's odometry
+        # subscriptions covers the commands and the cellular node's topics too (a participant
+        # started under load can be discovered seconds late); custom_data: the run's description
+        # in the bag, for uav-analyze
         described = (("policy", config.policy), ("scenario", config.scenario), ("seed", config.seed),
                      ("case", config.case))
         recorder = {"output": str(Path(config.record).resolve()), **common, "odometry_after_commands": True,
                     "custom_data": [f"{k}={v}" for k, v in described]}
+        if config.cellular:
+            recorder["odometry_after_topics"] = [topics.GBS, topics.COVERAGE] + [
+                topics.uav_topic(i, topics.SINR) for i in range(config.uavs)]
         if config.record_topics:
             recorder["topics"] = config.record_topics
         specs.append(NodeSpec("flight_recorder", "uav_flight_data", "flight_recorder",

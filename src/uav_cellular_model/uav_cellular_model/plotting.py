@@ -1,4 +1,5 @@
-"""Coverage-map figures in the style of the paper's Section VI plots.
+"""Coverage-map figures in the style of the paper's Section VI plots, and the trajectory figure
+of a flight over its coverage (``uav-analyze``'s and the demo's: ``trajectory_figure``).
 
 Covered zones (no-fading SINR >= T_s) are yellow, uncovered ones dark (or white), active GBSs
 are blue triangles, switched-off GBSs black triangles and obstacles / no-fly zones grey discs.
@@ -16,14 +17,17 @@ destinations as crosses) can be drawn on top of it::
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from matplotlib import rcParams
 from matplotlib.axes import Axes
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 
+from uav_msgs_py.outcomes import Outcome
 from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.coverage import CoverageMap
 
@@ -115,4 +119,75 @@ def save_coverage_png(scenario: Scenario, cov: CoverageMap, path: str | Path,
     path.parent.mkdir(parents=True, exist_ok=True)
     fig = coverage_figure(scenario, cov, title, **draw_kwargs)
     fig.savefig(path, dpi=dpi, format="png")
+    return path
+
+
+END_MARKERS = {Outcome.SUCCESS: "o", Outcome.COLLISION: "X", Outcome.DISCONNECTION: "v", Outcome.STUCK: "s",
+               Outcome.FLYING: ">"}
+"""How a track's end is marked, by its outcome."""
+
+
+@dataclass(frozen=True)
+class FlownTrack:
+    """One UAV's flown path for a trajectory figure (map frame, metres)."""
+
+    uav: int
+    xy: np.ndarray
+    goal: np.ndarray | None
+    outcome: Outcome
+
+
+@dataclass(frozen=True)
+class CoverageGrid:
+    """A covered/uncovered grid to draw under the tracks: ``covered[row, col]``, rows along +y,
+    spanning ``extent`` = (x_min, x_max, y_min, y_max)."""
+
+    covered: np.ndarray
+    extent: tuple[float, float, float, float]
+
+    @classmethod
+    def of_map(cls, cov: CoverageMap) -> "CoverageGrid":
+        half = cov.resolution_m / 2.0
+        return cls(cov.covered, (float(cov.xs[0] - half), float(cov.xs[-1] + half),
+                                 float(cov.ys[0] - half), float(cov.ys[-1] + half)))
+
+
+def trajectory_figure(tracks: list[FlownTrack], title: str, coverage: CoverageGrid | None = None,
+                      gbs_xy: np.ndarray | None = None) -> Figure:
+    """Each UAV's path (a ring at its start, its end marked by outcome, a star at its goal) over
+    the coverage grid and the GBSs: ``uav-analyze``'s figure and the demo's."""
+    fig = Figure(figsize=(8, 6.5))
+    ax = fig.add_subplot()
+    if coverage is not None:
+        ax.imshow(coverage.covered.astype(np.uint8), origin="lower", vmin=0, vmax=1,
+                  cmap=ListedColormap(["#2b2d5c", "#f2d64b"]), extent=coverage.extent,
+                  interpolation="nearest", alpha=0.85)
+    if gbs_xy is not None and len(gbs_xy):
+        ax.scatter(gbs_xy[:, 0], gbs_xy[:, 1], marker="^", s=70, c=ACTIVE_GBS_COLOR, edgecolors="white",
+                   label="GBS", zorder=3)
+    colours = rcParams["axes.prop_cycle"].by_key()["color"]
+    labelled: set[int] = set()
+    for track in tracks:
+        colour = colours[track.uav % len(colours)]
+        label = None if track.uav in labelled else f"uav{track.uav} ({track.outcome.label})"
+        labelled.add(track.uav)
+        ax.plot(track.xy[:, 0], track.xy[:, 1], lw=1.8, color=colour, zorder=4, label=label)
+        ax.plot(*track.xy[0], "o", mfc="none", color=colour, ms=8, zorder=5)
+        ax.plot(*track.xy[-1], END_MARKERS.get(track.outcome, "."), color=colour, ms=8, zorder=5)
+        if track.goal is not None:
+            ax.plot(*track.goal, "*", color=colour, ms=13, mec="black", zorder=5)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m, map)")
+    ax.set_ylabel("y (m, map)")
+    ax.set_title(title + "\n(yellow: covered; o start, * goal, the end marked by outcome)", fontsize=10)
+    ax.legend(loc="upper right", fontsize=8, framealpha=0.85)
+    fig.tight_layout()
+    return fig
+
+
+def save_trajectory_figure(path: str | Path, tracks: list[FlownTrack], title: str, **kwargs) -> Path:
+    """``trajectory_figure`` as a PNG at ``path`` (parent folders created)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    trajectory_figure(tracks, title, **kwargs).savefig(path, dpi=110, format="png")
     return path

@@ -96,10 +96,10 @@ def episodes(flight: Flight) -> list[Episode]:
         return [Episode(-math.inf, math.inf, {})]
 
     def ended(table: dict) -> bool:
-        return bool(table) and all(row.outcome != "flying" for row in table.values())
+        return bool(table) and all(row.outcome is not Outcome.FLYING for row in table.values())
 
     starts = [0] + [k for k in range(1, len(log)) if ended(log[k - 1][1])
-                    and all(row.outcome == "flying" for row in log[k][1].values())]
+                    and all(row.outcome is Outcome.FLYING for row in log[k][1].values())]
     bounds = [-math.inf] + [log[k][0] for k in starts[1:]] + [math.inf]
     ends = starts[1:] + [len(log)]
     return [Episode(bounds[n], bounds[n + 1], log[ends[n] - 1][1]) for n in range(len(starts))]
@@ -111,12 +111,12 @@ def _finite(value: float) -> float | None:
 
 def uav_row(uav: int, row, track: Track | None, separation: float) -> dict:
     """One UAV's entry of the report (``row`` its outcome record, None while flying)."""
-    name = row.outcome if row else "flying"
+    outcome = row.outcome if row else Outcome.FLYING
     end, straight = (row.end_time_s, row.straight_time_s) if row else (math.nan, math.nan)
     has_sinr = track is not None and track.sinr_t.size > 0
     return {
-        "uav": uav, "outcome": name, "end_time_s": _finite(end), "straight_time_s": _finite(straight),
-        "extra_time_s": _finite(end - straight) if name == "success" else None,
+        "uav": uav, "outcome": outcome.label, "end_time_s": _finite(end), "straight_time_s": _finite(straight),
+        "extra_time_s": _finite(end - straight) if outcome is Outcome.SUCCESS else None,
         "min_separation_m": _finite(separation),
         "odometry_samples": 0 if track is None else int(track.t.size),
         "path_length_m": 0.0 if track is None or track.t.size < 2 else
@@ -142,9 +142,9 @@ def report(flight: Flight) -> dict:
         for u in sorted(set(tracks) | set(episode.outcomes)):
             row = uav_row(u, episode.outcomes.get(u), tracks.get(u), seps.get(u, math.inf))
             rows.append({"episode": n, **row})
-    unfinished = {r["episode"] for r in rows if r["outcome"] == "flying"}
+    unfinished = {r["episode"] for r in rows if Outcome.from_label(r["outcome"]) is Outcome.FLYING}
     counted = [r for r in rows if r["episode"] not in unfinished] or rows
-    codes = np.array([Outcome[r["outcome"].upper()] for r in counted], dtype=np.int8)
+    codes = np.array([Outcome.from_label(r["outcome"]) for r in counted], dtype=np.int8)
 
     def column(key: str) -> np.ndarray:
         return np.array([math.inf if r[key] is None and key == "min_separation_m" else

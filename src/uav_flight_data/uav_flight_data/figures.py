@@ -1,5 +1,6 @@
-"""``uav-analyze``'s figures (matplotlib, Agg): trajectories over the recorded coverage grid, and
-each UAV's SINR against time with its threshold."""
+"""``uav-analyze``'s figures (matplotlib, Agg): trajectories over the recorded coverage grid
+(``uav_cellular_model.plotting``'s trajectory figure, the demo's too), and each UAV's SINR
+against time with its threshold."""
 
 from __future__ import annotations
 
@@ -9,49 +10,29 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.colors import ListedColormap  # noqa: E402
 
+from uav_cellular_model.plotting import CoverageGrid, FlownTrack, save_trajectory_figure  # noqa: E402
 from uav_flight_data.analysis import disconnection_spells, episodes  # noqa: E402
 from uav_flight_data.flight import Flight  # noqa: E402
-
-END_MARKERS = {"success": "o", "collision": "X", "disconnection": "v", "stuck": "s", "flying": ">"}
-
+from uav_msgs_py.outcomes import Outcome  # noqa: E402
 
 def save_trajectories(flight: Flight, report: dict, path: Path) -> Path:
-    """Trajectories (start, goal, end marked by outcome) over ``/coverage`` with the ``/gbs``."""
-    fig, ax = plt.subplots(figsize=(8, 6.5))
+    """Trajectories (start, goal, end marked by outcome) over ``/coverage`` with the ``/gbs``;
+    a loop run draws every case, one colour per UAV."""
     cov = flight.coverage
-    if cov is not None:
-        h, w = cov.covered.shape
-        ax.imshow(cov.covered, origin="lower", cmap=ListedColormap(["#2b2d5c", "#f2d64b"]), vmin=0, vmax=1,
-                  extent=(cov.x0, cov.x0 + w * cov.resolution, cov.y0, cov.y0 + h * cov.resolution),
-                  interpolation="nearest", alpha=0.85)
-    if len(flight.gbs):
-        ax.scatter(flight.gbs[:, 0], flight.gbs[:, 1], marker="^", s=70, c="#1f4fd8", edgecolors="white",
-                   label="GBS", zorder=3)
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for n, episode in enumerate(episodes(flight)):   # a loop run: every case, one colour per UAV
+    grid = None if cov is None else CoverageGrid(cov.covered, (
+        cov.x0, cov.x0 + cov.covered.shape[1] * cov.resolution, cov.y0, cov.y0 + cov.covered.shape[0] * cov.resolution))
+    tracks = []
+    for n, episode in enumerate(episodes(flight)):
         outcomes = {row["uav"]: row["outcome"] for row in report["uavs"] if row["episode"] == n}
         for uav, whole in sorted(flight.tracks.items()):
             track = whole.window(episode.start_s, episode.end_s)
-            if not track.t.size:
-                continue
-            colour = colours[uav % len(colours)]
-            ax.plot(track.xy[:, 0], track.xy[:, 1], lw=1.8, color=colour, zorder=4,
-                    label=f"uav{uav} ({outcomes.get(uav, '?')})" if n == 0 else None)
-            ax.plot(*track.xy[0], "o", mfc="none", color=colour, ms=8, zorder=5)
-            ax.plot(*track.xy[-1], END_MARKERS.get(outcomes.get(uav), "."), color=colour, ms=8, zorder=5)
-    for uav, track in sorted(flight.tracks.items()):
-        if track.goal is not None:
-            ax.plot(*track.goal, "*", color=colours[uav % len(colours)], ms=13, mec="black", zorder=5)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m, map)")
-    ax.set_ylabel("y (m, map)")
-    ax.set_title(f"{report['agents']} UAVs: SR {_pct(report['success_rate'])}, "
-                 f"CR {_pct(report['collision_rate'])}, "
-                 f"DR {_pct(report['disconnection_rate'])} (yellow: covered; o start, * goal)")
-    ax.legend(loc="upper right", fontsize=8, framealpha=0.85)
-    return _save(fig, path)
+            if track.t.size:
+                tracks.append(FlownTrack(uav, track.xy, whole.goal,
+                                         Outcome.from_label(outcomes.get(uav, "flying"))))
+    title = (f"{report['agents']} UAVs: SR {_pct(report['success_rate'])}, CR {_pct(report['collision_rate'])}, "
+             f"DR {_pct(report['disconnection_rate'])}")
+    return save_trajectory_figure(path, tracks, title, coverage=grid, gbs_xy=flight.gbs if len(flight.gbs) else None)
 
 
 def save_sinr(flight: Flight, path: Path) -> Path:

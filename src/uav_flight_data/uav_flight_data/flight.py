@@ -18,7 +18,7 @@ from rosbags.rosbag2 import ReaderError
 
 from uav_flight_data.typestore import STORE
 from uav_msgs_py import conversions, frames, topics
-from uav_msgs_py.outcomes import OUTCOME_NAMES
+from uav_msgs_py.outcomes import OUTCOME_NAMES, Outcome, OutcomeRow
 from uav_msgs_py.validation import BadMessage
 
 
@@ -79,7 +79,7 @@ class Coverage:
 class Flight:
     path: Path
     tracks: dict[int, Track]
-    outcome_log: list[tuple[float, dict[int, conversions.OutcomeRow]]]   # (stamp, table), by stamp
+    outcome_log: list[tuple[float, dict[int, OutcomeRow]]]   # (stamp, table), by stamp
     gbs: np.ndarray
     coverage: Coverage | None
     duration_s: float          # bag time (receive clock) between its first and last message
@@ -102,7 +102,7 @@ def sinr_reading(msg) -> tuple[conversions.SinrReading, float]:
         raise BadMessage(f"sinr: missing or malformed value ({exc})") from None
 
 
-def outcome_table(msg) -> dict[int, conversions.OutcomeRow]:
+def outcome_table(msg) -> dict[int, OutcomeRow]:
     """A ``/world/outcomes`` table: a ``uav_interfaces/FleetOutcomes``, or the
     ``diagnostic_msgs/DiagnosticArray`` that bags recorded before it carried (one status per
     UAV, ``name`` its namespace, string key/values ``outcome``, ``end_time_s``, ``straight_time_s``)."""
@@ -116,8 +116,8 @@ def outcome_table(msg) -> dict[int, conversions.OutcomeRow]:
         if index is None or outcome not in OUTCOME_NAMES:
             raise BadMessage(f"outcomes: malformed status {status.name!r}: {outcome!r}")
         try:
-            rows[index] = conversions.OutcomeRow(index, outcome, float(values.get("end_time_s", "nan")),
-                                                 float(values.get("straight_time_s", "nan")))
+            rows[index] = OutcomeRow(index, Outcome.from_label(outcome), float(values.get("end_time_s", "nan")),
+                                     float(values.get("straight_time_s", "nan")))
         except ValueError as exc:
             raise BadMessage(f"outcomes: malformed time ({exc})") from None
     return rows
@@ -145,7 +145,7 @@ def _decode(path: Path, bag: AnyReader) -> Flight:
     thresholds: dict[int, float] = {}
     goals: dict[int, np.ndarray] = {}
     origins: dict[str, tuple[float, float, float]] = {}
-    outcome_log: list[tuple[float, dict[int, conversions.OutcomeRow]]] = []
+    outcome_log: list[tuple[float, dict[int, OutcomeRow]]] = []
     gbs = np.zeros((0, 2))
     coverage = None
     bad = 0

@@ -62,8 +62,12 @@ class FlightRecorder(Node):
         self.commands_first = params.declare(
             self, "odometry_after_commands", False, "subscribe to /uav<i>/odom only once /uav<i>/cmd_vel "
             "is recorded: a simulator waiting for this odometry subscription then waits for that too")
-        hold = params.declare(self, "odometry_hold_s", 60.0, "wall s odometry_after_commands waits at most",
-                              params.positive)
+        self.first_topics = [t for t in params.declare(
+            self, "odometry_after_topics", [""], "subscribe to any /uav<i>/odom only once these topics "
+            "are recorded (the launcher: the cellular node's): the simulator's wait then covers them")
+            if t]
+        hold = params.declare(self, "odometry_hold_s", 60.0, "wall s odometry_after_commands and "
+                              "odometry_after_topics wait at most", params.positive)
         self.hold_until = time.monotonic() + hold
         custom = dict(tag.split("=", 1) for tag in tags if "=" in tag)
         output = output or time.strftime("rosbag2_%Y_%m_%d-%H_%M_%S")
@@ -119,13 +123,16 @@ class FlightRecorder(Node):
                                    f"{', transient local' if want.transient_local else ''})")
 
     def _holding(self, topic: str) -> bool:
-        """Whether ``topic`` is a UAV's odometry held back until its commands are recorded (DDS may
-        discover a command publisher seconds late; the simulator's wait then covers it)."""
+        """Whether ``topic`` is a UAV's odometry held back until its commands and the
+        ``odometry_after_topics`` are recorded (DDS may discover a publisher seconds late, a
+        participant of a process started under load more; the simulator's wait then covers it)."""
         uav = topics.parse_uav_topic(topic, topics.ODOM)
-        if not self.commands_first or uav is None or time.monotonic() > self.hold_until:
+        if uav is None or time.monotonic() > self.hold_until:
             return False
-        commands = topics.uav_topic(uav, topics.CMD_VEL)
-        return self.recorder.selected(commands) and commands not in self.subs
+        first = list(self.first_topics)
+        if self.commands_first:
+            first.append(topics.uav_topic(uav, topics.CMD_VEL))
+        return any(self.recorder.selected(t) and t not in self.subs for t in first)
 
     def on_message(self, topic: str, data: bytes) -> None:
         for tf_topic, raw in self.recorder.write(topic, data, self.get_clock().now().nanoseconds):
@@ -147,7 +154,7 @@ def build_parser() -> argparse.ArgumentParser:
                                 description="Record the ROS graph's topics into a rosbag2 bag (MCAP).",
                                 epilog="Arguments after --ros-args go to ROS (parameters topics, output, "
                                        "discovery_period, flush_period, custom_data, "
-                                       "odometry_after_commands, odometry_hold_s). See docs/recording.md.")
+                                       "odometry_after_commands, odometry_after_topics, odometry_hold_s). See docs/recording.md.")
     p.add_argument("--topics", metavar="REGEX",
                    help="regex (re.search) of the topics to record (default: all)")
     p.add_argument("--output", "-o", metavar="DIR",

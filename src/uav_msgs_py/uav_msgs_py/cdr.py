@@ -144,7 +144,7 @@ class OdometryFields(NamedTuple):
     angular: tuple[float, float, float]
 
 
-def odometry_fields(data: bytes) -> OdometryFields:
+def read_odometry(data: bytes) -> OdometryFields:
     """Header, child frame, pose and twist of a serialized ``nav_msgs/Odometry``."""
     layout = _start(data, 16)
     sec, nanosec, frame_id, at = _header(data, layout)
@@ -159,7 +159,7 @@ def odometry_fields(data: bytes) -> OdometryFields:
     return OdometryFields(sec, nanosec, frame_id, child, pose[:3], pose[3:], twist[:3], twist[3:])
 
 
-def odometry_bytes(fields: OdometryFields, pose_covariance, twist_covariance) -> bytes:
+def write_odometry(fields: OdometryFields, pose_covariance, twist_covariance) -> bytes:
     """``fields`` and the two covariances (36 each) serialized as a ``nav_msgs/Odometry`` in
     plain little-endian CDR, what rclpy serializes, padding zeroed (a publisher sends it as is)."""
     out = bytearray()
@@ -183,7 +183,7 @@ class TwistStampedFields(NamedTuple):
     angular: tuple[float, float, float]
 
 
-def twist_stamped_fields(data: bytes) -> TwistStampedFields:
+def read_twist_stamped(data: bytes) -> TwistStampedFields:
     """Header and twist of a serialized ``geometry_msgs/TwistStamped``."""
     layout = _start(data, 12)
     sec, nanosec, frame_id, at = _header(data, layout)
@@ -192,7 +192,7 @@ def twist_stamped_fields(data: bytes) -> TwistStampedFields:
     return TwistStampedFields(sec, nanosec, frame_id, twist[:3], twist[3:])
 
 
-def twist_stamped_bytes(fields: TwistStampedFields) -> bytes:
+def write_twist_stamped(fields: TwistStampedFields) -> bytes:
     """``fields`` serialized as a ``geometry_msgs/TwistStamped`` (plain little-endian CDR, what
     rclpy serializes, padding zeroed)."""
     out = bytearray()
@@ -225,7 +225,7 @@ _MIN_STATUS = 1 + 3 * 5 + 4  # level, three empty strings, an empty sequence
 _MIN_KEY_VALUE = 2 * 5
 
 
-def diagnostic_array_fields(data: bytes) -> DiagnosticArrayFields:
+def read_diagnostic_array(data: bytes) -> DiagnosticArrayFields:
     """Header and every status of a serialized ``diagnostic_msgs/DiagnosticArray`` (XCDR1)."""
     layout = _start(data, 16)
     if layout.double_align != 8:
@@ -250,7 +250,7 @@ def diagnostic_array_fields(data: bytes) -> DiagnosticArrayFields:
     return DiagnosticArrayFields(sec, nanosec, frame_id, tuple(status))
 
 
-def diagnostic_array_bytes(fields: DiagnosticArrayFields) -> bytes:
+def write_diagnostic_array(fields: DiagnosticArrayFields) -> bytes:
     """``fields`` serialized as a ``diagnostic_msgs/DiagnosticArray`` (plain little-endian CDR,
     what rclpy serializes, padding zeroed)."""
     out = bytearray()
@@ -288,7 +288,7 @@ _SINR_DOUBLES = {order: struct.Struct(order + "4d") for order in "<>"}
 _SINR_TAIL = {order: struct.Struct(order + "iIIBB") for order in "<>"}  # int32, 2 uint32, 2 uint8
 
 
-def sinr_measurement_fields(data: bytes) -> SinrMeasurementFields:
+def read_sinr_measurement(data: bytes) -> SinrMeasurementFields:
     """Every field of a serialized ``uav_interfaces/SinrMeasurement``."""
     layout = _start(data, 12)
     order = "<" if data[1] & 1 else ">"
@@ -302,7 +302,7 @@ def sinr_measurement_fields(data: bytes) -> SinrMeasurementFields:
     return SinrMeasurementFields(sec, nanosec, frame_id, *doubles, serving, draws, step, level, source)
 
 
-def sinr_measurement_bytes(fields: SinrMeasurementFields) -> bytes:
+def write_sinr_measurement(fields: SinrMeasurementFields) -> bytes:
     """``fields`` serialized as a ``uav_interfaces/SinrMeasurement`` (plain little-endian CDR,
     what rclpy serializes, padding zeroed)."""
     out = bytearray()

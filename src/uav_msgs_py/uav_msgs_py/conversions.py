@@ -36,7 +36,8 @@ from rosgraph_msgs.msg import Clock
 from uav_interfaces.msg import FleetOutcomes, SinrMeasurement, UavOutcome
 
 from uav_msgs_py import cdr, frames
-from uav_msgs_py.outcomes import OUTCOME_NAMES
+from uav_msgs_py.odometry import OdomState
+from uav_msgs_py.outcomes import Outcome, OutcomeRow
 from uav_msgs_py.topics import parse_uav_ns, uav_ns
 from uav_msgs_py.validation import (MAX_COORDINATE_M, MAX_SINR_DB, MAX_SPEED_MPS, BadMessage,
                                     require_bounded, require_finite)
@@ -73,18 +74,6 @@ def clock_msg(t_s: float) -> Clock:
 class UnknownOrigin(BadMessage):
     """Odometry posed in a ``<ns>/odom`` frame whose origin has not been heard yet (transient:
     the latched origin is on its way), as opposed to odometry that is wrong."""
-
-
-@dataclass(frozen=True)
-class OdomState:
-    """What a node takes from one Odometry message (map frame, world-frame velocity)."""
-
-    stamp_s: float
-    position: np.ndarray   # (2,) x, y
-    altitude: float
-    yaw: float
-    velocity: np.ndarray   # (2,) world ENU
-    child_frame: str
 
 
 POSE_VARIANCE = (1e-4, 1e-4, 1e-4, 1e-6, 1e-6, 1e-6)
@@ -146,7 +135,7 @@ def odometry_msg(*args, **kwargs) -> Odometry:
 def odometry_bytes(*args, **kwargs) -> bytes:
     """``odometry_msg(*args, **kwargs)`` serialized (CDR), built without the message object: a
     publisher sends the bytes as they are (the simulator publishes every UAV's each step)."""
-    return cdr.odometry_bytes(odometry_fields(*args, **kwargs), _POSE_COVARIANCE, _TWIST_COVARIANCE)
+    return cdr.write_odometry(odometry_fields(*args, **kwargs), _POSE_COVARIANCE, _TWIST_COVARIANCE)
 
 
 def odometry_to_state(msg: Odometry | bytes, namespace: str | None = None, origins=None) -> OdomState:
@@ -160,7 +149,7 @@ def odometry_to_state(msg: Odometry | bytes, namespace: str | None = None, origi
     origin in ``map`` (from ``/<ns>/odom_origin``); a pose in a frame without one is refused.
     """
     if isinstance(msg, (bytes, bytearray, memoryview)):
-        msg = _raw_fields(bytes(msg), cdr.odometry_fields, Odometry)
+        msg = _raw_fields(bytes(msg), cdr.read_odometry, Odometry)
     fields = msg if isinstance(msg, cdr.OdometryFields) else _odometry_fields_of(msg)
     return _odometry_state(fields, namespace, origins)
 
@@ -234,7 +223,7 @@ def _odometry_state(fields: cdr.OdometryFields, namespace: str | None, origins) 
     yaw = frames.quaternion_to_yaw(qx, qy, qz, qw)
     vx, vy = frames.rotate(lx, ly, yaw) if body else (lx, ly)
     return OdomState(seconds(fields.sec, fields.nanosec), np.array([px + offset[0], py + offset[1]]),
-                     pz + offset[2], yaw, np.array([vx, vy]), child)
+                     np.array([vx, vy]), yaw, altitude=pz + offset[2], child_frame=child)
 
 
 def odom_origin_msg(namespace: str, t_s: float, origin) -> TransformStamped:
@@ -285,7 +274,7 @@ def command_msg(*args, **kwargs) -> TwistStamped:
 def command_bytes(*args, **kwargs) -> bytes:
     """``command_msg(*args, **kwargs)`` serialized (CDR), built without the message object (every
     policy node publishes one each step)."""
-    return cdr.twist_stamped_bytes(command_fields(*args, **kwargs))
+    return cdr.write_twist_stamped(command_fields(*args, **kwargs))
 
 
 def command_to_world(msg: TwistStamped | bytes, namespace: str, yaw: float) -> tuple[float, np.ndarray]:
@@ -296,7 +285,7 @@ def command_to_world(msg: TwistStamped | bytes, namespace: str, yaw: float) -> t
     or non-finite values.
     """
     if isinstance(msg, (bytes, bytearray, memoryview)):
-        msg = _raw_fields(bytes(msg), cdr.twist_stamped_fields, TwistStamped)
+        msg = _raw_fields(bytes(msg), cdr.read_twist_stamped, TwistStamped)
     if isinstance(msg, cdr.TwistStampedFields):
         stamp_s, frame_id, (vx, vy, _) = seconds(msg.sec, msg.nanosec), msg.frame_id, msg.linear
     else:
@@ -397,14 +386,14 @@ def sinr_msg(*args, **kwargs) -> SinrMeasurement:
 def sinr_bytes(*args, **kwargs) -> bytes:
     """``sinr_msg(*args, **kwargs)`` serialized (CDR), built without the message object (the
     cellular node publishes one per UAV each step)."""
-    return cdr.sinr_measurement_bytes(sinr_fields(*args, **kwargs))
+    return cdr.write_sinr_measurement(sinr_fields(*args, **kwargs))
 
 
 def sinr_from_msg(msg: SinrMeasurement | bytes) -> SinrReading:
     """The reading of a SINR message (rclpy's or rosbags', or serialized bytes from a raw
     subscription)."""
     if isinstance(msg, (bytes, bytearray, memoryview)):
-        msg = _raw_fields(bytes(msg), cdr.sinr_measurement_fields, SinrMeasurement)
+        msg = _raw_fields(bytes(msg), cdr.read_sinr_measurement, SinrMeasurement)
     if isinstance(msg, cdr.SinrMeasurementFields):
         stamp_s = seconds(msg.sec, msg.nanosec)
     else:
@@ -444,18 +433,10 @@ def diagnostics_msg(*args, **kwargs) -> DiagnosticArray:
 def diagnostics_bytes(*args, **kwargs) -> bytes:
     """``diagnostics_msg(*args, **kwargs)`` serialized (CDR), built without the message objects
     (each policy node reports once a second: a fifth of the cost)."""
-    return cdr.diagnostic_array_bytes(diagnostics_fields(*args, **kwargs))
+    return cdr.write_diagnostic_array(diagnostics_fields(*args, **kwargs))
 
 
 # --- outcomes ----------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class OutcomeRow:
-    uav: int
-    outcome: str
-    end_time_s: float
-    straight_time_s: float
-
 
 def outcomes_msg(t_s: float, rows: list[OutcomeRow]) -> FleetOutcomes:
     """Every UAV's state, one ``UavOutcome`` each: ``ns``, the outcome's code (the
@@ -465,9 +446,7 @@ def outcomes_msg(t_s: float, rows: list[OutcomeRow]) -> FleetOutcomes:
     msg.header.stamp = to_stamp(t_s)
     msg.header.frame_id = frames.MAP_FRAME
     for row in rows:
-        if row.outcome not in OUTCOME_NAMES:
-            raise ValueError(f"unknown outcome {row.outcome!r}")
-        msg.uavs.append(UavOutcome(ns=uav_ns(row.uav), outcome=OUTCOME_NAMES.index(row.outcome),
+        msg.uavs.append(UavOutcome(ns=uav_ns(row.uav), outcome=int(Outcome(row.outcome)),
                                    end_time_s=float(row.end_time_s), straight_time_s=float(row.straight_time_s)))
     return msg
 
@@ -478,14 +457,14 @@ def outcomes_from_msg(msg: FleetOutcomes) -> dict[int, OutcomeRow]:
     rows = {}
     for entry in msg.uavs:
         index = parse_uav_ns(entry.ns)
-        if index is None or entry.outcome >= len(OUTCOME_NAMES):
+        if index is None or entry.outcome >= len(Outcome):
             raise BadMessage(f"outcomes: malformed entry {entry.ns!r}: outcome code {entry.outcome}")
         if index in rows:
             raise BadMessage(f"outcomes: {entry.ns} appears twice")
         end, straight = float(entry.end_time_s), float(entry.straight_time_s)
         if math.isinf(end) or not math.isfinite(straight):
             raise BadMessage(f"outcomes: {entry.ns}: malformed time (end {end}, straight {straight})")
-        rows[index] = OutcomeRow(index, OUTCOME_NAMES[entry.outcome], end, straight)
+        rows[index] = OutcomeRow(index, Outcome(entry.outcome), end, straight)
     return rows
 
 

@@ -75,3 +75,8 @@ def one_of(*choices) -> Callable[[Any], str | None]:
     def check(value):
         return None if value in choices else f"must be one of {', '.join(map(str, choices))}"
     return check
+
+
+def values(node) -> dict[str, Any]:
+    """Every parameter of ``node`` by name, as it holds them now (for a run record)."""
+    return {name: p.value for name, p in sorted(node.get_parameters_by_prefix("").items())}

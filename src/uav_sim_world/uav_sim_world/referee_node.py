@@ -169,11 +169,7 @@ class RefereeNode(Node):
         self.get_logger().info(f"the flight starts at t = {start_s:.2f} s: goals sent")
 
     def publish_outcomes(self) -> None:
-        w = self.referee.world
-        rows = [conversions.OutcomeRow(j, Outcome(int(w.outcome[0, j])).name.lower(),
-                                       float(w.end_time[0, j]), float(w.straight_time[0, j]))
-                for j in range(len(self.ns))]
-        self.outcome_pub.publish(conversions.outcomes_msg(self.now_s(), rows))
+        self.outcome_pub.publish(conversions.outcomes_msg(self.now_s(), self.referee.world.outcome_rows()))
 
     def finish(self) -> None:
         self.finished = True
@@ -183,7 +179,7 @@ class RefereeNode(Node):
         if self.record_path:
             record = self.referee.record()
             record.update(step_mode="realtime", backend="mavlink", wall_time_s=self.now_s(),
-                          parameters={name: p.value for name, p in sorted(self._parameters.items())})
+                          parameters=params.values(self))
             write_record(self.record_path, record)
             self.get_logger().info(f"run record written to {self.record_path}")
 

@@ -35,7 +35,7 @@ def read_record(path: str | Path) -> dict:
 
 
 def _codes(record: dict) -> np.ndarray:
-    return np.array([Outcome[name.upper()] for name in record["outcomes"]], dtype=np.int8)
+    return np.array([Outcome.from_label(name) for name in record["outcomes"]], dtype=np.int8)
 
 
 def record_metrics(record: dict) -> Metrics:
@@ -53,9 +53,10 @@ def outcome_table(record: dict) -> str:
     """Per-UAV outcomes, then SR / CR / DR / stuck / AMT over the run, then any node restarts."""
     lines = [f"{'uav':<6} {'outcome':<14} {'time s':>7} {'straight s':>10} {'extra s':>8} {'held':>5}"]
     held = record.get("held_steps", [0] * record["uavs"])
+    codes = _codes(record)
     for j in range(record["uavs"]):
         end, straight = record["end_time_s"][j], record["straight_time_s"][j]
-        extra = end - straight if record["outcomes"][j] == "success" else float("nan")
+        extra = end - straight if codes[j] == Outcome.SUCCESS else float("nan")
         lines.append(f"{uav_ns(j):<6} {record['outcomes'][j]:<14} {_fmt(end, '7.2f'):>7} "
                      f"{_fmt(straight, '10.2f'):>10} {_fmt(extra, '8.2f'):>8} {held[j]:>5}")
     m = record_metrics(record)
@@ -89,15 +90,27 @@ def record_case(record: dict) -> Case:
 
 
 def save_record_png(record: dict, path: str | Path, title: str | None = None) -> Path:
-    """The run's trajectories over the coverage map (uav_sim_world.plotting's figure)."""
-    from uav_sim_world.plotting import save_trajectory_png
+    """The run's trajectories over the scenario's coverage map, drawn as ``uav-analyze`` draws a
+    bag's (``uav_cellular_model.plotting.trajectory_figure``)."""
+    from uav_cellular_model.coverage import coverage_map
+    from uav_cellular_model.plotting import CoverageGrid, FlownTrack, save_trajectory_figure
 
     scenario = load_scenario(record.get("scenario_source") or record["scenario"])
-    trajectory = np.array(record["positions"], dtype=float)
+    positions = np.array(record["positions"], dtype=float)
+    case, codes = record_case(record), _codes(record)
+    tracks = [FlownTrack(j, _flown(positions[:, j]), case.goals[j], Outcome(int(codes[j])))
+              for j in range(case.agents)]
     if title is None:
         m = record_metrics(record)
         policy = record.get("policy") or "policy nodes"
-        title = (f"ROS run: {policy} on {record['scenario']}, {record['uavs']} UAVs, "
-                 f"SR {m.success_rate:.2f}")
-    return save_trajectory_png(scenario, [record_case(record)], [trajectory], path, title=title,
-                               columns=1)
+        title = (f"ROS run: {policy} on {record['scenario']}, {record['uavs']} UAVs: SR {m.success_rate:.2f}, "
+                 f"CR {m.collision_rate:.2f}, DR {m.disconnection_rate:.2f}, case seed {case.seed}")
+    active = scenario.gbs_xy[scenario.gbs_active]
+    return save_trajectory_figure(path, tracks, title, coverage=CoverageGrid.of_map(coverage_map(scenario)),
+                                  gbs_xy=active)
+
+
+def _flown(path: np.ndarray) -> np.ndarray:
+    """A UAV's positions up to the step after its last move (a finished UAV stays put)."""
+    moved = np.flatnonzero(np.any(np.diff(path, axis=0) != 0, axis=1))
+    return path[:moved[-1] + 2] if moved.size else path[:1]

@@ -47,6 +47,7 @@ from uav_msgs_py.validation import BadMessage, Throttle
 from uav_sim_world.cases import KINDS, SPLITS, CaseError, CaseGenerator
 from uav_sim_world.run_record import write_record
 from uav_sim_world.sim_session import SimSession
+from uav_sim_world.stepping import CommandLatency, Lockstep, Startup, Stepper
 from uav_msgs_py.outcomes import Outcome
 
 
@@ -144,23 +145,14 @@ class SimWorldNode(Node):
         self.commands = [CommandInput(self, topic, self.ns[j], commander,
                                       lambda data, j=j: self.on_command(j, data), self.throttle, f"cmd{j}")
                          for j, topic in enumerate(self.cmd_topics)]
-        # Statistics for scripts/bench_ros.py: wall time each step's odometry went out and when
-        # each UAV's command for that step came back.
-        self.sent_wall: dict[int, float] = {}
-        self.latency_s: list[list[float]] = [[] for _ in range(uavs)]
-        self.on_time = np.zeros(uavs, dtype=np.int64)
-        self.answered = np.full(uavs, -1, dtype=np.int64)  # last step each UAV answered
-        self.cycles = np.zeros(uavs, dtype=np.int64)
-        self.started_wall = None
-        self.ready_wall: float | None = None  # when the fleet was first seen ready (monotonic s)
+        self.latency = CommandLatency(uavs, 1.0 / self.rate_hz)
+        self.stepper = Stepper(self.startup_settle, self.startup_timeout, self.lockstep_timeout,
+                               self.resend_period, waiting_since=time.monotonic())
         self.record_due = False            # a terminal event or a RECORD_EVERY_STEPS step not yet on disk
         self.record_wall = -math.inf       # when the record was last written (monotonic s)
-        self.awaiting: set[int] = set()    # flying UAVs that have not answered the step sent last
         self.finished = False
 
         wall = Clock(clock_type=ClockType.STEADY_TIME)
-        self.t_wait_start = time.monotonic()
-        self.last_send = 0.0
         for j in range(uavs):
             self.goal_pub[j].publish(conversions.goal_msg(0.0, case.goals[j], self.altitude))
             self.origin_pub[j].publish(conversions.odom_origin_msg(self.ns[j], 0.0, self.origins[j] or (0, 0, 0)))
@@ -171,7 +163,7 @@ class SimWorldNode(Node):
         self.get_logger().info(
             f"{self.scenario.name}: {uavs} UAVs, case {case_kind} seed {seed}, {self.step_mode}"
             + (f" at {self.rate_hz:g} Hz" if self.step_mode == "realtime" else "")
-            + f"; waiting for the policy nodes")
+            + "; waiting for the policy nodes")
 
     # --- startup -----------------------------------------------------------------------------
     def fleet_ready(self) -> bool:
@@ -179,7 +171,7 @@ class SimWorldNode(Node):
             self.count_subscribers(o) >= self.expect_subscribers for o in self.odom_topics)
 
     def start(self) -> None:
-        self.started_wall = time.monotonic()
+        self.stepper.started = time.monotonic()
         self.get_logger().info("starting the flight")
         self.write_record()
         self.publish_step()
@@ -201,16 +193,9 @@ class SimWorldNode(Node):
             return
         # The first answer to step k's odometry (late ones included) gives the loop latency.
         k = int(round(stamp / self.session.world.dt))
-        if k in self.sent_wall and self.answered[j] < k:
-            self.answered[j] = k
-            delay = time.monotonic() - self.sent_wall[k]
-            self.latency_s[j].append(delay)
-            self.on_time[j] += delay <= 1.0 / self.rate_hz
-            if k == self.session.step_index:
-                self.awaiting.discard(j)
-                if not self.awaiting and self.record_wanted():
-                    self.write_record()  # every UAV answered: the fleet is idle until the next step
-        if self.step_mode == "lockstep" and self.started_wall is not None and not self.session.missing():
+        if self.latency.answered(j, k, time.monotonic(), self.session.step_index) and self.record_wanted():
+            self.write_record()  # every UAV answered: the fleet is idle until the next step
+        if self.step_mode == "lockstep" and self.stepper.started is not None and not self.session.missing():
             self.advance()
 
     # --- stepping ----------------------------------------------------------------------------
@@ -220,31 +205,27 @@ class SimWorldNode(Node):
         for command in self.commands:
             command.poll()
         now = time.monotonic()
-        if self.started_wall is None:
-            if self.fleet_ready():
-                self.ready_wall = now if self.ready_wall is None else self.ready_wall
-                if now - self.ready_wall >= self.startup_settle:
-                    self.start()
-                return
-            self.ready_wall = None
-            if now - self.t_wait_start > self.startup_timeout:
+        if self.stepper.started is None:
+            startup = self.stepper.before_start(now, self.fleet_ready())
+            if startup is Startup.TIMED_OUT:
                 self.get_logger().warning(
                     f"startup: not every UAV has a policy after {self.startup_timeout:g} s; starting")
+            if startup is not Startup.WAIT:
                 self.start()
             return
         if self.step_mode == "realtime":
             self.advance()
             return
         missing = self.session.missing()
-        if not missing:
-            self.advance()
-        elif now - self.step_wall > self.lockstep_timeout:
+        action = self.stepper.lockstep(now, bool(missing))
+        if action is Lockstep.OVERDUE:
             self.throttle.report("lockstep-timeout",
                                  f"step {self.session.step_index}: no command from "
                                  f"{', '.join(self.ns[j] for j in missing)} after "
                                  f"{self.lockstep_timeout:g} s; stepping anyway")
+        if action in (Lockstep.STEP, Lockstep.OVERDUE):
             self.advance()
-        elif now - self.last_send >= self.resend_period:
+        elif action is Lockstep.RESEND:
             # Re-send every UAV's odometry, not only the missing ones': a policy may be waiting
             # for a peer's message that its best-effort subscription dropped.
             self.publish_odometry(self.session.active())
@@ -271,11 +252,8 @@ class SimWorldNode(Node):
 
     def publish_step(self) -> None:
         active = self.session.active()
-        self.cycles[active] += 1  # a control cycle per odometry sent (answered or not when the run ends)
-        self.awaiting = set(active)  # UAVs yet to answer this step
-        self.step_wall = time.monotonic()
-        self.sent_wall[self.session.step_index] = self.step_wall
-        self.sent_wall.pop(self.session.step_index - 4, None)
+        self.stepper.step_sent = time.monotonic()
+        self.latency.sent(self.session.step_index, self.stepper.step_sent, active)
         self.clock_pub.publish(conversions.clock_msg(self.now_s()))
         self.publish_odometry(active)
 
@@ -285,14 +263,10 @@ class SimWorldNode(Node):
             self.odom_pub[j].publish(conversions.odometry_bytes(  # serialized: no message objects
                 self.ns[j], t, s.position(j), self.altitude, s.heading(j), s.velocity(j),
                 float(s.yaw_rate[j]), self.origins[j], self.child_frames[j]))
-        self.last_send = time.monotonic()
+        self.stepper.last_send = time.monotonic()
 
     def publish_outcomes(self) -> None:
-        w = self.session.world
-        rows = [conversions.OutcomeRow(j, Outcome(int(w.outcome[0, j])).name.lower(),
-                                       float(w.end_time[0, j]), float(w.straight_time[0, j]))
-                for j in range(self.session.agents)]
-        self.outcome_pub.publish(conversions.outcomes_msg(self.now_s(), rows))
+        self.outcome_pub.publish(conversions.outcomes_msg(self.now_s(), self.session.world.outcome_rows()))
 
     def now_s(self) -> float:
         """The sim clock: the current case's time after the cases flown before it (loop mode)."""
@@ -320,8 +294,7 @@ class SimWorldNode(Node):
         self.t0 = self.now_s() + self.session.world.dt
         self.seed += 1
         self.session = SimSession(self.scenario, case, *self.session_options)
-        self.sent_wall.clear()
-        self.answered[:] = -1
+        self.latency.new_case()
         self.write_record()  # the finished cases, and the one now in flight
         for j in range(self.session.agents):
             self.goal_pub[j].publish(conversions.goal_msg(self.now_s(), case.goals[j], self.altitude))
@@ -332,13 +305,12 @@ class SimWorldNode(Node):
         """The run record of the current case (with the cases flown before it, in loop mode)."""
         if not self.record_path:
             return
-        wall = time.monotonic() - (self.started_wall or time.monotonic())
+        wall = time.monotonic() - (self.stepper.started or time.monotonic())
         record = self.session.record()
         record.update(step_mode=self.step_mode, rate_hz=self.rate_hz, wall_time_s=wall,
-                      latency_s=self.latency_s, on_time_cycles=self.on_time.tolist(),
-                      cycles=self.cycles.tolist(),
+                      **self.latency.as_record(),
                       command_refusals={c.topic: c.gate.refused for c in self.commands if c.gate.refused},
-                      parameters={name: p.value for name, p in sorted(self._parameters.items())})
+                      parameters=params.values(self))
         if self.loop:
             record["episodes"] = self.episodes
         write_record(self.record_path, record)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from uav_msgs_py.geometry import first_contact_time, min_distance_in_step, velocity_response
-from uav_msgs_py.outcomes import Outcome
+from uav_msgs_py.outcomes import Outcome, OutcomeRow
 from uav_msgs_py.observation import Observation, build_observation
 from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.radio import RadioModel, to_db
@@ -93,6 +93,11 @@ class BatchedWorld:
     @property
     def active(self) -> np.ndarray:
         return self.outcome == Outcome.FLYING
+
+    def outcome_rows(self, episode: int = 0) -> list[OutcomeRow]:
+        """Episode ``episode``'s outcome table (``/world/outcomes``), one row per UAV."""
+        return [OutcomeRow(j, Outcome(int(self.outcome[episode, j])), float(self.end_time[episode, j]),
+                           float(self.straight_time[episode, j])) for j in range(self.outcome.shape[1])]
 
     @property
     def done(self) -> bool:

@@ -5,16 +5,13 @@ built for several ready stamps in one call."""
 from __future__ import annotations
 
 from enum import Enum
-from typing import TYPE_CHECKING, NamedTuple
+from typing import NamedTuple, Protocol
 
 from uav_interfaces.msg import FleetOutcomes
 from uav_msgs_py import conversions, topics
 from uav_msgs_py.observation import Observation, split_rows
 from uav_msgs_py.validation import BadMessage, Throttle
 from uav_nav_policy.node.fleet_view import ViewSnapshot
-
-if TYPE_CHECKING:
-    from uav_nav_policy.node.policy_node import PolicyNode
 
 
 class Refused(Enum):
@@ -45,7 +42,15 @@ def read_outcomes(msg: FleetOutcomes, throttle: Throttle) -> tuple[float, dict] 
     return conversions.from_stamp(msg.header.stamp), rows
 
 
-def observe_rows(entries: list[tuple["PolicyNode", Ready]]) -> list[Observation | None]:
+class Observer(Protocol):
+    """What builds a node's observations (a PolicyNode)."""
+
+    def observe(self, snapshots: list[ViewSnapshot]) -> Observation: ...
+
+    def cannot_observe(self, stamp_s: float, exc: Exception) -> None: ...
+
+
+def observe_rows(entries: list[tuple[Observer, Ready]]) -> list[Observation | None]:
     """Each entry's (1, 1) observation, several built in one call (entries of nodes with equal
     ``observation_key``); if that fails, one by one, and an entry whose own fails gets None (its
     node holds, reported)."""

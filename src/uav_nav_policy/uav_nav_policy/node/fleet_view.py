@@ -21,21 +21,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uav_msgs_py.odometry import OdomState
 from uav_msgs_py.observation import Observation, build_observation, stack_rows
 from uav_msgs_py.scenario import Scenario
 
 REACH_SLACK_M = 1.0
 """Extra margin when deciding whether a peer not yet heard from for a stamp could be in range."""
-
-
-@dataclass(frozen=True)
-class State:
-    """One UAV's state from its odometry: map-frame position, world velocity, yaw."""
-
-    stamp_s: float
-    position: np.ndarray
-    velocity: np.ndarray
-    yaw: float
 
 
 class FleetView:
@@ -53,11 +44,11 @@ class FleetView:
         self.dt = scenario.timing.step_s
         self.radius = scenario.uav.radius_m
         self.max_speed = scenario.uav.max_speed_mps
-        self.own: State | None = None
+        self.own: OdomState | None = None
         self.goal: np.ndarray | None = None
         self.gbs_xy: np.ndarray = scenario.active_gbs_xy
         self.gbs_from_topic = False
-        self.peers: dict[int, State] = {}
+        self.peers: dict[int, OdomState] = {}
         self.known: set[int] = set()       # peers whose odometry we subscribe to
         self.departed: set[int] = set()    # peers /world/outcomes reports as finished
         self.silent: set[int] = set()      # peers that missed a deadline; not waited for until heard
@@ -66,10 +57,10 @@ class FleetView:
         self.sinr_silent = False
 
     # --- inputs ------------------------------------------------------------------------------
-    def set_own(self, state: State) -> None:
+    def set_own(self, state: OdomState) -> None:
         self.own = state
 
-    def set_peer(self, index: int, state: State) -> None:
+    def set_peer(self, index: int, state: OdomState) -> None:
         if index == self.own_id:
             return
         old = self.peers.get(index)
@@ -107,7 +98,7 @@ class FleetView:
         are not waited for.
         """
         waiting: set[int | str] = set()
-        behind: list[tuple[int, State]] = []  # heard from, older than the stamp, recent
+        behind: list[tuple[int, OdomState]] = []  # heard from, older than the stamp, recent
         for j in self.known - self.departed - self.silent:
             peer = self.peers.get(j)
             if peer is None:
@@ -140,7 +131,7 @@ class FleetView:
             return math.nan
         return self.sinr[1]
 
-    def observed_peers(self, stamp_s: float) -> list[tuple[int, State]]:
+    def observed_peers(self, stamp_s: float) -> list[tuple[int, OdomState]]:
         """Peers, not departed, by id, with odometry at most ``neighbour_timeout_s`` older than
         the stamp or up to one step newer (a peer's next step can arrive before the own decision;
         it is extrapolated back, and dropping it would hide the peer for that step)."""
@@ -170,7 +161,7 @@ class ViewSnapshot:
     """One UAV's frozen inputs to its observation: own state, goal, the observed peers (ids,
     positions extrapolated to the own stamp, velocities), SINR and GBSs."""
 
-    own: State
+    own: OdomState
     goal: np.ndarray
     peer_id: np.ndarray   # (P,)
     peer_xy: np.ndarray   # (P, 2)
@@ -217,7 +208,7 @@ def made_up_snapshot(own_id: int, scenario: Scenario, sensing_range_m: float) ->
     view = FleetView(own_id, scenario, sensing_range_m)
     view.goal = np.array([area.x_max, area.y_max])
     start = np.array([area.x_min, area.y_min])
-    view.set_own(State(0.0, start, np.zeros(2), 0.0))
+    view.set_own(OdomState(0.0, start, np.zeros(2), 0.0))
     for j, offset in ((own_id + 1, (5.0, 0.0)), (own_id + 2, (0.0, 8.0))):
-        view.set_peer(j, State(0.0, start + offset, np.zeros(2), 0.0))
+        view.set_peer(j, OdomState(0.0, start + offset, np.zeros(2), 0.0))
     return view.snapshot()

@@ -37,8 +37,8 @@ from uav_msgs_py.node_main import (ScanBackoff, declare_executor, declare_scan_b
 from uav_msgs_py.observation import Observation, split_rows
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.validation import Throttle
+from uav_msgs_py.odometry import OdomState
 from uav_nav_policy.node.batch_decider import decide_together
-from uav_nav_policy.node.fleet_view import State
 from uav_nav_policy.node.decision_inputs import Ready, observe_rows, read_outcomes
 from uav_nav_policy.node.policy_node import PolicyNode
 
@@ -103,7 +103,7 @@ class InputHub:
         for i, node in self.nodes.items():
             if i == j:
                 node.on_own_state(state)
-            elif isinstance(state, State):
+            elif isinstance(state, OdomState):
                 node.on_peer_state(j, state)
 
 

@@ -1,6 +1,8 @@
 """``ros2 run uav_nav_policy policy_node --ros-args -r __ns:=/uav<i>``: one UAV's decentralised policy.
 
-A thin adapter over ``FleetView`` (what the UAV knows, from topics) and ``Decider`` (the policy).
+A thin adapter over pure cores: ``FleetView`` (what the UAV knows, from topics), ``DecisionSync``
+(when to decide), ``OdometryWatchdog``, ``StartUpLog`` and ``Decider`` (the policy); its
+parameters are declared in ``policy_params``.
 Inputs: its own ``odom``, ``goal`` (latched) and ``sinr``; every other UAV's ``/uav<j>/odom``, found
 in the ROS graph (no list of peers is given); ``/gbs`` (latched; the scenario's active GBSs until
 it arrives) and ``/world/outcomes`` (latched; finished UAVs are not waited for or observed).
@@ -37,12 +39,14 @@ from uav_msgs_py import conversions, frames, qos, topics
 from uav_msgs_py.node_main import clock_now_s, process_age_s, run_nodes, uav_odometry_topics
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.origins import OdomOrigins
+from uav_msgs_py.outcomes import Outcome
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp
+from uav_msgs_py.odometry import OdomState
 from uav_nav_policy.node.batch_decider import decide_together
 from uav_nav_policy.node.decision_sync import STAMP_EPS, DecisionSync, Next, OwnStamp
 from uav_nav_policy.node.decider import Decider
 from uav_nav_policy.node.decision_inputs import Ready, Refused, observe_rows, read_outcomes
-from uav_nav_policy.node.fleet_view import FleetView, State, ViewSnapshot, made_up_snapshot, observe_together
+from uav_nav_policy.node.fleet_view import FleetView, ViewSnapshot, made_up_snapshot, observe_together
 from uav_nav_policy.node.health import NavigationHealth
 from uav_nav_policy.node.policy_params import declare_policy_params
 from uav_nav_policy.node.start_up import StartUpLog
@@ -82,7 +86,7 @@ class PolicyNode(Node):
         if "torch" in sys.modules:
             sys.modules["torch"].set_num_threads(p.torch_threads)
         self.health = NavigationHealth(self.view)
-        self.own_outcome = "flying"
+        self.own_outcome = Outcome.FLYING
         self.watchdog = OdometryWatchdog(self.odom_timeout)
         self.outcomes_stamp = -math.inf        # stamp of the outcome table held
         self.sinr_fallback = False
@@ -150,7 +154,7 @@ class PolicyNode(Node):
         """Note when ``what`` first arrived, for the first command's log line."""
         self.start_up.note(what, process_age_s())
 
-    def state_of(self, msg: Odometry | bytes, namespace: str, what: str) -> State | Refused:
+    def state_of(self, msg: Odometry | bytes, namespace: str, what: str) -> OdomState | Refused:
         """Validated state of an odometry message (serialized, from a raw subscription: rclpy's
         conversion to a message object is the largest cost of a message), or why (reported) it
         must be ignored."""
@@ -160,7 +164,7 @@ class PolicyNode(Node):
         except BadMessage as exc:
             self.throttle.report(what, f"{what}: ignored: {exc}")
             return Refused.NO_ORIGIN if isinstance(exc, conversions.UnknownOrigin) else Refused.BAD
-        return State(odom.stamp_s, odom.position, odom.velocity, odom.yaw)
+        return odom
 
     def publish(self, stamp_s: float, velocity) -> bytes:
         """Send a command (serialized here: a third of the cost of building the message)."""
@@ -201,10 +205,10 @@ class PolicyNode(Node):
 
     def on_peer_odom(self, j: int, ns: str, msg: bytes) -> None:
         state = self.state_of(msg, ns, f"{ns}/odom")
-        if isinstance(state, State):
+        if isinstance(state, OdomState):
             self.on_peer_state(j, state)
 
-    def on_own_state(self, state: State | Refused) -> None:
+    def on_own_state(self, state: OdomState | Refused) -> None:
         """A validated own odometry starts a decision; a bad one (already reported) commands a
         hold; one whose frame's origin is still on its way is only skipped (nothing is wrong)."""
         if self.batcher is not None:
@@ -235,7 +239,7 @@ class PolicyNode(Node):
         self.sync.begin(t, time.monotonic())
         self.try_decide()
 
-    def on_peer_state(self, j: int, state: State) -> None:
+    def on_peer_state(self, j: int, state: OdomState) -> None:
         self.first_input("peer odometry")
         self.view.set_peer(j, state)
         if self.sync.heard(j, state.stamp_s):
@@ -293,10 +297,10 @@ class PolicyNode(Node):
                                  f"{stamp:.3f} s is older than the one held ({self.outcomes_stamp:.3f} s)")
             return
         self.outcomes_stamp = stamp
-        self.view.set_departed(j for j, row in rows.items() if row.outcome != "flying")
+        self.view.set_departed(j for j, row in rows.items() if row.outcome is not Outcome.FLYING)
         mine = rows.get(self.own_id)
         self.own_outcome = mine.outcome if mine is not None else self.own_outcome
-        if mine is not None and mine.outcome != "flying":
+        if mine is not None and mine.outcome is not Outcome.FLYING:
             self.sync.drop()
         if self.sync.refresh():
             self.try_decide()
@@ -359,7 +363,7 @@ class PolicyNode(Node):
     def owes(self, stamp_s: float) -> bool:
         """Whether this node may still become ready to decide ``stamp_s``: flying, commanding, with a
         goal, and not yet answered that stamp."""
-        return (self.own_outcome == "flying" and self.watchdog.live
+        return (self.own_outcome is Outcome.FLYING and self.watchdog.live
                 and self.view.goal is not None and self.sync.owes(stamp_s))
 
     def take_pending(self) -> Ready | None:
@@ -401,7 +405,7 @@ class PolicyNode(Node):
     def check_odometry(self) -> None:
         """Own odometry silent for ``odom_timeout`` while flying: reported once, the pending
         decision dropped, no command until it returns."""
-        silent = self.watchdog.check(time.monotonic(), self.own_outcome == "flying")
+        silent = self.watchdog.check(time.monotonic(), self.own_outcome is Outcome.FLYING)
         if silent is not None:
             self.sync.drop()
             self.get_logger().error(f"no odometry on /{self.ns}/odom for {silent:.1f} s: the "

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from uav_nav_policy.policies.velocity_filter import FilterConfig, NeighbourTracker, _motion_model, _prototype
+from uav_nav_policy.policies.velocity_filter import FilterConfig, NeighbourTracker, motion_model, prototype_track
 
 EYE = np.eye(4)
 
@@ -22,7 +22,7 @@ class StackedTrackers:
     def __init__(self, rows: list[NeighbourTracker], cfg: FilterConfig):
         self.rows = rows
         self.cfg = cfg
-        self.r = _prototype(cfg).R  # the cached R every track reads (one StackedTrackers a decision)
+        self.r = prototype_track(cfg).R  # the cached R every track reads (one StackedTrackers a decision)
 
     def update(self, ids: np.ndarray, mask: np.ndarray, position: np.ndarray, velocity: np.ndarray,
                stamp_s: float) -> np.ndarray:
@@ -35,7 +35,7 @@ class StackedTrackers:
                 key = row_ids[s]
                 track = tracker.continued(key, stamp_s)
                 if track is None:
-                    kf = tracker._new(position[b, 0, s], velocity[b, 0, s])
+                    kf = tracker.start_track(position[b, 0, s], velocity[b, 0, s])
                     out[b, 0, s] = kf.x[2:4]
                 else:
                     kf = track[0]
@@ -58,7 +58,7 @@ class StackedTrackers:
         p = np.array([kf.P for kf in kept])
         moved = [i for i, dt in enumerate(steps) if dt > 0]
         if moved:
-            models = [_motion_model(float(steps[i]), self.cfg.accel_std) for i in moved]
+            models = [motion_model(float(steps[i]), self.cfg.accel_std) for i in moved]
             f = np.array([fq[0] for fq in models])
             q = np.array([fq[1] for fq in models])
             x[moved] = (f @ x[moved][..., None])[..., 0]

@@ -55,7 +55,7 @@ def measurement_noise(cfg: FilterConfig) -> np.ndarray:
 
 
 @lru_cache(maxsize=64)
-def _motion_model(dt: float, accel_std: float) -> tuple[np.ndarray, np.ndarray]:
+def motion_model(dt: float, accel_std: float) -> tuple[np.ndarray, np.ndarray]:
     """(F, Q) for one step of ``dt``, shared read-only by every track (steps repeat: Δt)."""
     f, q = transition(dt), process_noise(dt, accel_std)
     f.setflags(write=False)
@@ -88,7 +88,7 @@ class KalmanTrack:
 
 
 @lru_cache(maxsize=8)
-def _prototype(cfg: FilterConfig) -> KalmanTrack:
+def prototype_track(cfg: FilterConfig) -> KalmanTrack:
     """The filter every track of ``cfg`` starts as (H, R and the initial P; each track gets its
     own x and a copy of P)."""
     return KalmanTrack(np.zeros(4), initial_covariance(cfg), np.eye(4), measurement_noise(cfg))
@@ -101,10 +101,10 @@ class NeighbourTracker:
         self.cfg = cfg
         self.tracks: dict[int | str, tuple[KalmanTrack, float]] = {}
 
-    def _new(self, position: np.ndarray, velocity: np.ndarray) -> KalmanTrack:
+    def start_track(self, position: np.ndarray, velocity: np.ndarray) -> KalmanTrack:
         """A track started at this observation: a shallow copy of the configuration's filter
         (its steps assign new arrays, never write into the shared ones) with its own state."""
-        proto = _prototype(self.cfg)
+        proto = prototype_track(self.cfg)
         kf = copy.copy(proto)
         kf.x = np.concatenate([position, velocity]).astype(float)
         kf.P = proto.P.copy()
@@ -123,12 +123,12 @@ class NeighbourTracker:
         track = self.continued(key, stamp_s)
         z = np.concatenate([position, velocity]).astype(float)
         if track is None:
-            kf = self._new(position, velocity)
+            kf = self.start_track(position, velocity)
         else:
             kf, last = track
             dt = stamp_s - last
             if dt > 0:
-                kf.F, kf.Q = _motion_model(dt, self.cfg.accel_std)
+                kf.F, kf.Q = motion_model(dt, self.cfg.accel_std)
                 kf.predict()
             kf.update(z)
         self.tracks[key] = (kf, stamp_s)
@@ -164,7 +164,7 @@ class BatchedVelocityFilter:
         step = np.where(fresh, 0.0, dt)
         f = np.broadcast_to(np.eye(4), (len(k), 4, 4)).copy()
         f[:, 0, 2] = f[:, 1, 3] = step
-        q = (np.stack([_motion_model(float(s), self.cfg.accel_std)[1] for s in step])
+        q = (np.stack([motion_model(float(s), self.cfg.accel_std)[1] for s in step])
              if np.any(step > 0) else 0.0)
         x_pred = np.einsum("nij,nj->ni", f, x)
         p_pred = f @ p @ f.transpose(0, 2, 1) + q
