@@ -29,7 +29,7 @@ import rclpy  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 
-from uav_msgs_py import conversions  # noqa: E402
+from uav_msgs_py import outgoing  # noqa: E402
 from uav_msgs_py.scenario import load_scenario  # noqa: E402
 from uav_nav_policy.node import fleet_view  # noqa: E402
 from uav_nav_policy.node import policy_container  # noqa: E402
@@ -86,8 +86,8 @@ def main() -> None:
 
     def step() -> float:
         stamp = round(time.time(), 1)
-        messages = [conversions.odometry_bytes(f"uav{j}", stamp, case.starts[j], scenario.uav.altitude_m,
-                                               0.0, np.zeros(2)) for j in range(args.uavs)]
+        messages = [outgoing.to_bytes(outgoing.odometry(f"uav{j}", stamp, case.starts[j], scenario.uav.altitude_m,
+                                               0.0, np.zeros(2))) for j in range(args.uavs)]
         started = time.perf_counter()
         for j, data in enumerate(messages):
             hub.on_odom(j, data)

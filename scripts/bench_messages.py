@@ -7,9 +7,10 @@ One process, one publisher and one subscriber of ``/bench/odom`` over Fast DDS (
 project's QoS, an EventsExecutor), the simulator's odometry message. Three ways to receive it:
 ``object`` (rclpy builds the Odometry message: what a plain subscription does), ``raw`` (the
 serialized bytes only, as a raw subscription hands them over) and ``raw + read`` (those bytes
-read by ``conversions.odometry_to_state`` through ``uav_msgs_py.cdr``, what the nodes do). Prints
+read by ``incoming.odometry_to_state`` through ``uav_msgs_py.cdr``, what the nodes do). Prints
 the process CPU per message (publish and receive together) for each, and the cost of building
-the message against serialising its fields directly (``odometry_msg`` vs ``odometry_bytes``).
+the message against serialising its fields directly (``outgoing.to_msg`` vs ``outgoing.to_bytes``
+of the same ``outgoing.odometry`` fields).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from nav_msgs.msg import Odometry
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 
-from uav_msgs_py import conversions, qos
+from uav_msgs_py import incoming, outgoing, qos
 
 ARGS = ("uav3", 12.5, np.array([100.0, 200.0]), 100.0, 0.3, np.array([3.0, 1.0]), 0.2)
 
@@ -37,13 +38,14 @@ def cpu_per_message(mode: str, count: int) -> float:
 
     def on_message(msg) -> None:
         if mode == "raw + read":
-            conversions.odometry_to_state(msg, "uav3")
+            incoming.odometry_to_state(msg, "uav3")
         got[0] += 1
 
     node.create_subscription(Odometry, "/bench/odom", on_message, qos.SENSOR_SUB, raw=mode != "object")
     executor = EventsExecutor()
     executor.add_node(node)
-    message = conversions.odometry_msg(*ARGS) if mode == "object" else conversions.odometry_bytes(*ARGS)
+    fields = outgoing.odometry(*ARGS)
+    message = outgoing.to_msg(fields) if mode == "object" else outgoing.to_bytes(fields)
     deadline = time.monotonic() + 2.0  # let the two endpoints match
     while time.monotonic() < deadline and publisher.get_subscription_count() < 1:
         executor.spin_once(timeout_sec=0.05)
@@ -68,10 +70,9 @@ def main() -> None:
     for mode in ("object", "raw", "raw + read"):
         print(f"publish + receive, {mode:<10}: {cpu_per_message(mode, args.messages) * 1e6:6.1f} µs CPU a message")
     rclpy.shutdown()
-    for name in ("odometry_msg", "odometry_bytes"):
-        build = getattr(conversions, name)
-        per = timeit.timeit(lambda: build(*ARGS), number=20000) / 20000
-        print(f"{name:<15}: {per * 1e6:5.1f} µs a message")
+    for name, write in (("to_msg", outgoing.to_msg), ("to_bytes", outgoing.to_bytes)):
+        per = timeit.timeit(lambda: write(outgoing.odometry(*ARGS)), number=20000) / 20000
+        print(f"odometry fields, {name:<8}: {per * 1e6:5.1f} µs a message")
 
 
 if __name__ == "__main__":

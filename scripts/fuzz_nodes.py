@@ -150,12 +150,12 @@ class Fuzzer:
 
     # --- generators: each returns (kind, message) --------------------------------------------
     def make_odom(self, topic: str):
-        from uav_msgs_py import conversions
+        from uav_msgs_py import outgoing
 
         ns = topic.split("/")[1]
         msg = self.real(topic)
         if msg is None:
-            msg = conversions.odometry_msg(ns, self.now_s, (100.0, 100.0), 50.0, 0.0, (0.0, 0.0))
+            msg = outgoing.to_msg(outgoing.odometry(ns, self.now_s, (100.0, 100.0), 50.0, 0.0, (0.0, 0.0)))
         p, q, lin = msg.pose.pose.position, msg.pose.pose.orientation, msg.twist.twist.linear
 
         def value():
@@ -179,9 +179,9 @@ class Fuzzer:
         return name, msg
 
     def make_cmd_vel(self, topic: str):
-        from uav_msgs_py import conversions
+        from uav_msgs_py import outgoing
 
-        msg = self.real(topic) or conversions.command_msg(self.now_s, (0.0, 0.0))
+        msg = self.real(topic) or outgoing.to_msg(outgoing.command(self.now_s, (0.0, 0.0)))
 
         def value():
             name, v = self.bad_value()
@@ -198,9 +198,9 @@ class Fuzzer:
         return name, msg
 
     def make_goal(self, topic: str):
-        from uav_msgs_py import conversions
+        from uav_msgs_py import outgoing
 
-        msg = self.real(topic) or conversions.goal_msg(0.0, (math.nan, 0.0), 50.0)
+        msg = self.real(topic) or outgoing.goal_msg(0.0, (math.nan, 0.0), 50.0)
 
         def value():
             name, v = self.bad_value()
@@ -212,10 +212,10 @@ class Fuzzer:
         return self.apply(name, action), msg
 
     def make_sinr(self, topic: str):
-        from uav_msgs_py import conversions
+        from uav_msgs_py import outgoing
 
         ns = topic.split("/")[1]
-        msg = self.real(topic) or conversions.sinr_msg(ns, self.now_s, 1.0, 0, (0.0, 0.0), -3.0, -2.0, 100, 0)
+        msg = self.real(topic) or outgoing.to_msg(outgoing.sinr(ns, self.now_s, 1.0, 0, (0.0, 0.0), -3.0, -2.0, 100, 0))
         kinds = {"NaN SINR": lambda: setattr(msg, "sinr_db", math.nan),
                  "infinite SINR": lambda: setattr(msg, "sinr_db", [math.inf, -math.inf][self.rng.integers(2)]),
                  "huge SINR": lambda: setattr(msg, "sinr_db", float(self.rng.choice([1e300, -1e300, 1e9]))),
@@ -247,11 +247,11 @@ class Fuzzer:
     def make_outcomes(self, topic: str):
         from uav_interfaces.msg import UavOutcome
 
-        from uav_msgs_py import conversions
+        from uav_msgs_py import outgoing
         from uav_msgs_py.outcomes import Outcome, OutcomeRow
 
         rows = [OutcomeRow(j, Outcome.FLYING, math.nan, 20.0) for j in range(2)]
-        msg = conversions.outcomes_msg(max(self.now_s, 0.0), rows)
+        msg = outgoing.outcomes_msg(max(self.now_s, 0.0), rows)
 
         def garble_name():
             msg.uavs[self.rng.integers(2)].ns = self.frame()
@@ -275,9 +275,9 @@ class Fuzzer:
         return self.apply(name, action), msg
 
     def make_odom_origin(self, topic: str):
-        from uav_msgs_py import conversions
+        from uav_msgs_py import outgoing
 
-        msg = conversions.odom_origin_msg("uav0", max(self.now_s, 0.0), (0.0, 0.0, 0.0))
+        msg = outgoing.odom_origin_msg("uav0", max(self.now_s, 0.0), (0.0, 0.0, 0.0))
         t, q = msg.transform.translation, msg.transform.rotation
 
         def value():
@@ -309,24 +309,24 @@ class Fuzzer:
 
 def valid(topic: str, msg, now_s: float) -> bool:
     """Whether ``msg`` passes the contract's checks (a real message, not a fuzzed one)."""
-    from uav_msgs_py import conversions
+    from uav_msgs_py import incoming
     from uav_msgs_py.validation import MAX_AGE_S, MAX_FUTURE_S, BadMessage, check_stamp
 
     kind, ns = Fuzzer.kind_of(topic), topic.split("/")[1]
     try:
         if kind == "odom":
-            stamp = conversions.odometry_to_state(msg, ns).stamp_s
+            stamp = incoming.odometry_to_state(msg, ns).stamp_s
         elif kind == "cmd_vel":
-            stamp = conversions.command_to_world(msg, ns, 0.0)[0]
+            stamp = incoming.command_to_world(msg, ns, 0.0)[0]
         elif kind == "sinr":
-            reading = conversions.sinr_from_msg(msg)
+            reading = incoming.sinr_from_msg(msg)
             if abs(reading.sinr_db) > 1e3:
                 return False
             stamp = reading.stamp_s
         elif kind == "goal":
-            return bool(np.all(np.abs(conversions.goal_from_msg(msg)) < 1e6))
+            return bool(np.all(np.abs(incoming.goal_from_msg(msg)) < 1e6))
         elif kind == "gbs":
-            xy = conversions.gbs_from_msg(msg)
+            xy = incoming.gbs_from_msg(msg)
             return len(xy) >= 8 and bool(np.all(np.abs(xy) < 1e6))
         else:
             return False

@@ -24,7 +24,7 @@ import yaml
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
 from uav_flight_data.typestore import STORE
-from uav_msgs_py import conversions, qos
+from uav_msgs_py import outgoing, qos
 from uav_msgs_py.outcomes import Outcome, OutcomeRow
 from uav_msgs_py.scenario import load_scenario
 from uav_sim_world.run_record import read_record, record_metrics
@@ -67,17 +67,17 @@ def write_synthetic_bag(path: Path) -> None:
 
     covered = np.zeros((8, 10), dtype=bool)
     covered[:, :6] = True
-    grid = conversions.occupancy_grid(0.0, -10.0, -10.0, 5.0, covered)
+    grid = outgoing.occupancy_grid(0.0, -10.0, -10.0, 5.0, covered)
     put("/coverage", "nav_msgs/msg/OccupancyGrid", grid, 0, qos.LATCHED)
-    gbs = conversions.gbs_msg(0.0, np.array([[0.0, 30.0], [25.0, -5.0]]), 25.0)
+    gbs = outgoing.gbs_msg(0.0, np.array([[0.0, 30.0], [25.0, -5.0]]), 25.0)
     put("/gbs", "geometry_msgs/msg/PoseArray", gbs, 0, qos.LATCHED)
-    origin = conversions.odom_origin_msg("uav1", 0.0, ORIGIN1)
+    origin = outgoing.odom_origin_msg("uav1", 0.0, ORIGIN1)
     put("/uav1/odom_origin", "geometry_msgs/msg/TransformStamped", origin, 0, qos.LATCHED)
     for j in END:
-        goal = conversions.goal_msg(0.0, uav_xy(j, STEPS * DT), 50.0)
+        goal = outgoing.goal_msg(0.0, uav_xy(j, STEPS * DT), 50.0)
         put(f"/uav{j}/goal", "geometry_msgs/msg/PoseStamped", goal, 0, qos.LATCHED)
     flying = [OutcomeRow(j, Outcome.FLYING, math.nan, END[j][2]) for j in END]
-    put("/world/outcomes", "uav_interfaces/msg/FleetOutcomes", conversions.outcomes_msg(0.0, flying), 0,
+    put("/world/outcomes", "uav_interfaces/msg/FleetOutcomes", outgoing.outcomes_msg(0.0, flying), 0,
         qos.LATCHED)
     last1 = int(END[1][1] / DT)
     for k in range(STEPS):
@@ -86,15 +86,15 @@ def write_synthetic_bag(path: Path) -> None:
             if j == 1 and k > last1:
                 continue
             origin = ORIGIN1 if j == 1 else None
-            msg = conversions.odometry_msg(f"uav{j}", t, uav_xy(j, t), 50.0, 0.0, (2.0, 0.0), origin=origin)
+            msg = outgoing.to_msg(outgoing.odometry(f"uav{j}", t, uav_xy(j, t), 50.0, 0.0, (2.0, 0.0), origin=origin))
             for _ in range(2 if (j, k) == (0, 5) else 1):   # a lockstep re-send
                 put(f"/uav{j}/odom", "nav_msgs/msg/Odometry", msg, t)
             below = j == 0 and any(a <= k < b for a, b in SPELLS0)
             sinr = THRESHOLD_DB - 1.0 - 0.1 * k if below else 4.0 + 0.1 * k
             put(f"/uav{j}/sinr", "uav_interfaces/msg/SinrMeasurement",
-                conversions.sinr_msg(f"uav{j}", t, sinr, k % 2, (0.0, 30.0), THRESHOLD_DB, -2.0, 5, k), t)
+                outgoing.to_msg(outgoing.sinr(f"uav{j}", t, sinr, k % 2, (0.0, 30.0), THRESHOLD_DB, -2.0, 5, k)), t)
     final = [OutcomeRow(j, Outcome.from_label(END[j][0]), *END[j][1:]) for j in END]
-    put("/world/outcomes", "uav_interfaces/msg/FleetOutcomes", conversions.outcomes_msg(STEPS * DT, final),
+    put("/world/outcomes", "uav_interfaces/msg/FleetOutcomes", outgoing.outcomes_msg(STEPS * DT, final),
         STEPS * DT, qos.LATCHED)
     writer.close()
 
@@ -174,8 +174,8 @@ def test_sinr_reads_from_the_typed_message_and_from_bags_recorded_before_it():
     from uav_flight_data.flight import sinr_reading
     from uav_msgs_py import cdr
 
-    typed = conversions.sinr_msg("uav1", 2.5, -1.75, 4, (10.0, 20.0), THRESHOLD_DB, -2.0, 5, 5)
-    legacy = conversions.diagnostic_array_msg(cdr.DiagnosticArrayFields(2, 500_000_000, "uav1/base_link", (
+    typed = outgoing.to_msg(outgoing.sinr("uav1", 2.5, -1.75, 4, (10.0, 20.0), THRESHOLD_DB, -2.0, 5, 5))
+    legacy = outgoing.to_msg(cdr.DiagnosticArrayFields(2, 500_000_000, "uav1/base_link", (
         cdr.StatusFields(1, "uav1/sinr", "", "uav1", (("sinr_db", "-1.75"), ("serving_gbs", "4"),
                                                       ("threshold_db", repr(THRESHOLD_DB)))),)))
     for msg in (typed, legacy):
@@ -189,8 +189,8 @@ def test_outcomes_read_from_the_typed_table_and_from_bags_recorded_before_it():
     from uav_msgs_py import cdr
 
     rows = [OutcomeRow(0, Outcome.SUCCESS, 12.5, 10.0), OutcomeRow(1, Outcome.FLYING, math.nan, 9.0)]
-    typed = conversions.outcomes_msg(13.0, rows)
-    legacy = conversions.diagnostic_array_msg(cdr.DiagnosticArrayFields(13, 0, "map", tuple(
+    typed = outgoing.outcomes_msg(13.0, rows)
+    legacy = outgoing.to_msg(cdr.DiagnosticArrayFields(13, 0, "map", tuple(
         cdr.StatusFields(0, f"uav{r.uav}", r.outcome.label, f"uav{r.uav}",
                          (("outcome", r.outcome.label), ("end_time_s", repr(r.end_time_s)),
                           ("straight_time_s", repr(r.straight_time_s)))) for r in rows)))

@@ -17,7 +17,7 @@ from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
 from uav_cellular_model.cellular_node import CellularNode  # noqa: E402
 from uav_cellular_model.radio import RadioModel, to_db  # noqa: E402
-from uav_msgs_py import conversions, topics  # noqa: E402
+from uav_msgs_py import incoming, outgoing, topics  # noqa: E402
 from uav_msgs_py.scenario import load_scenario  # noqa: E402
 
 SEED = 2_000_123
@@ -45,13 +45,13 @@ def test_a_stamps_uavs_are_measured_together_as_each_alone():
         rng = np.random.default_rng(0)
 
         def report(j: int, stamp: float, position) -> None:
-            node.on_odom(j, conversions.odometry_bytes(topics.uav_ns(j), stamp, position,
-                                                       scenario.uav.altitude_m, 0.0, np.zeros(2)))
+            node.on_odom(j, outgoing.to_bytes(outgoing.odometry(topics.uav_ns(j), stamp, position,
+                                                       scenario.uav.altitude_m, 0.0, np.zeros(2))))
 
         def expect(j: int, stamp: float, position) -> None:
             step = int(round(stamp / scenario.timing.step_s))
             sinr, _ = radio.measure_uav(np.asarray(position), SEED, step, j)
-            assert conversions.sinr_from_msg(sent[j][-1]).sinr_db == float(to_db(sinr))
+            assert incoming.sinr_from_msg(sent[j][-1]).sinr_db == float(to_db(sinr))
 
         positions = rng.uniform(100, 600, (3, UAVS, 2))
         for j in range(UAVS):  # the first stamp: nobody heard before, every UAV found waited for

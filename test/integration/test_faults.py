@@ -128,13 +128,13 @@ def _commands(node: RosNode, uavs) -> dict[int, list[tuple[float, float, float, 
     """(wall time, stamp, vx, vy) of every command each UAV's policy publishes."""
     from geometry_msgs.msg import TwistStamped
 
-    from uav_msgs_py import conversions, qos
+    from uav_msgs_py import incoming, qos
 
     got: dict[int, list] = {j: [] for j in uavs}
     for j in uavs:
         node.node.create_subscription(
             TwistStamped, f"/uav{j}/cmd_vel",
-            lambda m, j=j: got[j].append((time.monotonic(), conversions.from_stamp(m.header.stamp),
+            lambda m, j=j: got[j].append((time.monotonic(), incoming.from_stamp(m.header.stamp),
                                           m.twist.linear.x, m.twist.linear.y)), qos.COMMAND)
     return got
 
@@ -147,7 +147,7 @@ def test_policy_node_over_dds_silent_peer_and_stale_own_odometry(tmp_path):
     from rosgraph_msgs.msg import Clock
 
     from ros_support import Domain, stop
-    from uav_msgs_py import conversions, qos
+    from uav_msgs_py import outgoing, qos
 
     domain = Domain()
     log = tmp_path / "uav0.log"
@@ -166,19 +166,19 @@ def test_policy_node_over_dds_silent_peer_and_stale_own_odometry(tmp_path):
             DiagnosticArray, "/diagnostics",
             lambda m: health.append((time.monotonic(), {kv.key: kv.value for kv in m.status[0].values}))
             if m.status and m.status[0].hardware_id == "uav0" else None, qos.COMMAND)
-        pub["goal"].publish(conversions.goal_msg(0.0, (390.0, 100.0), 50.0))
+        pub["goal"].publish(outgoing.goal_msg(0.0, (390.0, 100.0), 50.0))
 
         def own(t: float, x: float | None = None):
-            return conversions.odometry_msg("uav0", t, (100.0 + 2.0 * t if x is None else x, 100.0),
-                                            50.0, 0.0, (2.0, 0.0))
+            return outgoing.to_msg(outgoing.odometry("uav0", t, (100.0 + 2.0 * t if x is None else x, 100.0),
+                                            50.0, 0.0, (2.0, 0.0)))
 
         def step(k: int, peer: bool) -> float:
             t = k * DT
-            pub["clock"].publish(conversions.clock_msg(t))
+            pub["clock"].publish(outgoing.clock_msg(t))
             sim.spin(0.02)
             if peer:
-                pub["peer"].publish(conversions.odometry_msg(f"uav{PEER}", t, (130.0 + 2.0 * t, 100.0),
-                                                             50.0, 0.0, (2.0, 0.0)))
+                pub["peer"].publish(outgoing.to_msg(outgoing.odometry(f"uav{PEER}", t, (130.0 + 2.0 * t, 100.0),
+                                                             50.0, 0.0, (2.0, 0.0))))
             pub["own"].publish(own(t))
             sim.spin(0.23)
             return t
@@ -253,10 +253,10 @@ def _flight(domain, tmp_path: Path, cellular: bool, policy: str = "rltcw-sp") ->
 def _wait_for_clock(node: RosNode, minimum_s: float, timeout_s: float = 60.0) -> list[float]:
     from rosgraph_msgs.msg import Clock
 
-    from uav_msgs_py import conversions, qos
+    from uav_msgs_py import incoming, qos
 
     clock = [0.0]
-    node.node.create_subscription(Clock, "/clock", lambda m: clock.__setitem__(0, conversions.from_stamp(m.clock)),
+    node.node.create_subscription(Clock, "/clock", lambda m: clock.__setitem__(0, incoming.from_stamp(m.clock)),
                                   qos.SENSOR_SUB)
     deadline = time.monotonic() + timeout_s
     while clock[0] < minimum_s and time.monotonic() < deadline:

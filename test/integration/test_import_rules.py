@@ -30,7 +30,7 @@ POLICY_SRC = ROOT / "src" / "uav_nav_policy"
 SIM_SRC = ROOT / "src" / "uav_sim_world"
 FORBIDDEN = "uav_sim_world"
 ROS_ADAPTERS = {
-    "uav_msgs_py": {"qos", "conversions", "params", "node_main", "origins", "command_inputs",
+    "uav_msgs_py": {"qos", "incoming", "outgoing", "params", "node_main", "origins", "command_inputs",
                     "sourced_subscription"},
     "uav_cellular_model": {"cellular_node"},
     "uav_nav_policy": {"policy_node", "policy_container", "policy_params", "decision_inputs"},

@@ -20,7 +20,7 @@ from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
 from mavlink_support import free_udp_port, start_emulator  # noqa: E402
 from ros_support import Domain, stop  # noqa: E402
-from uav_msgs_py import conversions, qos  # noqa: E402
+from uav_msgs_py import incoming, outgoing, qos  # noqa: E402
 
 ORIGIN = (100.0, 50.0, 0.0)
 TAKEOFF_M = 8.0
@@ -43,11 +43,11 @@ class Listener:
         self.executor.add_node(self.node)
 
     def on_origin(self, msg):
-        frame, origin = conversions.odom_origin_from_msg(msg)
+        frame, origin = incoming.odom_origin_from_msg(msg)
         self.origins[frame] = origin
 
     def state(self, msg: Odometry):
-        return conversions.odometry_to_state(msg, "uav0", self.origins)
+        return incoming.odometry_to_state(msg, "uav0", self.origins)
 
     def latest(self):
         return self.state(self.odom[-1][1])
@@ -58,7 +58,7 @@ class Listener:
         while time.monotonic() < end:
             if velocity is not None and time.monotonic() >= next_cmd:
                 now = self.node.get_clock().now().nanoseconds * 1e-9
-                self.cmd.publish(conversions.command_msg(now, velocity, frame))
+                self.cmd.publish(outgoing.to_msg(outgoing.command(now, velocity, frame)))
                 next_cmd += 0.1
             self.executor.spin_once(timeout_sec=0.02)
 
@@ -122,7 +122,7 @@ def test_bridge_flies_the_emulated_vehicle_where_cmd_vel_says(tmp_path, autopilo
         print(f"{autopilot}: cmd_vel -> odometry at half speed after {half - t0:.3f} s")
 
         # Odometry is stamped on the odom_period grid (0.1 s) of the node clock, one message a step.
-        stamps = [conversions.from_stamp(m.header.stamp) for _, m in listener.odom[-20:]]
+        stamps = [incoming.from_stamp(m.header.stamp) for _, m in listener.odom[-20:]]
         steps = [round(t / 0.1) for t in stamps]
         assert all(abs(t - 0.1 * k) < 1e-6 for t, k in zip(stamps, steps)), stamps
         assert all(b > a for a, b in zip(steps, steps[1:])), steps

@@ -11,7 +11,7 @@ import rclpy
 from rclpy.node import Node
 
 from ros_support import Domain
-from uav_msgs_py import cdr, conversions, topics
+from uav_msgs_py import cdr, incoming, outgoing, topics
 from uav_msgs_py.node_main import ScanBackoff
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.outcomes import Outcome, OutcomeRow
@@ -111,9 +111,9 @@ def test_container_runs_one_batch_once_no_hosted_node_owes_the_stamp():
             node.decider.act = lambda obs, act=act: calls.append("alone") or act(obs)
 
         def odometry(j: int):
-            return conversions.odometry_msg(topics.uav_ns(j), world.time_s, world.position[0, j],
+            return outgoing.to_msg(outgoing.odometry(topics.uav_ns(j), world.time_s, world.position[0, j],
                                             sc.uav.altitude_m, float(world.heading[0, j]),
-                                            world.velocity[0, j], 0.0, None, None)
+                                            world.velocity[0, j], 0.0, None, None))
 
         for step in range(3):
             obs = world.observe()
@@ -162,9 +162,9 @@ def test_container_parses_the_outcomes_table_once_for_every_hosted_node(monkeypa
         rows = [OutcomeRow(j, outcome, 4.0 if outcome is not Outcome.FLYING else float("nan"), 20.0)
                 for j, outcome in enumerate([Outcome.FLYING, Outcome.SUCCESS, Outcome.FLYING, Outcome.COLLISION])]
         parsed = []
-        real = conversions.outcomes_from_msg
-        monkeypatch.setattr(conversions, "outcomes_from_msg", lambda msg: parsed.append(1) or real(msg))
-        hub.on_outcomes(conversions.outcomes_msg(5.0, rows))
+        real = incoming.outcomes_from_msg
+        monkeypatch.setattr(incoming, "outcomes_from_msg", lambda msg: parsed.append(1) or real(msg))
+        hub.on_outcomes(outgoing.outcomes_msg(5.0, rows))
         assert len(parsed) == 1
         assert [node.own_outcome for node in nodes] == [Outcome.FLYING, Outcome.SUCCESS, Outcome.FLYING]
         for node in nodes:

@@ -30,7 +30,7 @@ from uav_flight_data.typestore import STORE  # noqa: E402
 from uav_flight_data.qos_map import RECORD_DEPTH, bag_qos, subscription_qos  # noqa: E402
 from uav_flight_data.recorder import Recorder, RecorderError  # noqa: E402
 from uav_flight_data.transforms import TF, TF_STATIC, TF_TYPE, TfBuilder  # noqa: E402
-from uav_msgs_py import conversions, qos  # noqa: E402
+from uav_msgs_py import frames, outgoing, qos  # noqa: E402
 
 UAVS = 3
 
@@ -41,7 +41,7 @@ import rclpy
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from uav_interfaces.msg import FleetOutcomes, SinrMeasurement
-from uav_msgs_py import conversions, qos
+from uav_msgs_py import outgoing, qos
 from uav_msgs_py.outcomes import Outcome, OutcomeRow
 
 steps, uavs, rate_hz = int(sys.argv[1]), int(sys.argv[2]), float(sys.argv[3])
@@ -49,7 +49,7 @@ rclpy.init()
 node = rclpy.create_node("test_publisher")
 latched = node.create_publisher(FleetOutcomes, "/world/outcomes", qos.LATCHED)
 rows = [OutcomeRow(j, Outcome.FLYING, float("nan"), 10.0 + j) for j in range(uavs)]
-latched.publish(conversions.outcomes_msg(0.0, rows))
+latched.publish(outgoing.outcomes_msg(0.0, rows))
 clock = node.create_publisher(Clock, "/clock", qos.CLOCK_PUB)
 odom = [node.create_publisher(Odometry, f"/uav{j}/odom", qos.SENSOR_PUB) for j in range(uavs)]
 sinr = [node.create_publisher(SinrMeasurement, f"/uav{j}/sinr", qos.SENSOR_PUB) for j in range(uavs)]
@@ -61,11 +61,11 @@ time.sleep(0.3)
 start = time.monotonic()
 for k in range(steps):
     t = 0.5 * k
-    clock.publish(conversions.clock_msg(t))
+    clock.publish(outgoing.clock_msg(t))
     for j in range(uavs):
-        odom[j].publish(conversions.odometry_msg(f"uav{j}", t, (float(k), 10.0 * j), 50.0, 0.0, (2.0, 0.0)))
+        odom[j].publish(outgoing.to_msg(outgoing.odometry(f"uav{j}", t, (float(k), 10.0 * j), 50.0, 0.0, (2.0, 0.0))))
     for j in range(uavs):
-        sinr[j].publish(conversions.sinr_msg(f"uav{j}", t, 0.1 * k, 0, (0.0, 0.0), -3.0, -2.0, 5, k))
+        sinr[j].publish(outgoing.to_msg(outgoing.sinr(f"uav{j}", t, 0.1 * k, 0, (0.0, 0.0), -3.0, -2.0, 5, k)))
     time.sleep(max(0.0, start + (k + 1) / rate_hz - time.monotonic()))
 acked = all(p.wait_for_all_acked(rclpy.duration.Duration(seconds=20)) for p in stream)
 print(json.dumps({"acked": acked, "steps": steps, "seconds": time.monotonic() - start}), flush=True)
@@ -98,7 +98,7 @@ def _cdr(msg) -> bytes:
 
 def _odom(ns: str, t: float, x: float, y: float = 0.0, yaw: float = 0.0) -> bytes:
     """CDR of the odometry the simulator publishes (pose in map, 2 m/s forward)."""
-    return _cdr(conversions.odometry_msg(ns, t, (x, y), 50.0, yaw, (2.0, 0.0)))
+    return _cdr(outgoing.to_msg(outgoing.odometry(ns, t, (x, y), 50.0, yaw, (2.0, 0.0))))
 
 
 def _transforms(raw: bytes) -> list:
@@ -119,7 +119,7 @@ def test_tf_from_map_posed_odometry_is_the_pose_below_an_identity_static():
     p = dynamic.transform.translation
     assert (p.x, p.y, p.z) == (12.0, -4.0, 50.0)
     q = dynamic.transform.rotation
-    assert (q.x, q.y, q.z, q.w) == pytest.approx(conversions.frames.yaw_to_quaternion(0.7))
+    assert (q.x, q.y, q.z, q.w) == pytest.approx(frames.yaw_to_quaternion(0.7))
     # the static transform goes out once per UAV, the dynamic one with every message
     again = tf.on_odometry("/uav2/odom", _odom("uav2", 2.0, 13.0, -4.0, 0.7))
     assert [topic for topic, _ in again] == [TF]
@@ -128,9 +128,9 @@ def test_tf_from_map_posed_odometry_is_the_pose_below_an_identity_static():
 def test_tf_from_odom_posed_odometry_uses_the_announced_origin():
     tf = TfBuilder()
     origin = (30.0, 40.0, 0.0)
-    msg = conversions.odometry_msg("uav1", 0.5, (35.0, 41.0), 50.0, 0.0, (1, 0), origin=origin)
+    msg = outgoing.to_msg(outgoing.odometry("uav1", 0.5, (35.0, 41.0), 50.0, 0.0, (1, 0), origin=origin))
     assert tf.on_odometry("/uav1/odom", _cdr(msg)) == [] and tf.skipped == 1   # no origin heard yet
-    (topic, raw), = tf.on_origin("/uav1/odom_origin", _cdr(conversions.odom_origin_msg("uav1", 0.0, origin)))
+    (topic, raw), = tf.on_origin("/uav1/odom_origin", _cdr(outgoing.odom_origin_msg("uav1", 0.0, origin)))
     assert topic == TF_STATIC
     (static,) = _transforms(raw)
     t = static.transform.translation
@@ -154,7 +154,7 @@ def test_recorder_core_writes_a_version_9_mcap_bag(tmp_path):
         rec.write("/uav0/odom", _odom("uav0", 0.5 * k, k), 1000 + k)
         if k == 10:
             rec.flush()
-    rec.write("/world/outcomes", _cdr(conversions.outcomes_msg(0.0, [])), 2000)
+    rec.write("/world/outcomes", _cdr(outgoing.outcomes_msg(0.0, [])), 2000)
     rec.close()
     rec.close()  # idempotent
     meta = (bag / "metadata.yaml").read_text()

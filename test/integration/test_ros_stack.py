@@ -164,7 +164,7 @@ import random, sys, time
 import rclpy
 from rclpy.parameter import Parameter
 from geometry_msgs.msg import TwistStamped
-from uav_msgs_py import conversions, qos
+from uav_msgs_py import incoming, outgoing, qos
 rclpy.init()
 node = rclpy.create_node(sys.argv[1], namespace=sys.argv[2],
                          parameter_overrides=[Parameter("use_sim_time", value=True)])
@@ -173,7 +173,7 @@ rng = random.Random(0)
 while True:  # random commands at 50 Hz, stamped on the sim clock as a policy's would be
     rclpy.spin_once(node, timeout_sec=0.0)
     now = node.get_clock().now().nanoseconds * 1e-9
-    pub.publish(conversions.command_msg(now, (rng.uniform(-5, 5), rng.uniform(-5, 5)), "map"))
+    pub.publish(outgoing.to_msg(outgoing.command(now, (rng.uniform(-5, 5), rng.uniform(-5, 5)), "map")))
     time.sleep(0.02)
 """
 
@@ -321,10 +321,10 @@ def test_launch_fails_when_a_node_fails(tmp_path):
 # --- bad input ---------------------------------------------------------------------------------
 
 def _bad_odometry(rng, now_s):
-    from uav_msgs_py import conversions
+    from uav_msgs_py import outgoing
 
     def fresh():
-        return conversions.odometry_msg("uav0", max(now_s(), 0.0), (100.0, 100.0), 50.0, 0.3, (1.0, 0.0))
+        return outgoing.to_msg(outgoing.odometry("uav0", max(now_s(), 0.0), (100.0, 100.0), 50.0, 0.3, (1.0, 0.0)))
 
     spoilers = [
         lambda m: setattr(m.pose.pose.position, "x", math.nan),
@@ -358,7 +358,7 @@ def test_policy_node_survives_bad_messages_and_keeps_publishing(tmp_path):
     from rosgraph_msgs.msg import Clock
     from uav_interfaces.msg import FleetOutcomes, SinrMeasurement, UavOutcome
 
-    from uav_msgs_py import conversions, qos
+    from uav_msgs_py import incoming, outgoing, qos
 
     domain = Domain()
     procs = {}
@@ -385,7 +385,7 @@ def test_policy_node_survives_bad_messages_and_keeps_publishing(tmp_path):
         good: list[float] = []
 
         def on_cmd(msg: TwistStamped):
-            t = conversions.from_stamp(msg.header.stamp)
+            t = incoming.from_stamp(msg.header.stamp)
             v = msg.twist.linear
             if msg.header.frame_id == "map" and math.isfinite(v.x) and math.isfinite(v.y) and t < 1e6:
                 good.append(t)
@@ -393,7 +393,7 @@ def test_policy_node_survives_bad_messages_and_keeps_publishing(tmp_path):
         node.create_subscription(TwistStamped, "/uav0/cmd_vel", on_cmd, qos.COMMAND)
         sim_clock = [0.0]
         node.create_subscription(Clock, "/clock",
-                                 lambda m: sim_clock.__setitem__(0, conversions.from_stamp(m.clock)),
+                                 lambda m: sim_clock.__setitem__(0, incoming.from_stamp(m.clock)),
                                  qos.SENSOR_SUB)
         pubs = {name: node.create_publisher(t, topic, q) for name, t, topic, q in [
             ("odom0", Odometry, "/uav0/odom", qos.SENSOR_PUB),
@@ -425,7 +425,7 @@ def test_policy_node_survives_bad_messages_and_keeps_publishing(tmp_path):
             odom1 = bad_odom()
             odom1.child_frame_id = "uav1/base_link" if rng.random() < 0.5 else odom1.child_frame_id
             pubs["odom1"].publish(odom1)
-            bad_cmd = conversions.command_msg(max(sim_clock[0], 0.0), (1.0, 0.0), "map")
+            bad_cmd = outgoing.to_msg(outgoing.command(max(sim_clock[0], 0.0), (1.0, 0.0), "map"))
             choice = rng.integers(4)
             if choice == 0:
                 bad_cmd.twist.linear.x = math.nan
@@ -436,12 +436,12 @@ def test_policy_node_survives_bad_messages_and_keeps_publishing(tmp_path):
             else:
                 bad_cmd.twist.linear.y = math.inf
             pubs["cmd0"].publish(bad_cmd)
-            sinr = conversions.sinr_msg("uav0", sim_clock[0], 1.0, 0, (0, 0), -3, -2, 1, 0)
+            sinr = outgoing.to_msg(outgoing.sinr("uav0", sim_clock[0], 1.0, 0, (0, 0), -3, -2, 1, 0))
             sinr.sinr_db = [math.nan, math.inf, -math.inf, 1e300][rng.integers(4)]
             pubs["sinr0"].publish(sinr)
-            bad_goal = conversions.goal_msg(0.0, (math.nan, 1.0), 50.0)
+            bad_goal = outgoing.goal_msg(0.0, (math.nan, 1.0), 50.0)
             pubs["goal0"].publish(bad_goal)
-            bad_gbs = conversions.gbs_msg(0.0, np.array([[math.nan, 0.0]]), 32.0)
+            bad_gbs = outgoing.gbs_msg(0.0, np.array([[math.nan, 0.0]]), 32.0)
             pubs["gbs"].publish(bad_gbs)
             garbage = FleetOutcomes(uavs=[UavOutcome(ns="uav0", outcome=200)])
             pubs["outcomes"].publish(garbage)

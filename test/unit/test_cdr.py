@@ -17,7 +17,7 @@ from geometry_msgs.msg import TwistStamped  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
 
-from uav_msgs_py import cdr, conversions  # noqa: E402
+from uav_msgs_py import cdr, incoming, outgoing  # noqa: E402
 from uav_msgs_py.validation import BadMessage  # noqa: E402
 
 FRAMES = ["map", "uav3/odom", "", "x", "uav12/base_link", "é/odom"]  # string lengths move the alignment
@@ -72,8 +72,8 @@ def test_odometry_fields_match_the_deserialised_message():
 def test_odometry_state_from_bytes_equals_the_state_from_the_message(namespace):
     origins = {"uav3/odom": (10.0, -20.0, 1.0)}
     for msg in _odometries(300, seed=1):
-        alone = _outcome(conversions.odometry_to_state, msg, namespace, origins)
-        raw = _outcome(conversions.odometry_to_state, serialize_message(msg), namespace, origins)
+        alone = _outcome(incoming.odometry_to_state, msg, namespace, origins)
+        raw = _outcome(incoming.odometry_to_state, serialize_message(msg), namespace, origins)
         assert _same(alone, raw), (alone, raw)
 
 
@@ -82,9 +82,9 @@ def test_commands_from_bytes_equal_the_commands_from_the_message():
     for k in range(200):
         frame = ["map", "uav3/base_link", "base_link", "uav4/base_link", ""][k % 5]
         velocity = rng.normal(0, 10, 2) if k % 7 else (math.nan, 1.0)
-        msg = conversions.command_msg(float(rng.uniform(0, 1000)), velocity, frame)
-        alone = _outcome(conversions.command_to_world, msg, "uav3", 0.7)
-        raw = _outcome(conversions.command_to_world, serialize_message(msg), "uav3", 0.7)
+        msg = outgoing.to_msg(outgoing.command(float(rng.uniform(0, 1000)), velocity, frame))
+        alone = _outcome(incoming.command_to_world, msg, "uav3", 0.7)
+        raw = _outcome(incoming.command_to_world, serialize_message(msg), "uav3", 0.7)
         if isinstance(alone, str):
             assert alone == raw
         else:
@@ -124,13 +124,13 @@ def test_bad_bytes_are_a_bad_message_not_a_crash():
     data = serialize_message(next(_odometries(1)))
     for cut in range(len(data)):
         with pytest.raises(BadMessage, match="malformed"):
-            conversions.odometry_to_state(data[:cut])
+            incoming.odometry_to_state(data[:cut])
     with pytest.raises(BadMessage, match="malformed"):  # a string length past the end
-        conversions.odometry_to_state(data[:12] + b"\xff\xff\xff\x7f" + data[16:])
+        incoming.odometry_to_state(data[:12] + b"\xff\xff\xff\x7f" + data[16:])
     with pytest.raises(BadMessage):  # an encapsulation nobody reads: rclpy refuses it too
-        conversions.odometry_to_state(b"\x7f\x7f\0\0" + data[4:])
+        incoming.odometry_to_state(b"\x7f\x7f\0\0" + data[4:])
     with pytest.raises(BadMessage, match="malformed"):
-        conversions.command_to_world(serialize_message(TwistStamped())[:20], "uav0", 0.0)
+        incoming.command_to_world(serialize_message(TwistStamped())[:20], "uav0", 0.0)
 
 
 @pytest.mark.parametrize("origin,child", [(None, None), ((5.0, -6.0, 1.5), None), (None, "base_link")])
@@ -139,16 +139,16 @@ def test_odometry_bytes_deserialise_to_the_odometry_message(origin, child):
     for k in range(50):
         args = (f"uav{k}", 0.1 * k, rng.normal(0, 500, 2), 100.0, float(rng.uniform(-3, 3)),
                 rng.normal(0, 5, 2), float(rng.normal()), origin, child)
-        expected = conversions.odometry_msg(*args)
-        assert deserialize_message(conversions.odometry_bytes(*args), Odometry) == expected
+        expected = outgoing.to_msg(outgoing.odometry(*args))
+        assert deserialize_message(outgoing.to_bytes(outgoing.odometry(*args)), Odometry) == expected
 
 
 def test_command_bytes_deserialise_to_the_command_message():
     rng = np.random.default_rng(5)
     for k in range(100):
         args = (float(rng.uniform(0, 1e4)), rng.normal(0, 10, 2), FRAMES[k % len(FRAMES)])
-        expected = conversions.command_msg(*args)
-        assert deserialize_message(conversions.command_bytes(*args), TwistStamped) == expected
+        expected = outgoing.to_msg(outgoing.command(*args))
+        assert deserialize_message(outgoing.to_bytes(outgoing.command(*args)), TwistStamped) == expected
 
 
 def _diagnostic_arrays(count: int, seed: int = 6):
@@ -189,11 +189,11 @@ def test_sinr_readings_from_bytes_equal_the_readings_from_the_message():
             sinr_db = [sinr_db, math.nan, math.inf, 1e300][k % 4]
         args = (f"uav{k}", float(rng.uniform(0, 1e4)), sinr_db, int(rng.integers(0, 12)), rng.normal(0, 500, 2),
                 -3.0, -2.2, 100, k)
-        msg = conversions.sinr_msg(*args)
+        msg = outgoing.to_msg(outgoing.sinr(*args))
         if math.isfinite(sinr_db):  # NaN != NaN: such a message compares unequal to itself
-            assert deserialize_message(conversions.sinr_bytes(*args), SinrMeasurement) == msg
-        assert len(conversions.sinr_bytes(*args)) == len(serialize_message(msg))
-        assert _outcome(conversions.sinr_from_msg, msg) == _outcome(conversions.sinr_from_msg, serialize_message(msg))
+            assert deserialize_message(outgoing.to_bytes(outgoing.sinr(*args)), SinrMeasurement) == msg
+        assert len(outgoing.to_bytes(outgoing.sinr(*args))) == len(serialize_message(msg))
+        assert _outcome(incoming.sinr_from_msg, msg) == _outcome(incoming.sinr_from_msg, serialize_message(msg))
 
 
 def test_diagnostics_bytes_deserialise_to_the_diagnostics_message():
@@ -201,16 +201,16 @@ def test_diagnostics_bytes_deserialise_to_the_diagnostics_message():
     for k in range(100):
         values = {f"key{i}": "é" * i + str(rng.normal()) for i in range(k % 9)}
         args = (float(rng.uniform(-1, 1e4)), f"uav{k}/navigation", f"uav{k}", k % 4, "x" * (k % 5), values)
-        assert deserialize_message(conversions.diagnostics_bytes(*args), DiagnosticArray) == \
-            conversions.diagnostics_msg(*args)
+        assert deserialize_message(outgoing.to_bytes(outgoing.diagnostics(*args)), DiagnosticArray) == \
+            outgoing.to_msg(outgoing.diagnostics(*args))
 
 
 def test_bad_sinr_bytes_are_a_bad_message_not_a_crash():
-    data = conversions.sinr_bytes("uav3", 1.0, 2.0, 0, (0.0, 0.0), -3.0, -2.0, 100, 10)
+    data = outgoing.to_bytes(outgoing.sinr("uav3", 1.0, 2.0, 0, (0.0, 0.0), -3.0, -2.0, 100, 10))
     for cut in range(len(data)):
         with pytest.raises(BadMessage, match="malformed"):
-            conversions.sinr_from_msg(data[:cut])
+            incoming.sinr_from_msg(data[:cut])
     with pytest.raises(BadMessage, match="malformed"):  # a frame id longer than the bytes
-        conversions.sinr_from_msg(data[:12] + b"\xff\xff\xff\x0f" + data[16:])
+        incoming.sinr_from_msg(data[:12] + b"\xff\xff\xff\x0f" + data[16:])
     # labelled XCDR2: read with doubles 4-aligned, or refused (a BadMessage), never a crash
-    assert _outcome(conversions.sinr_from_msg, b"\0\x07\0\0" + data[4:]) is not None
+    assert _outcome(incoming.sinr_from_msg, b"\0\x07\0\0" + data[4:]) is not None

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import torch
 
-from uav_msgs_py import conversions, qos
+from uav_msgs_py import outgoing, qos
 from uav_msgs_py.scenario import load_scenario
 from uav_cellular_model.radio import RadioModel, to_db
 from uav_nav_policy.networks.nets import RltcwModel
@@ -165,7 +165,7 @@ def write_flight_bag(path: Path, scenario, seed: int) -> None:
         writer.write(conns[topic], int(t_s * 1e9) + 1, serialize_message(msg))
 
     put("/gbs", "geometry_msgs/msg/PoseArray",
-        conversions.gbs_msg(0.0, scenario.active_gbs_xy, scenario.radio.gbs_height_m), 0, qos.LATCHED)
+        outgoing.gbs_msg(0.0, scenario.active_gbs_xy, scenario.radio.gbs_height_m), 0, qos.LATCHED)
     radio = RadioModel(scenario)
     rng = np.random.default_rng(seed)
     a = scenario.area
@@ -177,11 +177,11 @@ def write_flight_bag(path: Path, scenario, seed: int) -> None:
             xy = start + (end - start) * k / 59
             sinr, serving = radio.measure(xy[None], rng)
             put(f"/uav{j}/odom", "nav_msgs/msg/Odometry",
-                conversions.odometry_msg(f"uav{j}", t, xy, scenario.uav.altitude_m, 0.0, (1.0, 0.0)), t)
+                outgoing.to_msg(outgoing.odometry(f"uav{j}", t, xy, scenario.uav.altitude_m, 0.0, (1.0, 0.0))), t)
             put(f"/uav{j}/sinr", "uav_interfaces/msg/SinrMeasurement",
-                conversions.sinr_msg(f"uav{j}", t, float(to_db(sinr[0])), int(serving[0]),
+                outgoing.to_msg(outgoing.sinr(f"uav{j}", t, float(to_db(sinr[0])), int(serving[0]),
                                      tuple(scenario.active_gbs_xy[int(serving[0])]),
-                                     scenario.radio.sinr_threshold_db, -2.0, 5, k), t)
+                                     scenario.radio.sinr_threshold_db, -2.0, 5, k)), t)
     writer.close()
 
 

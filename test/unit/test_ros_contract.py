@@ -13,7 +13,7 @@ pytest.importorskip("rclpy")
 
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy  # noqa: E402
 
-from uav_msgs_py import conversions, frames, qos, topics  # noqa: E402
+from uav_msgs_py import frames, incoming, outgoing, qos, topics  # noqa: E402
 from uav_msgs_py.validation import BadMessage, Throttle, check_stamp  # noqa: E402
 
 
@@ -56,10 +56,10 @@ def test_quaternion_round_trip_and_body_world_rotation(yaw):
 
 
 def test_odometry_round_trip_body_twist():
-    msg = conversions.odometry_msg("uav2", 12.5, (10.0, -3.0), 50.0, 0.7, (6.0, 8.0), 0.1)
+    msg = outgoing.to_msg(outgoing.odometry("uav2", 12.5, (10.0, -3.0), 50.0, 0.7, (6.0, 8.0), 0.1))
     assert msg.header.frame_id == "map" and msg.child_frame_id == "uav2/base_link"
     assert msg.twist.twist.linear.x == pytest.approx(10 * math.cos(math.atan2(8, 6) - 0.7))
-    state = conversions.odometry_to_state(msg, "uav2")
+    state = incoming.odometry_to_state(msg, "uav2")
     assert state.stamp_s == 12.5
     np.testing.assert_array_equal(state.position, [10.0, -3.0])
     assert state.altitude == 50.0 and state.yaw == pytest.approx(0.7)
@@ -67,10 +67,10 @@ def test_odometry_round_trip_body_twist():
 
 
 def test_odometry_with_world_twist_and_bad_odometry():
-    msg = conversions.odometry_msg("uav2", 1.0, (0.0, 0.0), 50.0, 1.0, (1.0, 2.0))
+    msg = outgoing.to_msg(outgoing.odometry("uav2", 1.0, (0.0, 0.0), 50.0, 1.0, (1.0, 2.0)))
     msg.child_frame_id = "map"
     msg.twist.twist.linear.x, msg.twist.twist.linear.y = 1.0, 2.0
-    np.testing.assert_array_equal(conversions.odometry_to_state(msg, "uav2").velocity, [1.0, 2.0])
+    np.testing.assert_array_equal(incoming.odometry_to_state(msg, "uav2").velocity, [1.0, 2.0])
     cases = {
         "nan position": lambda m: setattr(m.pose.pose.position, "x", math.nan),
         "inf twist": lambda m: setattr(m.twist.twist.linear, "y", math.inf),
@@ -80,37 +80,37 @@ def test_odometry_with_world_twist_and_bad_odometry():
         "empty child": lambda m: setattr(m, "child_frame_id", ""),
     }
     for name, spoil in cases.items():
-        bad = conversions.odometry_msg("uav2", 1.0, (0.0, 0.0), 50.0, 0.0, (1.0, 0.0))
+        bad = outgoing.to_msg(outgoing.odometry("uav2", 1.0, (0.0, 0.0), 50.0, 0.0, (1.0, 0.0)))
         spoil(bad)
         with pytest.raises(BadMessage):
-            conversions.odometry_to_state(bad, "uav2")
+            incoming.odometry_to_state(bad, "uav2")
         print(name, "refused")
 
 
 def test_odometry_in_a_local_odom_frame_with_its_announced_origin():
     origin = (120.0, -40.0, 5.0)
-    msg = conversions.odometry_msg("uav2", 3.0, (130.0, -35.0), 50.0, 0.4, (2.0, 1.0), origin=origin,
-                                   child_frame="base_link")
+    msg = outgoing.to_msg(outgoing.odometry("uav2", 3.0, (130.0, -35.0), 50.0, 0.4, (2.0, 1.0), origin=origin,
+                                   child_frame="base_link"))
     assert msg.header.frame_id == "uav2/odom" and msg.child_frame_id == "base_link"
     assert (msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z) == (10.0, 5.0, 45.0)
-    frame, announced = conversions.odom_origin_from_msg(conversions.odom_origin_msg("uav2", 0.0, origin))
+    frame, announced = incoming.odom_origin_from_msg(outgoing.odom_origin_msg("uav2", 0.0, origin))
     assert frame == frames.odom_frame(2) == "uav2/odom" and announced == origin
-    state = conversions.odometry_to_state(msg, "uav2", {frame: announced})
+    state = incoming.odometry_to_state(msg, "uav2", {frame: announced})
     np.testing.assert_allclose(state.position, [130.0, -35.0])
     assert state.altitude == 50.0
     np.testing.assert_allclose(state.velocity, [2.0, 1.0], atol=1e-12)
     with pytest.raises(BadMessage, match="no origin known"):
-        conversions.odometry_to_state(msg, "uav2")
+        incoming.odometry_to_state(msg, "uav2")
     with pytest.raises(BadMessage, match="pose frame"):   # uav2's local frame on uav3's topic
-        conversions.odometry_to_state(msg, "uav3", {frame: announced})
-    bad_origin = conversions.odom_origin_msg("uav2", 0.0, origin)
+        incoming.odometry_to_state(msg, "uav3", {frame: announced})
+    bad_origin = outgoing.odom_origin_msg("uav2", 0.0, origin)
     bad_origin.transform.rotation.z, bad_origin.transform.rotation.w = 1.0, 0.0
     with pytest.raises(BadMessage, match="identity"):
-        conversions.odom_origin_from_msg(bad_origin)
+        incoming.odom_origin_from_msg(bad_origin)
 
 
 def test_odometry_covariance_is_small_but_not_zero():
-    msg = conversions.odometry_msg("uav0", 0.0, (0.0, 0.0), 50.0, 0.0, (0.0, 0.0))
+    msg = outgoing.to_msg(outgoing.odometry("uav0", 0.0, (0.0, 0.0), 50.0, 0.0, (0.0, 0.0)))
     pose, twist = np.reshape(msg.pose.covariance, (6, 6)), np.reshape(msg.twist.covariance, (6, 6))
     for cov in (pose, twist):
         assert np.all(np.diag(cov) > 0) and np.all(np.diag(cov) <= 1e-3)
@@ -119,47 +119,47 @@ def test_odometry_covariance_is_small_but_not_zero():
 
 def test_commands_in_both_frames():
     yaw = 0.5
-    world = conversions.command_msg(3.0, (1.0, 2.0), "map")
-    t, v = conversions.command_to_world(world, "uav1", yaw)
+    world = outgoing.to_msg(outgoing.command(3.0, (1.0, 2.0), "map"))
+    t, v = incoming.command_to_world(world, "uav1", yaw)
     assert t == 3.0 and v.tolist() == [1.0, 2.0]
-    body = conversions.command_msg(3.0, (2.0, 0.0), "uav1/base_link")
-    _, v = conversions.command_to_world(body, "uav1", yaw)
+    body = outgoing.to_msg(outgoing.command(3.0, (2.0, 0.0), "uav1/base_link"))
+    _, v = incoming.command_to_world(body, "uav1", yaw)
     np.testing.assert_allclose(v, [2 * math.cos(yaw), 2 * math.sin(yaw)])
     for frame in ("", "base_link", "uav2/base_link", "odom"):
         with pytest.raises(BadMessage):
-            conversions.command_to_world(conversions.command_msg(3.0, (1.0, 0.0), frame), "uav1", yaw)
+            incoming.command_to_world(outgoing.to_msg(outgoing.command(3.0, (1.0, 0.0), frame)), "uav1", yaw)
     with pytest.raises(BadMessage):
-        conversions.command_to_world(conversions.command_msg(3.0, (math.nan, 0.0)), "uav1", yaw)
+        incoming.command_to_world(outgoing.to_msg(outgoing.command(3.0, (math.nan, 0.0))), "uav1", yaw)
 
 
 def test_stamps_are_exact_on_the_step_grid():
     for k in (0, 1, 7, 1001, 123457):
         t = k * 0.5
-        assert conversions.from_stamp(conversions.to_stamp(t)) == t
-    s = conversions.to_stamp(1.999999999999)
+        assert incoming.from_stamp(outgoing.to_stamp(t)) == t
+    s = outgoing.to_stamp(1.999999999999)
     assert (s.sec, s.nanosec) == (2, 0)
     with pytest.raises(ValueError):
-        conversions.to_stamp(-1.0)
+        outgoing.to_stamp(-1.0)
 
 
 def test_sinr_encoding_is_typed_and_exact():
     from uav_interfaces.msg import SinrMeasurement
 
     value = -2.523456789012345
-    msg = conversions.sinr_msg("uav3", 4.0, value, 5, (120.0, 30.5), -3.0, -2.2, 100, 8)
+    msg = outgoing.to_msg(outgoing.sinr("uav3", 4.0, value, 5, (120.0, 30.5), -3.0, -2.2, 100, 8))
     assert isinstance(msg, SinrMeasurement) and msg.header.frame_id == "uav3/base_link"
     assert (msg.sinr_db, msg.threshold_db, msg.serving_gbs, msg.serving_gbs_x, msg.serving_gbs_y) == \
         (value, -3.0, 5, 120.0, 30.5)
     assert (msg.draws, msg.step, msg.source) == (100, 8, SinrMeasurement.SOURCE_MEASURED)
     assert msg.level == SinrMeasurement.LEVEL_MARGINAL  # marginal band [-3, -2.2)
-    reading = conversions.sinr_from_msg(msg)
+    reading = incoming.sinr_from_msg(msg)
     assert reading.sinr_db == value and reading.serving == 5 and reading.stamp_s == 4.0
-    assert conversions.sinr_msg("uav3", 0, -5.0, 0, (0, 0), -3.0, -2.2, 1, 0).level == \
+    assert outgoing.to_msg(outgoing.sinr("uav3", 0, -5.0, 0, (0, 0), -3.0, -2.2, 1, 0)).level == \
         SinrMeasurement.LEVEL_DISCONNECTED
-    assert conversions.sinr_msg("uav3", 0, 5.0, 0, (0, 0), -3.0, -2.2, 1, 0).level == SinrMeasurement.LEVEL_OK
+    assert outgoing.to_msg(outgoing.sinr("uav3", 0, 5.0, 0, (0, 0), -3.0, -2.2, 1, 0)).level == SinrMeasurement.LEVEL_OK
     msg.sinr_db = math.nan
     with pytest.raises(BadMessage):
-        conversions.sinr_from_msg(msg)
+        incoming.sinr_from_msg(msg)
 
 
 def test_outcomes_round_trip():
@@ -169,8 +169,8 @@ def test_outcomes_round_trip():
 
     rows = [OutcomeRow(0, Outcome.SUCCESS, 12.25, 11.0), OutcomeRow(1, Outcome.FLYING, math.nan, 9.0),
             OutcomeRow(2, Outcome.COLLISION, 3.5, 20.0)]
-    msg = conversions.outcomes_msg(5.0, rows)
-    back = conversions.outcomes_from_msg(msg)
+    msg = outgoing.outcomes_msg(5.0, rows)
+    back = incoming.outcomes_from_msg(msg)
     assert [back[i].outcome for i in range(3)] == [Outcome.SUCCESS, Outcome.FLYING, Outcome.COLLISION]
     assert Outcome.from_label("stuck") is Outcome.STUCK and Outcome.STUCK.label == "stuck"
     with pytest.raises(ValueError, match="unknown outcome 'lost'"):
@@ -181,24 +181,24 @@ def test_outcomes_round_trip():
     for garble in (lambda m: setattr(m.uavs[0], "outcome", 9), lambda m: setattr(m.uavs[1], "ns", "uav"),
                    lambda m: setattr(m.uavs[2], "straight_time_s", math.inf),
                    lambda m: m.uavs.append(UavOutcome(ns="uav0"))):
-        bad = conversions.outcomes_msg(5.0, rows)
+        bad = outgoing.outcomes_msg(5.0, rows)
         garble(bad)
         with pytest.raises(BadMessage):
-            conversions.outcomes_from_msg(bad)
+            incoming.outcomes_from_msg(bad)
 
 
 def test_gbs_goal_and_grid_messages():
     xy = np.array([[1.0, 2.0], [30.0, 40.0]])
-    msg = conversions.gbs_msg(0.0, xy, 32.0)
+    msg = outgoing.gbs_msg(0.0, xy, 32.0)
     assert msg.poses[1].position.z == 32.0
-    np.testing.assert_array_equal(conversions.gbs_from_msg(msg), xy)
-    goal = conversions.goal_msg(0.0, (5.0, 6.0), 50.0)
-    np.testing.assert_array_equal(conversions.goal_from_msg(goal), [5.0, 6.0])
+    np.testing.assert_array_equal(incoming.gbs_from_msg(msg), xy)
+    goal = outgoing.goal_msg(0.0, (5.0, 6.0), 50.0)
+    np.testing.assert_array_equal(incoming.goal_from_msg(goal), [5.0, 6.0])
     goal.header.frame_id = "world"
     with pytest.raises(BadMessage):
-        conversions.goal_from_msg(goal)
+        incoming.goal_from_msg(goal)
     covered = np.array([[True, False, True], [False, False, True]])
-    grid = conversions.occupancy_grid(0.0, -1.0, -2.0, 2.0, covered)
+    grid = outgoing.occupancy_grid(0.0, -1.0, -2.0, 2.0, covered)
     assert (grid.info.width, grid.info.height) == (3, 2)
     assert list(grid.data) == [0, 100, 0, 100, 100, 0]
 

@@ -25,7 +25,7 @@ from rclpy.node import Node
 from visualization_msgs.msg import Marker, MarkerArray
 
 from uav_interfaces.msg import SinrMeasurement
-from uav_msgs_py import conversions, frames, params, qos, topics
+from uav_msgs_py import frames, incoming, outgoing, params, qos, topics
 from uav_msgs_py.node_main import (clock_now_s, declare_executor, declare_scan_backoff,
                                    declare_stamp_window, run_nodes, uav_odometry_topics)
 from uav_msgs_py.origins import OdomOrigins
@@ -41,7 +41,7 @@ SINR_STAMP_EPS = 1e-9
 def gbs_markers(scenario: Scenario, t_s: float) -> MarkerArray:
     """GBS masts (blue: active, black: switched off) and no-fly zones (grey) for RViz / Foxglove."""
     out = MarkerArray()
-    stamp = conversions.to_stamp(t_s)
+    stamp = outgoing.to_stamp(t_s)
     mast = scenario.radio.gbs_height_m
 
     def marker(ns: str, mid: int, x: float, y: float, height: float, diameter: float,
@@ -68,7 +68,7 @@ def gbs_markers(scenario: Scenario, t_s: float) -> MarkerArray:
 
 def coverage_grid(scenario: Scenario, t_s: float, resolution_m: float) -> OccupancyGrid:
     cov = coverage_map(scenario, resolution_m=resolution_m)
-    return conversions.occupancy_grid(t_s, cov.xs[0] - resolution_m / 2, cov.ys[0] - resolution_m / 2,
+    return outgoing.occupancy_grid(t_s, cov.xs[0] - resolution_m / 2, cov.ys[0] - resolution_m / 2,
                                       resolution_m, cov.covered)
 
 
@@ -108,7 +108,7 @@ class CellularNode(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.batch_timer = self.create_timer(batch_timeout, self.measure_batch, clock=steady, autostart=False)
         self.create_publisher(PoseArray, topics.GBS, qos.LATCHED).publish(
-            conversions.gbs_msg(0.0, self.gbs_xy, r.gbs_height_m))
+            outgoing.gbs_msg(0.0, self.gbs_xy, r.gbs_height_m))
         self.create_publisher(MarkerArray, topics.GBS_MARKERS, qos.LATCHED).publish(
             gbs_markers(self.scenario, 0.0))
         self.create_publisher(OccupancyGrid, topics.COVERAGE, qos.LATCHED).publish(
@@ -137,7 +137,7 @@ class CellularNode(Node):
         about as much as the measurement)."""
         ns = topics.uav_ns(j)
         try:
-            state = conversions.odometry_to_state(msg, ns, self.origins.table)
+            state = incoming.odometry_to_state(msg, ns, self.origins.table)
             check_stamp(state.stamp_s, clock_now_s(self), self.max_future,
                         self.max_age, f"{ns}/odom")
         except BadMessage as exc:
@@ -174,9 +174,9 @@ class CellularNode(Node):
         step = int(round(t / self.dt))
         sinr, serving = self.radio.measure_uavs(positions, self.seed, step, uavs)
         for j, linear, gbs in zip(uavs, sinr, serving.tolist()):
-            out = conversions.sinr_bytes(  # serialized here: no message objects
+            out = outgoing.to_bytes(outgoing.sinr(  # serialized here: no message objects
                 topics.uav_ns(j), t, float(to_db(linear)), gbs, self.gbs_xy[gbs], self.threshold_db,
-                self.marginal_db, self.scenario.radio.measurements, step)
+                self.marginal_db, self.scenario.radio.measurements, step))
             self.last[j] = (t, out)
             self.sinr_pub[j].publish(out)
 

@@ -1,6 +1,6 @@
 """A recorded flight read back from a rosbag2 bag with rosbags alone (no rclpy, no live stack).
 
-Decodes the topics with the contract's own decoders (``uav_msgs_py.conversions``, which read
+Decodes the topics with the contract's own decoders (``uav_msgs_py.incoming``, which read
 rosbags' messages as they read ROS ones; encodings in docs/interfaces.md): per UAV its odometry
 track (one sample per stamp: lockstep re-sends are dropped), goal and measured SINR, every
 ``/world/outcomes`` message (by stamp), the GBSs and the coverage grid.
@@ -17,7 +17,7 @@ from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag2 import ReaderError
 
 from uav_flight_data.typestore import STORE
-from uav_msgs_py import conversions, frames, topics
+from uav_msgs_py import frames, incoming, outgoing, topics
 from uav_msgs_py.outcomes import OUTCOME_NAMES, Outcome, OutcomeRow
 from uav_msgs_py.validation import BadMessage
 
@@ -87,15 +87,15 @@ class Flight:
     bad_messages: int          # messages the decoders refused
 
 
-def sinr_reading(msg) -> tuple[conversions.SinrReading, float]:
+def sinr_reading(msg) -> tuple[incoming.SinrReading, float]:
     """A ``/<ns>/sinr`` message's reading and threshold T_s (dB): a ``uav_interfaces/SinrMeasurement``,
     or the ``diagnostic_msgs/DiagnosticArray`` that bags recorded before it carried (string
     key/values ``sinr_db``, ``serving_gbs``, ``threshold_db``)."""
     if hasattr(msg, "sinr_db"):
-        return conversions.sinr_from_msg(msg), float(msg.threshold_db)
+        return incoming.sinr_from_msg(msg), float(msg.threshold_db)
     try:
         values = {kv.key: kv.value for kv in msg.status[0].values}
-        reading = conversions.SinrReading(conversions.from_stamp(msg.header.stamp), float(values["sinr_db"]),
+        reading = incoming.SinrReading(incoming.from_stamp(msg.header.stamp), float(values["sinr_db"]),
                                           int(values["serving_gbs"]))
         return reading, float(values["threshold_db"])
     except (IndexError, KeyError, ValueError) as exc:
@@ -107,7 +107,7 @@ def outcome_table(msg) -> dict[int, OutcomeRow]:
     ``diagnostic_msgs/DiagnosticArray`` that bags recorded before it carried (one status per
     UAV, ``name`` its namespace, string key/values ``outcome``, ``end_time_s``, ``straight_time_s``)."""
     if hasattr(msg, "uavs"):
-        return conversions.outcomes_from_msg(msg)
+        return incoming.outcomes_from_msg(msg)
     rows = {}
     for status in msg.status:
         index = topics.parse_uav_ns(status.name)
@@ -158,21 +158,21 @@ def _decode(path: Path, bag: AnyReader) -> Flight:
             msg = bag.deserialize(raw, conn.msgtype)
             try:
                 if uav is not None and name == topics.ODOM_ORIGIN:
-                    frame, origin = conversions.odom_origin_from_msg(msg)
+                    frame, origin = incoming.odom_origin_from_msg(msg)
                     origins[frame] = origin
                 elif uav is not None and name == topics.ODOM:
-                    s = conversions.odometry_to_state(msg, topics.uav_ns(uav), origins)
+                    s = incoming.odometry_to_state(msg, topics.uav_ns(uav), origins)
                     odom.setdefault(uav, Series()).add(s.stamp_s, *s.position, s.yaw, *s.velocity)
                 elif uav is not None and name == topics.SINR:
                     r, thresholds[uav] = sinr_reading(msg)
                     sinr.setdefault(uav, Series()).add(r.stamp_s, r.sinr_db, r.serving)
                 elif uav is not None and name == topics.GOAL:
-                    goals[uav] = conversions.goal_from_msg(msg)
+                    goals[uav] = incoming.goal_from_msg(msg)
                 elif conn.topic == topics.OUTCOMES:
                     table = outcome_table(msg)
-                    outcome_log.append((conversions.from_stamp(msg.header.stamp), table))
+                    outcome_log.append((incoming.from_stamp(msg.header.stamp), table))
                 elif conn.topic == topics.GBS:
-                    gbs = conversions.gbs_from_msg(msg)
+                    gbs = incoming.gbs_from_msg(msg)
                 elif conn.topic == topics.COVERAGE:
                     coverage = _coverage(msg)
             except (BadMessage, KeyError, ValueError):
@@ -194,7 +194,7 @@ def _coverage(msg) -> Coverage:
         raise BadMessage(f"coverage: unknown frame {msg.header.frame_id!r}")
     data = np.asarray(msg.data, dtype=np.int16).reshape(info.height, info.width)
     return Coverage(info.origin.position.x, info.origin.position.y, info.resolution,
-                    data == conversions.COVERED)
+                    data == outgoing.COVERED)
 
 
 def _custom_data(path: Path) -> dict[str, str]:

@@ -27,7 +27,7 @@ from rclpy.node import Node
 
 from uav_mavlink_bridge import link, modes, safety, sequence, setpoints
 from uav_mavlink_bridge.bridge_core import MIN_TAKEOFF_HEIGHT_M, BridgeConfig, BridgeCore, OdomSample
-from uav_msgs_py import conversions, frames, params, qos, topics
+from uav_msgs_py import frames, incoming, outgoing, params, qos, topics
 from uav_msgs_py.command_inputs import CommandInput, declare_commander
 from uav_msgs_py.node_main import declare_executor, declare_stamp_window, run_nodes
 from uav_msgs_py.scenario import ScenarioError, load_scenario
@@ -43,8 +43,8 @@ POSE_VARIANCE = (0.25, 0.25, 0.25, 1e-3, 1e-3, 1e-3)
 """Nominal pose variances (m², rad²) of an autopilot's EKF with GNSS; LOCAL_POSITION_NED has none."""
 TWIST_VARIANCE = (0.01, 0.01, 0.01, 1e-3, 1e-3, 1e-3)
 """Nominal twist variances ((m/s)², (rad/s)²)."""
-_POSE_COVARIANCE = conversions.diagonal_covariance(POSE_VARIANCE)
-_TWIST_COVARIANCE = conversions.diagonal_covariance(TWIST_VARIANCE)
+_POSE_COVARIANCE = outgoing.diagonal_covariance(POSE_VARIANCE)
+_TWIST_COVARIANCE = outgoing.diagonal_covariance(TWIST_VARIANCE)
 
 
 def _origin(value) -> tuple[float, float, float] | None:
@@ -134,7 +134,7 @@ class MavlinkBridgeNode(Node):
 
         self.odom_pub = self.create_publisher(Odometry, topics.ODOM, qos.SENSOR_PUB)
         origin_pub = self.create_publisher(TransformStamped, topics.ODOM_ORIGIN, qos.LATCHED)
-        origin_pub.publish(conversions.odom_origin_msg(self.ns, self.now_s(), self.origin))
+        origin_pub.publish(outgoing.odom_origin_msg(self.ns, self.now_s(), self.origin))
         self.command = CommandInput(self, topics.CMD_VEL, self.ns, commander, self.on_command, self.throttle,
                                     "cmd_vel")
         wall = Clock(clock_type=ClockType.STEADY_TIME)
@@ -156,7 +156,7 @@ class MavlinkBridgeNode(Node):
     # --- ROS inputs --------------------------------------------------------------------------
     def on_command(self, msg: bytes) -> None:
         try:
-            stamp, velocity = conversions.command_to_world(msg, self.ns, self.core.yaw_enu)
+            stamp, velocity = incoming.command_to_world(msg, self.ns, self.core.yaw_enu)
             check_stamp(stamp, self.now_s(), self.max_future, self.max_age, "cmd_vel")
         except BadMessage as exc:
             # one key for the topic, as every node keeps: a key per refusal text would grow (and
@@ -320,8 +320,8 @@ class MavlinkBridgeNode(Node):
 
 def odometry_msg(ns: str, t_s: float, s: OdomSample, origin, child_frame: str) -> Odometry:
     """The Odometry of a sample: the contract's message, with the full attitude and 3-D twist."""
-    msg = conversions.odometry_msg(ns, t_s, s.position[:2], s.position[2], s.yaw, s.velocity[:2],
-                                   s.body_rates[2], origin, child_frame)
+    msg = outgoing.to_msg(outgoing.odometry(ns, t_s, s.position[:2], s.position[2], s.yaw, s.velocity[:2],
+                                   s.body_rates[2], origin, child_frame))
     q = msg.pose.pose.orientation
     q.x, q.y, q.z, q.w = s.orientation
     lin, ang = msg.twist.twist.linear, msg.twist.twist.angular

@@ -2,7 +2,7 @@
 
 The latched origin topic stands in for ``/tf_static`` (tf2_msgs is not always installed): a node
 reading odometry posed in ``<ns>/odom`` watches that UAV's origin and passes ``table`` to
-``conversions.odometry_to_state``.
+``incoming.odometry_to_state``.
 """
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from __future__ import annotations
 from geometry_msgs.msg import TransformStamped
 from rclpy.node import Node
 
-from uav_msgs_py import conversions, frames, qos, topics
+from uav_msgs_py import frames, incoming, qos, topics
 from uav_msgs_py.validation import BadMessage, Throttle
 
 
@@ -33,7 +33,7 @@ class OdomOrigins:
     def on_origin(self, index: int, msg: TransformStamped) -> None:
         topic = topics.uav_topic(index, topics.ODOM_ORIGIN)
         try:
-            frame, origin = conversions.odom_origin_from_msg(msg)
+            frame, origin = incoming.odom_origin_from_msg(msg)
             if frame != frames.odom_frame(index):
                 raise BadMessage(f"child frame {frame!r} on {topic} (expected {frames.odom_frame(index)!r})")
         except BadMessage as exc:

@@ -29,7 +29,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from uav_interfaces.msg import FleetOutcomes, SinrMeasurement
-from uav_msgs_py import conversions, params, qos, topics
+from uav_msgs_py import incoming, outgoing, params, qos, topics
 from uav_msgs_py.command_gate import commander_present, resolve_commander
 from uav_msgs_py.command_inputs import declare_commander
 from uav_msgs_py.node_main import declare_executor, declare_stamp_window, run_nodes
@@ -111,7 +111,7 @@ class RefereeNode(Node):
 
     def on_odom(self, j: int, msg: Odometry | bytes) -> None:
         try:
-            odom = conversions.odometry_to_state(msg, self.ns[j], self.origins.table)
+            odom = incoming.odometry_to_state(msg, self.ns[j], self.origins.table)
             # a track stamped ahead would let every step be judged at once on its extrapolation
             check_stamp(odom.stamp_s, self.now_s(), self.max_future, self.max_age, "odometry")
         except BadMessage as exc:
@@ -122,7 +122,7 @@ class RefereeNode(Node):
 
     def on_sinr(self, j: int, msg: bytes) -> None:
         try:
-            reading = conversions.sinr_from_msg(msg)
+            reading = incoming.sinr_from_msg(msg)
             # one stamped ahead would hide every real measurement until the clock passed it
             check_stamp(reading.stamp_s, self.now_s(), self.max_future, self.max_age, "sinr")
         except BadMessage as exc:
@@ -132,7 +132,7 @@ class RefereeNode(Node):
 
     def on_tick(self) -> None:
         now = self.now_s()
-        self.clock_pub.publish(conversions.clock_msg(now))
+        self.clock_pub.publish(outgoing.clock_msg(now))
         if self.finished:
             return
         if self.referee.start_s is None:
@@ -165,11 +165,11 @@ class RefereeNode(Node):
         have one), every UAV at once."""
         self.referee.begin(start_s)
         for j, goal in enumerate(self.referee.case.goals):
-            self.goal_pub[j].publish(conversions.goal_msg(start_s, goal, self.altitude))
+            self.goal_pub[j].publish(outgoing.goal_msg(start_s, goal, self.altitude))
         self.get_logger().info(f"the flight starts at t = {start_s:.2f} s: goals sent")
 
     def publish_outcomes(self) -> None:
-        self.outcome_pub.publish(conversions.outcomes_msg(self.now_s(), self.referee.world.outcome_rows()))
+        self.outcome_pub.publish(outgoing.outcomes_msg(self.now_s(), self.referee.world.outcome_rows()))
 
     def finish(self) -> None:
         self.finished = True

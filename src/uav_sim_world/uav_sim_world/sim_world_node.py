@@ -39,7 +39,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from uav_interfaces.msg import FleetOutcomes
 
-from uav_msgs_py import conversions, params, qos, topics
+from uav_msgs_py import incoming, outgoing, params, qos, topics
 from uav_msgs_py.command_inputs import CommandInput, declare_commander
 from uav_msgs_py.node_main import declare_executor, run_nodes
 from uav_msgs_py.scenario import ScenarioError, load_scenario
@@ -141,7 +141,7 @@ class SimWorldNode(Node):
                          for j in range(uavs)]
         self.clock_pub = self.create_publisher(ClockMsg, topics.CLOCK, qos.CLOCK_PUB)
         self.outcome_pub = self.create_publisher(FleetOutcomes, topics.OUTCOMES, qos.LATCHED)
-        # serialized commands (read by conversions' cdr path), from the plan's commander only
+        # serialized commands (read by incoming's cdr path), from the plan's commander only
         self.commands = [CommandInput(self, topic, self.ns[j], commander,
                                       lambda data, j=j: self.on_command(j, data), self.throttle, f"cmd{j}")
                          for j, topic in enumerate(self.cmd_topics)]
@@ -154,10 +154,10 @@ class SimWorldNode(Node):
 
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         for j in range(uavs):
-            self.goal_pub[j].publish(conversions.goal_msg(0.0, case.goals[j], self.altitude))
-            self.origin_pub[j].publish(conversions.odom_origin_msg(self.ns[j], 0.0, self.origins[j] or (0, 0, 0)))
+            self.goal_pub[j].publish(outgoing.goal_msg(0.0, case.goals[j], self.altitude))
+            self.origin_pub[j].publish(outgoing.odom_origin_msg(self.ns[j], 0.0, self.origins[j] or (0, 0, 0)))
         self.publish_outcomes()
-        self.clock_pub.publish(conversions.clock_msg(0.0))
+        self.clock_pub.publish(outgoing.clock_msg(0.0))
         period = 1.0 / self.rate_hz if self.step_mode == "realtime" else min(self.resend_period, 0.05)
         self.timer = self.create_timer(period, self.on_timer, clock=wall)
         self.get_logger().info(
@@ -181,7 +181,7 @@ class SimWorldNode(Node):
         if self.finished or self.session.outcome(j) != Outcome.FLYING:
             return
         try:
-            stamp, velocity = conversions.command_to_world(msg, self.ns[j], self.session.heading(j))
+            stamp, velocity = incoming.command_to_world(msg, self.ns[j], self.session.heading(j))
         except BadMessage as exc:
             self.throttle.report(f"cmd{j}", f"{self.cmd_topics[j]}: ignored: {exc}")
             return
@@ -254,19 +254,19 @@ class SimWorldNode(Node):
         active = self.session.active()
         self.stepper.step_sent = time.monotonic()
         self.latency.sent(self.session.step_index, self.stepper.step_sent, active)
-        self.clock_pub.publish(conversions.clock_msg(self.now_s()))
+        self.clock_pub.publish(outgoing.clock_msg(self.now_s()))
         self.publish_odometry(active)
 
     def publish_odometry(self, uavs: list[int]) -> None:
         s, t = self.session, self.now_s()
         for j in uavs:
-            self.odom_pub[j].publish(conversions.odometry_bytes(  # serialized: no message objects
+            self.odom_pub[j].publish(outgoing.to_bytes(outgoing.odometry(  # serialized: no message objects
                 self.ns[j], t, s.position(j), self.altitude, s.heading(j), s.velocity(j),
-                float(s.yaw_rate[j]), self.origins[j], self.child_frames[j]))
+                float(s.yaw_rate[j]), self.origins[j], self.child_frames[j])))
         self.stepper.last_send = time.monotonic()
 
     def publish_outcomes(self) -> None:
-        self.outcome_pub.publish(conversions.outcomes_msg(self.now_s(), self.session.world.outcome_rows()))
+        self.outcome_pub.publish(outgoing.outcomes_msg(self.now_s(), self.session.world.outcome_rows()))
 
     def now_s(self) -> float:
         """The sim clock: the current case's time after the cases flown before it (loop mode)."""
@@ -281,7 +281,7 @@ class SimWorldNode(Node):
             self.next_case()
             return
         self.finished = True
-        self.clock_pub.publish(conversions.clock_msg(self.now_s()))
+        self.clock_pub.publish(outgoing.clock_msg(self.now_s()))
         self.write_record()
 
     def next_case(self) -> None:
@@ -297,7 +297,7 @@ class SimWorldNode(Node):
         self.latency.new_case()
         self.write_record()  # the finished cases, and the one now in flight
         for j in range(self.session.agents):
-            self.goal_pub[j].publish(conversions.goal_msg(self.now_s(), case.goals[j], self.altitude))
+            self.goal_pub[j].publish(outgoing.goal_msg(self.now_s(), case.goals[j], self.altitude))
         self.publish_outcomes()
         self.publish_step()
 

@@ -8,7 +8,7 @@ from enum import Enum
 from typing import NamedTuple, Protocol
 
 from uav_interfaces.msg import FleetOutcomes
-from uav_msgs_py import conversions, topics
+from uav_msgs_py import incoming, topics
 from uav_msgs_py.observation import Observation, split_rows
 from uav_msgs_py.validation import BadMessage, Throttle
 from uav_nav_policy.node.fleet_view import ViewSnapshot
@@ -33,13 +33,13 @@ class Ready(NamedTuple):
 def read_outcomes(msg: FleetOutcomes, throttle: Throttle) -> tuple[float, dict] | None:
     """The stamp and rows of a ``/world/outcomes`` table; None (reported) if it has none."""
     try:
-        rows = conversions.outcomes_from_msg(msg)
+        rows = incoming.outcomes_from_msg(msg)
         if not rows:
             raise BadMessage("outcomes: empty table")
     except BadMessage as exc:
         throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: {exc}")
         return None
-    return conversions.from_stamp(msg.header.stamp), rows
+    return incoming.from_stamp(msg.header.stamp), rows
 
 
 class Observer(Protocol):

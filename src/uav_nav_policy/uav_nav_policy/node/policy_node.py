@@ -35,7 +35,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from uav_interfaces.msg import FleetOutcomes, SinrMeasurement
-from uav_msgs_py import conversions, frames, qos, topics
+from uav_msgs_py import frames, incoming, outgoing, qos, topics
 from uav_msgs_py.node_main import clock_now_s, process_age_s, run_nodes, uav_odometry_topics
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.origins import OdomOrigins
@@ -159,16 +159,16 @@ class PolicyNode(Node):
         conversion to a message object is the largest cost of a message), or why (reported) it
         must be ignored."""
         try:
-            odom = conversions.odometry_to_state(msg, namespace, self.origins.table)
+            odom = incoming.odometry_to_state(msg, namespace, self.origins.table)
             check_stamp(odom.stamp_s, self.now_s(), self.max_future, self.max_age, what)
         except BadMessage as exc:
             self.throttle.report(what, f"{what}: ignored: {exc}")
-            return Refused.NO_ORIGIN if isinstance(exc, conversions.UnknownOrigin) else Refused.BAD
+            return Refused.NO_ORIGIN if isinstance(exc, incoming.UnknownOrigin) else Refused.BAD
         return odom
 
     def publish(self, stamp_s: float, velocity) -> bytes:
         """Send a command (serialized here: a third of the cost of building the message)."""
-        msg = conversions.command_bytes(stamp_s, velocity, frames.MAP_FRAME)
+        msg = outgoing.to_bytes(outgoing.command(stamp_s, velocity, frames.MAP_FRAME))
         self.cmd_pub.publish(msg)
         return msg
 
@@ -247,7 +247,7 @@ class PolicyNode(Node):
 
     def on_goal(self, msg: PoseStamped) -> None:
         try:
-            goal = conversions.goal_from_msg(msg)
+            goal = incoming.goal_from_msg(msg)
         except BadMessage as exc:
             self.throttle.report("goal", f"{self.ns}/goal: ignored: {exc}")
             return
@@ -261,7 +261,7 @@ class PolicyNode(Node):
 
     def on_sinr(self, msg: bytes) -> None:
         try:
-            reading = conversions.sinr_from_msg(msg)
+            reading = incoming.sinr_from_msg(msg)
             check_stamp(reading.stamp_s, self.now_s(), self.max_future, self.max_age, "sinr")
         except BadMessage as exc:
             self.throttle.report("sinr", f"{self.sinr_topic}: ignored: {exc}")
@@ -275,7 +275,7 @@ class PolicyNode(Node):
 
     def on_gbs(self, msg: PoseArray) -> None:
         try:
-            xy = conversions.gbs_from_msg(msg)
+            xy = incoming.gbs_from_msg(msg)
             if len(xy) < self.scenario.radio.observed_gbs:
                 raise BadMessage(f"{len(xy)} GBSs, the policy observes {self.scenario.radio.observed_gbs}")
         except BadMessage as exc:
@@ -430,8 +430,8 @@ class PolicyNode(Node):
     def publish_health(self) -> None:
         """This UAV's navigation status on /diagnostics (link, outcome, peers, decision latency)."""
         report = self.health.report(self.now_s(), self.own_outcome, self.decider.variant, self.sinr_fallback)
-        self.diagnostics_pub.publish(conversions.diagnostics_bytes(
-            self.now_s(), f"{self.ns}/navigation", self.ns, report.level, report.message, report.values))
+        self.diagnostics_pub.publish(outgoing.to_bytes(outgoing.diagnostics(
+            self.now_s(), f"{self.ns}/navigation", self.ns, report.level, report.message, report.values)))
 
     def restart(self) -> None:
         if self.batcher is not None:
