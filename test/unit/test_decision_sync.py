@@ -1,12 +1,13 @@
 """The policy node's pure cores (no ROS): the decision sync (when a pending decision is ready,
 what a new own stamp means, the deadline armed and disarmed, the answer re-sent for a repeated
-stamp), the odometry watchdog and the start-up log."""
+stamp), the odometry watchdog, the start-up log and the SINR fallback."""
 
 from __future__ import annotations
 
 import pytest
 
 from uav_nav_policy.node.decision_sync import DecisionSync, Next, OwnStamp
+from uav_nav_policy.node.sinr_fallback import SinrFallback
 from uav_nav_policy.node.start_up import StartUpLog
 from uav_nav_policy.node.watchdog import OdometryWatchdog
 
@@ -100,3 +101,17 @@ def test_the_start_up_log_keeps_each_inputs_first_arrival_until_the_first_comman
     assert line == "uav0: first decided command 1.40 s after the process started (first node built 0.80 s, goal 1.20 s)"
     log.note("clock", 2.0)
     assert log.first_command("uav0", 2.0) is None and "clock" not in log.first
+
+
+def test_the_sinr_fallback_is_said_once_per_outage_and_not_while_the_first_measurement_comes():
+    fallback = SinrFallback("/uav0/sinr", timeout_s=1.0)
+    assert fallback.decided(0.0, measured=False, ever_measured=False) is None      # starting up
+    assert fallback.decided(0.5, measured=False, ever_measured=False) is None
+    level, line = fallback.decided(1.5, measured=False, ever_measured=False)
+    assert level == "warning" and "for t = 1.50 s: falling back to the SINR prediction" in line
+    assert fallback.decided(2.0, measured=False, ever_measured=False) is None      # said once
+    assert fallback.decided(2.5, measured=True, ever_measured=True) == ("info", "SINR measurements on /uav0/sinr are back")
+    assert fallback.decided(3.0, measured=True, ever_measured=True) is None
+    assert fallback.decided(3.5, measured=False, ever_measured=True)[0] == "warning"  # a new outage
+    fallback.reset()
+    assert fallback.first_stamp is None and fallback.active

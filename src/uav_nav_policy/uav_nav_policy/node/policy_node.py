@@ -36,7 +36,7 @@ from rclpy.node import Node
 
 from uav_interfaces.msg import FleetOutcomes, SinrMeasurement
 from uav_msgs_py import frames, incoming, outgoing, qos, topics
-from uav_msgs_py.node_main import clock_now_s, process_age_s, run_nodes, uav_odometry_topics
+from uav_msgs_py.node_main import clock_now_s, process_age_s, run_nodes
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.outcomes import Outcome
@@ -49,6 +49,8 @@ from uav_nav_policy.node.decision_inputs import Ready, Refused, observe_rows, re
 from uav_nav_policy.node.fleet_view import FleetView, ViewSnapshot, made_up_snapshot, observe_together
 from uav_nav_policy.node.health import NavigationHealth
 from uav_nav_policy.node.policy_params import declare_policy_params
+from uav_nav_policy.node.peer_discovery import PeerDiscovery
+from uav_nav_policy.node.sinr_fallback import SinrFallback
 from uav_nav_policy.node.start_up import StartUpLog
 from uav_nav_policy.node.watchdog import OdometryWatchdog
 
@@ -89,11 +91,10 @@ class PolicyNode(Node):
         self.own_outcome = Outcome.FLYING
         self.watchdog = OdometryWatchdog(self.odom_timeout)
         self.outcomes_stamp = -math.inf        # stamp of the outcome table held
-        self.sinr_fallback = False
-        self.first_stamp: float | None = None  # the mission's first decided stamp
         self.learner = self._make_learner() if p.online_learning else None
 
         self.sinr_topic = topics.uav_topic(own, topics.SINR)
+        self.sinr_fallback = SinrFallback(self.sinr_topic, p.sinr_timeout)
         self.cmd_pub = self.create_publisher(TwistStamped, topics.uav_topic(own, topics.CMD_VEL),
                                              qos.COMMAND)
         self.create_subscription(PoseStamped, topics.uav_topic(own, topics.GOAL), self.on_goal,
@@ -103,7 +104,7 @@ class PolicyNode(Node):
         if input_hub is None:
             self.create_subscription(FleetOutcomes, topics.OUTCOMES, self.on_outcomes, qos.LATCHED)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.COMMAND)
-        self.peer_subs: dict[int, object] = {}
+        self.peers = PeerDiscovery(self, own, self.scans, self.on_peer_odom, self.found_peer)
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.deadline = self.create_timer(p.sync_timeout, self.on_deadline, clock=wall, autostart=False)
         self.sync = DecisionSync(self.view.waiting_for, self.arm_deadline, self.deadline.cancel)
@@ -178,21 +179,14 @@ class PolicyNode(Node):
 
     # --- discovery ---------------------------------------------------------------------------
     def discover(self) -> None:
-        """Subscribe to every UAV odometry topic in the graph when a scan is due (skipped when a
-        hub feeds us); whether the SINR has a publisher is checked on every tick."""
+        """Scan for peers' odometry when due (not when a hub feeds us); whether the SINR has a
+        publisher is checked on every tick."""
         self.refresh_sinr_source()
-        if not self.scans.due():
-            return
-        found = {j: topic for j, topic in uav_odometry_topics(self).items()
-                 if j != self.own_id and j not in self.peer_subs}
-        for j, topic in found.items():
-            ns = topics.uav_ns(j)
-            self.peer_subs[j] = self.create_subscription(
-                Odometry, topic, lambda msg, j=j, ns=ns: self.on_peer_odom(j, ns, msg), qos.SENSOR_SUB,
-                raw=True)
-            self.origins.watch(j)
-            self.view.add_known(j)
-        self.scans.scanned(len(found), len(self.peer_subs))
+        self.peers.scan()
+
+    def found_peer(self, j: int) -> None:
+        self.origins.watch(j)
+        self.view.add_known(j)
 
     def refresh_sinr_source(self) -> None:
         self.view.sinr_expected = self.wait_for_sinr and self.count_publishers(self.sinr_topic) > 0
@@ -375,19 +369,11 @@ class PolicyNode(Node):
         except Exception as exc:  # noqa: BLE001 - nothing the node was told may kill it
             self.cannot_observe(t, exc)
             return None
-        if self.first_stamp is None:
-            self.first_stamp = t
-        if math.isnan(snapshot.sinr_db):
-            # said once per outage; at start-up only if none came within sinr_timeout (the first
-            # measurement is on its way while the first decisions are made: no line per node)
-            starting = self.view.sinr is None and t - self.first_stamp <= self.view.sinr_timeout_s
-            if not self.sinr_fallback and not starting:
-                self.get_logger().warning(f"no SINR measurement on {self.sinr_topic} for t = {t:.2f} s: "
-                                          "falling back to the SINR prediction")
-                self.sinr_fallback = True
-        elif self.sinr_fallback:
-            self.get_logger().info(f"SINR measurements on {self.sinr_topic} are back")
-            self.sinr_fallback = False
+        said = self.sinr_fallback.decided(t, not math.isnan(snapshot.sinr_db), self.view.sinr is not None)
+        if said is not None and said[0] == "warning":  # one call site per severity (rclpy's rule)
+            self.get_logger().warning(said[1])
+        elif said is not None:
+            self.get_logger().info(said[1])
         return Ready(t, snapshot, since)
 
     def answer(self, ready: Ready, command: np.ndarray | Exception) -> None:
@@ -429,7 +415,7 @@ class PolicyNode(Node):
 
     def publish_health(self) -> None:
         """This UAV's navigation status on /diagnostics (link, outcome, peers, decision latency)."""
-        report = self.health.report(self.now_s(), self.own_outcome, self.decider.variant, self.sinr_fallback)
+        report = self.health.report(self.now_s(), self.own_outcome, self.decider.variant, self.sinr_fallback.active)
         self.diagnostics_pub.publish(outgoing.to_bytes(outgoing.diagnostics(
             self.now_s(), f"{self.ns}/navigation", self.ns, report.level, report.message, report.values)))
 
@@ -439,7 +425,7 @@ class PolicyNode(Node):
         self.view.reset()
         self.decider.reset()
         self.sync.reset()
-        self.first_stamp = None
+        self.sinr_fallback.reset()
 
     def _make_learner(self):
         from uav_nav_policy.node.online_sinr import OnlineSinrLearner
