@@ -27,7 +27,8 @@ from uav_harness import harness_policies  # noqa: F401  (oracle)
 from uav_harness.evaluate import run_policy
 
 DOC = Path(__file__).resolve().parents[1] / "docs/results.md"
-BEGIN, END = "<!-- dense-fleets:begin -->", "<!-- dense-fleets:end -->"  # kept by make_results.py
+BEGIN, END = "<!-- dense-fleets:begin -->", "<!-- dense-fleets:end -->"
+"""The markers of the block this script writes; make_results.py keeps the block between them."""
 POLICIES = ("rltcw-sp", "orca", "oracle")
 
 

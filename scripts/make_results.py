@@ -163,8 +163,9 @@ def training_section(log: Path, image: Path) -> list[str]:
     return lines
 
 
-DENSE_BEGIN, DENSE_END = "<!-- dense-fleets:begin -->", "<!-- dense-fleets:end -->"
-"""The block scripts/dense_fleets.py writes (its runs are not cells of reproduce_paper.sh): kept."""
+# The block scripts/dense_fleets.py writes (its runs are not cells of reproduce_paper.sh) is kept;
+# its markers are dense_fleets.py's own (this folder is on the import path of a script run here).
+from dense_fleets import BEGIN as DENSE_BEGIN, END as DENSE_END  # noqa: E402
 
 
 def dense_fleets_block(previous: Path) -> list[str]:
