@@ -34,7 +34,7 @@ ROS_ADAPTERS = {
                     "sourced_subscription"},
     "uav_cellular_model": {"cellular_node"},
     "uav_nav_policy": {"policy_node", "policy_container", "policy_params", "decision_inputs",
-                       "peer_discovery"},
+                       "peer_discovery", "health_reports"},
     "uav_sim_world": {"sim_world_node", "referee_node"},
     "uav_bringup": set(),
     "uav_flight_data": {"recorder_node"},

@@ -1,6 +1,6 @@
 """What a policy node decides from, shared with the container that batches its decisions:
-why an odometry was refused, a stamp ready to decide, the outcome table read, and observations
-built for several ready stamps in one call."""
+why an odometry was refused, a stamp ready to decide, the outcome table read, observations built
+for several ready stamps in one call, and the start-up warm-up decision."""
 
 from __future__ import annotations
 
@@ -11,6 +11,8 @@ from uav_interfaces.msg import FleetOutcomes
 from uav_msgs_py import incoming, topics
 from uav_msgs_py.observation import Observation, split_rows
 from uav_msgs_py.validation import BadMessage, Throttle
+from uav_nav_policy.node.batch_decider import decide_together
+from uav_nav_policy.node.decider import Decider
 from uav_nav_policy.node.fleet_view import ViewSnapshot
 
 
@@ -43,11 +45,17 @@ def read_outcomes(msg: FleetOutcomes, throttle: Throttle) -> tuple[float, dict] 
 
 
 class Observer(Protocol):
-    """What builds a node's observations (a PolicyNode)."""
+    """What builds a node's observations and decides them (a PolicyNode)."""
+
+    decider: Decider
 
     def observe(self, snapshots: list[ViewSnapshot]) -> Observation: ...
 
     def cannot_observe(self, stamp_s: float, exc: Exception) -> None: ...
+
+    def warm_up_snapshot(self) -> ViewSnapshot: ...
+
+    def get_logger(self): ...
 
 
 def observe_rows(entries: list[tuple[Observer, Ready]]) -> list[Observation | None]:
@@ -67,3 +75,18 @@ def observe_rows(entries: list[tuple[Observer, Ready]]) -> list[Observation | No
             node.cannot_observe(ready.stamp_s, exc)
             out.append(None)
     return out
+
+
+def warm_up(nodes: list[Observer]) -> None:
+    """One throw-away decision of these nodes together (one node alone, or a container's hosted
+    ones batched), then a reset: the first call into torch or RVO2, and the first batched call of
+    a container's size, are far slower than the others and would make the first command late."""
+    try:
+        observation = nodes[0].observe([node.warm_up_snapshot() for node in nodes])
+        for command in decide_together([node.decider for node in nodes], split_rows(observation)):
+            if isinstance(command, Exception):
+                raise command
+    except Exception as exc:  # noqa: BLE001 - only a slower first command is at stake
+        nodes[0].get_logger().warning(f"warm-up decision failed: {exc}")
+    for node in nodes:
+        node.decider.reset()

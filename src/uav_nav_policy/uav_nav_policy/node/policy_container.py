@@ -34,12 +34,12 @@ from rclpy.node import Node
 from uav_msgs_py import params, qos, topics
 from uav_msgs_py.node_main import (ScanBackoff, declare_executor, declare_scan_backoff, run_nodes,
                                    uav_odometry_topics)
-from uav_msgs_py.observation import Observation, split_rows
+from uav_msgs_py.observation import Observation
 from uav_msgs_py.origins import OdomOrigins
 from uav_msgs_py.validation import Throttle
 from uav_msgs_py.odometry import OdomState
 from uav_nav_policy.node.batch_decider import decide_together
-from uav_nav_policy.node.decision_inputs import Ready, observe_rows, read_outcomes
+from uav_nav_policy.node.decision_inputs import Ready, observe_rows, read_outcomes, warm_up
 from uav_nav_policy.node.policy_node import PolicyNode
 
 
@@ -152,18 +152,6 @@ class DecisionBatch:
             node.answer(ready, command)
 
 
-def warm_up_together(nodes: list[PolicyNode]) -> None:
-    """One throw-away batched decision of every hosted node, then a reset: the first batched
-    call of a container's size is slower than the others and would make step 0 late."""
-    try:
-        stacked = nodes[0].observe([node.warm_up_snapshot() for node in nodes])
-        decide_together([node.decider for node in nodes], split_rows(stacked))
-    except Exception as exc:  # noqa: BLE001 - only a slower first step is at stake
-        nodes[0].get_logger().warning(f"batched warm-up decision failed: {exc}")
-    for node in nodes:
-        node.decider.reset()
-
-
 def main(argv: list[str] | None = None) -> int:
     def build() -> list[Node]:
         host = Node("policy_container")
@@ -179,8 +167,8 @@ def main(argv: list[str] | None = None) -> int:
                                       for i in ids]
         for k, node in enumerate(nodes[1:]):
             batch.register(node)
-            node.start_health_reports(node.diagnostics_period * (k + 1) / len(ids))
-        warm_up_together(nodes[1:])
+            node.health_reports.start(node.health_reports.period_s * (k + 1) / len(ids))
+        warm_up(nodes[1:])
         hub.discover()
         host.get_logger().info(f"hosting {len(ids)} policy nodes: {', '.join(f'uav{i}' for i in ids)}")
         return nodes

@@ -28,7 +28,6 @@ import sys
 import time
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray, PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
@@ -45,9 +44,10 @@ from uav_msgs_py.odometry import OdomState
 from uav_nav_policy.node.batch_decider import decide_together
 from uav_nav_policy.node.decision_sync import STAMP_EPS, DecisionSync, Next, OwnStamp
 from uav_nav_policy.node.decider import Decider
-from uav_nav_policy.node.decision_inputs import Ready, Refused, observe_rows, read_outcomes
+from uav_nav_policy.node.decision_inputs import Ready, Refused, observe_rows, read_outcomes, warm_up
 from uav_nav_policy.node.fleet_view import FleetView, ViewSnapshot, made_up_snapshot, observe_together
 from uav_nav_policy.node.health import NavigationHealth
+from uav_nav_policy.node.health_reports import HealthReports
 from uav_nav_policy.node.policy_params import declare_policy_params
 from uav_nav_policy.node.peer_discovery import PeerDiscovery
 from uav_nav_policy.node.sinr_fallback import SinrFallback
@@ -74,7 +74,7 @@ class PolicyNode(Node):
         p = declare_policy_params(self)
         self.scenario, self.online_learning, self.wait_for_sinr = p.scenario, p.online_learning, p.wait_for_sinr
         self.max_future, self.max_age, self.scans = p.max_future, p.max_age, p.scans
-        self.diagnostics_period, self.odom_timeout = p.diagnostics_period, p.odom_timeout
+        self.odom_timeout = p.odom_timeout
         self.view = FleetView(own, p.scenario, p.sensing_range_m, p.neighbour_timeout, p.peer_timeout,
                               p.sinr_timeout)
         self.start_up = StartUpLog()
@@ -103,7 +103,8 @@ class PolicyNode(Node):
         self.create_subscription(PoseArray, topics.GBS, self.on_gbs, qos.LATCHED)
         if input_hub is None:
             self.create_subscription(FleetOutcomes, topics.OUTCOMES, self.on_outcomes, qos.LATCHED)
-        self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, qos.COMMAND)
+        self.health_reports = HealthReports(self, self.ns, self.health, p.diagnostics_period, lambda: (
+            self.now_s(), self.own_outcome, self.decider.variant, self.sinr_fallback.active))
         self.peers = PeerDiscovery(self, own, self.scans, self.on_peer_odom, self.found_peer)
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.deadline = self.create_timer(p.sync_timeout, self.on_deadline, clock=wall, autostart=False)
@@ -118,14 +119,14 @@ class PolicyNode(Node):
         else:
             input_hub.register(self)
         if input_hub is None:  # a container staggers its hosted nodes' reports instead
-            self.start_health_reports(0.0)
+            self.health_reports.start()
         self.create_timer(self.odom_timeout / 4, self.check_odometry, clock=wall)
         if self.learner is not None:
             self.create_timer(10.0, lambda: self.get_logger().info(self.learner.status()), clock=wall)
         # Last, once every subscription exists: DDS matches them and queues the latched goal,
         # the clock and the odometry while the warm-up runs (a restarted node's first route
         # imports scipy), so the first decision can follow as soon as the executor spins.
-        self.warm_up()
+        warm_up([self])
         self.first_input("node built")
         log.info(f"{self.ns}: variant {self.decider.variant}"
                  + (f" (requested {p.variant})" if self.decider.variant != p.variant else "")
@@ -134,17 +135,6 @@ class PolicyNode(Node):
                  + (", online SINR learning" if self.learner is not None else ""))
 
     # --- helpers -----------------------------------------------------------------------------
-    def warm_up(self) -> None:
-        """One throw-away decision at start-up, then a reset: the first call into torch (or RVO2)
-        is far slower than the others and would make the first real command late."""
-        try:
-            command = decide_together([self.decider], [self.observe([self.warm_up_snapshot()])])[0]
-        except Exception as exc:  # noqa: BLE001 - reported again, throttled, when it recurs
-            command = exc
-        if isinstance(command, Exception):
-            self.get_logger().warning(f"warm-up decision failed: {command}")
-        self.decider.reset()
-
     def warm_up_snapshot(self) -> ViewSnapshot:
         return made_up_snapshot(self.own_id, self.scenario, self.view.sensing_range_m)
 
@@ -397,27 +387,6 @@ class PolicyNode(Node):
             self.get_logger().error(f"no odometry on /{self.ns}/odom for {silent:.1f} s: the "
                                     "simulator or flight controller is gone; not commanding until "
                                     "it returns")
-
-    def start_health_reports(self, delay_s: float) -> None:
-        """Report on /diagnostics every ``diagnostics_period`` wall s, the first in ``delay_s``
-        (a container spreads its nodes' reports over the period instead of all at once)."""
-        wall = Clock(clock_type=ClockType.STEADY_TIME)
-        if delay_s <= 0.0:
-            self.create_timer(self.diagnostics_period, self.publish_health, clock=wall)
-            return
-
-        def begin() -> None:
-            self.destroy_timer(once)
-            self.publish_health()
-            self.create_timer(self.diagnostics_period, self.publish_health, clock=wall)
-
-        once = self.create_timer(delay_s, begin, clock=wall)
-
-    def publish_health(self) -> None:
-        """This UAV's navigation status on /diagnostics (link, outcome, peers, decision latency)."""
-        report = self.health.report(self.now_s(), self.own_outcome, self.decider.variant, self.sinr_fallback.active)
-        self.diagnostics_pub.publish(outgoing.to_bytes(outgoing.diagnostics(
-            self.now_s(), f"{self.ns}/navigation", self.ns, report.level, report.message, report.values)))
 
     def restart(self) -> None:
         if self.batcher is not None:
