@@ -19,6 +19,7 @@
 """
 
 import ast
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -64,6 +65,21 @@ def imports_of(path: Path) -> list[tuple[int, str]]:
     return found
 
 
+def loaded_after_importing(modules: list[str], roots: tuple[str, ...] = (), prefix: str = "") -> list[str]:
+    """The modules a fresh interpreter has loaded after importing ``modules``, of those whose top
+    package is in ``roots`` or whose name starts with ``prefix`` (a subprocess: nothing this test
+    process imported counts)."""
+    code = ("import importlib, sys\n"
+            f"for m in {modules!r}:\n"
+            "    importlib.import_module(m)\n"
+            f"print(','.join(sorted(m for m in sys.modules if m.split('.')[0] in {roots!r}"
+            f" or ({prefix!r} and (m == {prefix!r} or m.startswith({prefix!r} + '.'))))))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                         env={**os.environ, "MPLBACKEND": "Agg"})
+    assert out.returncode == 0, out.stderr
+    return [m for m in out.stdout.strip().split(",") if m]
+
+
 def test_scanner_catches_every_import_form(tmp_path):
     bad = tmp_path / "bad.py"
     bad.write_text("import os\nimport uav_sim_world.world\nfrom uav_sim_world import cases\n"
@@ -91,12 +107,9 @@ def test_simulator_package_imports_neither_the_navigator_nor_torch():
 
 def test_importing_the_world_and_the_sim_node_loads_neither_navigator_nor_torch():
     pytest.importorskip("rclpy")
-    code = ("import sys, uav_sim_world.world, uav_sim_world.sim_world_node\n"
-            "print(','.join(sorted(m for m in sys.modules if m.split('.')[0] in "
-            "('uav_nav_policy', 'torch', 'uav_harness'))))\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "", f"loaded: {out.stdout.strip()}"
+    loaded = loaded_after_importing(["uav_sim_world.world", "uav_sim_world.sim_world_node"],
+                                    roots=("uav_nav_policy", "torch", "uav_harness"))
+    assert loaded == [], f"loaded: {loaded}"
 
 
 def _modules(package: str) -> list[str]:
@@ -108,36 +121,22 @@ def _modules(package: str) -> list[str]:
 
 def test_importing_every_policy_module_loads_no_simulator_module():
     pytest.importorskip("rclpy")
-    code = ("import importlib, sys\n"
-            f"for m in {_modules('uav_nav_policy')!r}:\n"
-            "    importlib.import_module(m)\n"
-            "bad = sorted(m for m in sys.modules if m == 'uav_sim_world' or m.startswith('uav_sim_world.'))\n"
-            "print(','.join(bad))\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "", f"loaded: {out.stdout.strip()}"
+    loaded = loaded_after_importing(_modules("uav_nav_policy"), prefix="uav_sim_world")
+    assert loaded == [], f"loaded: {loaded}"
 
 
 def test_core_modules_do_not_import_rclpy():
     core = [m for pkg, adapters in ROS_ADAPTERS.items() for m in _modules(pkg)
             if m.split(".")[-1] not in adapters and not m.endswith("_cli")]
-    code = ("import importlib, sys\n"
-            f"for m in {core!r}:\n"
-            "    importlib.import_module(m)\n"
-            "print(','.join(sorted(m for m in sys.modules if m.split('.')[0] in ('rclpy', 'rcl_interfaces'))))\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
-                         env={**__import__("os").environ, "MPLBACKEND": "Agg"})
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "", f"core modules pulled in: {out.stdout.strip()}"
+    loaded = loaded_after_importing(core, roots=("rclpy", "rcl_interfaces"))
+    assert loaded == [], f"core modules pulled in: {loaded}"
 
 
 def test_policy_node_loads_no_training_module():
     pytest.importorskip("rclpy")
-    code = ("import sys, uav_nav_policy.node.policy_node, uav_nav_policy.node.policy_container\n"
-            "print(','.join(sorted(m for m in sys.modules if m.startswith('uav_nav_policy.training'))))\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "", f"the policy node loads training: {out.stdout.strip()}"
+    loaded = loaded_after_importing(["uav_nav_policy.node.policy_node", "uav_nav_policy.node.policy_container"],
+                                    prefix="uav_nav_policy.training")
+    assert loaded == [], f"the policy node loads training: {loaded}"
 
 
 FOLDER_RULES = {  # uav_nav_policy's folders: which of the others each may not import
@@ -162,12 +161,9 @@ def test_the_policy_packages_folders_import_only_downwards():
 
 
 def test_the_launch_plan_imports_no_node_and_no_heavy_layer():
-    code = ("import sys, uav_bringup.plan\n"
-            "print(','.join(sorted(m for m in sys.modules if m.split('.')[0] in "
-            "('rclpy', 'torch', 'uav_nav_policy', 'uav_sim_world', 'uav_cellular_model'))))\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.strip() == "", f"the plan loads: {out.stdout.strip()}"
+    loaded = loaded_after_importing(["uav_bringup.plan"], roots=(
+        "rclpy", "torch", "uav_nav_policy", "uav_sim_world", "uav_cellular_model"))
+    assert loaded == [], f"the plan loads: {loaded}"
 
 
 def test_bridge_package_imports_neither_the_simulator_nor_the_navigator():
