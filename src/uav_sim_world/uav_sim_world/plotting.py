@@ -16,14 +16,17 @@ COLOURS = ("tab:red", "tab:blue", "tab:green", "tab:purple", "tab:orange", "tab:
            "tab:pink", "tab:cyan", "tab:olive", "tab:gray")
 
 
+def flown_path(path: np.ndarray) -> np.ndarray:
+    """A UAV's recorded positions (T, 2) up to the step after its last move (a finished UAV stays put)."""
+    moved = np.flatnonzero(np.any(np.diff(path, axis=0) != 0, axis=1))
+    return path[:moved[-1] + 2] if moved.size else path[:1]
+
+
 def draw_trajectories(ax, case: Case, trajectory: np.ndarray, every: int = 2) -> None:
     """Dots along each UAV's path (every ``every`` steps), a ring at its start, a cross at its goal."""
-    moved = np.any(np.diff(trajectory, axis=0) != 0, axis=2)
     for j in range(case.agents):
         colour = COLOURS[j % len(COLOURS)]
-        steps = np.flatnonzero(moved[:, j])
-        last = steps[-1] + 2 if steps.size else 1
-        path = trajectory[:last:every, j]
+        path = flown_path(trajectory[:, j])[::every]
         ax.plot(path[:, 0], path[:, 1], ".", color=colour, markersize=3)
         ax.plot(*case.starts[j], "o", mfc="none", color=colour, markersize=7)
         ax.plot(*case.goals[j], "x", color=colour, markersize=9, mew=2)

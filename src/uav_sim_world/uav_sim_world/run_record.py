@@ -94,11 +94,12 @@ def save_record_png(record: dict, path: str | Path, title: str | None = None) ->
     bag's (``uav_cellular_model.plotting.trajectory_figure``)."""
     from uav_cellular_model.coverage import coverage_map
     from uav_cellular_model.plotting import CoverageGrid, FlownTrack, save_trajectory_figure
+    from uav_sim_world.plotting import flown_path
 
     scenario = load_scenario(record.get("scenario_source") or record["scenario"])
     positions = np.array(record["positions"], dtype=float)
     case, codes = record_case(record), _codes(record)
-    tracks = [FlownTrack(j, _flown(positions[:, j]), case.goals[j], Outcome(int(codes[j])))
+    tracks = [FlownTrack(j, flown_path(positions[:, j]), case.goals[j], Outcome(int(codes[j])))
               for j in range(case.agents)]
     if title is None:
         m = record_metrics(record)
@@ -108,9 +109,3 @@ def save_record_png(record: dict, path: str | Path, title: str | None = None) ->
     active = scenario.gbs_xy[scenario.gbs_active]
     return save_trajectory_figure(path, tracks, title, coverage=CoverageGrid.of_map(coverage_map(scenario)),
                                   gbs_xy=active)
-
-
-def _flown(path: np.ndarray) -> np.ndarray:
-    """A UAV's positions up to the step after its last move (a finished UAV stays put)."""
-    moved = np.flatnonzero(np.any(np.diff(path, axis=0) != 0, axis=1))
-    return path[:moved[-1] + 2] if moved.size else path[:1]
