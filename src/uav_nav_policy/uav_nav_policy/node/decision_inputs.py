@@ -83,10 +83,11 @@ def warm_up(nodes: list[Observer]) -> None:
     a container's size, are far slower than the others and would make the first command late."""
     try:
         observation = nodes[0].observe([node.warm_up_snapshot() for node in nodes])
-        for command in decide_together([node.decider for node in nodes], split_rows(observation)):
-            if isinstance(command, Exception):
-                raise command
+        commands = decide_together([node.decider for node in nodes], split_rows(observation))
     except Exception as exc:  # noqa: BLE001 - only a slower first command is at stake
-        nodes[0].get_logger().warning(f"warm-up decision failed: {exc}")
+        commands = [exc]
+    failed = next((c for c in commands if isinstance(c, Exception)), None)
+    if failed is not None:
+        nodes[0].get_logger().warning(f"warm-up decision failed: {failed}")
     for node in nodes:
         node.decider.reset()
