@@ -72,9 +72,7 @@ class PolicyNode(Node):
         log = self.get_logger()
         self.throttle = Throttle(log.warning)
         p = declare_policy_params(self)
-        self.scenario, self.online_learning, self.wait_for_sinr = p.scenario, p.online_learning, p.wait_for_sinr
-        self.max_future, self.max_age, self.scans = p.max_future, p.max_age, p.scans
-        self.odom_timeout = p.odom_timeout
+        self.params, self.scenario = p, p.scenario
         self.view = FleetView(own, p.scenario, p.sensing_range_m, p.neighbour_timeout, p.peer_timeout,
                               p.sinr_timeout)
         self.start_up = StartUpLog()
@@ -89,7 +87,7 @@ class PolicyNode(Node):
             sys.modules["torch"].set_num_threads(p.torch_threads)
         self.health = NavigationHealth(self.view)
         self.own_outcome = Outcome.FLYING
-        self.watchdog = OdometryWatchdog(self.odom_timeout)
+        self.watchdog = OdometryWatchdog(p.odom_timeout)
         self.outcomes_stamp = -math.inf        # stamp of the outcome table held
         self.learner = self._make_learner() if p.online_learning else None
 
@@ -105,7 +103,7 @@ class PolicyNode(Node):
             self.create_subscription(FleetOutcomes, topics.OUTCOMES, self.on_outcomes, qos.LATCHED)
         self.health_reports = HealthReports(self, self.ns, self.health, p.diagnostics_period, lambda: (
             self.now_s(), self.own_outcome, self.decider.variant, self.sinr_fallback.active))
-        self.peers = PeerDiscovery(self, own, self.scans, self.on_peer_odom, self.found_peer)
+        self.peers = PeerDiscovery(self, own, p.scans, self.on_peer_odom, self.found_peer)
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.deadline = self.create_timer(p.sync_timeout, self.on_deadline, clock=wall, autostart=False)
         self.sync = DecisionSync(self.view.waiting_for, self.arm_deadline, self.deadline.cancel)
@@ -114,13 +112,13 @@ class PolicyNode(Node):
             self.origins.watch(own)
             self.create_subscription(Odometry, topics.uav_topic(own, topics.ODOM), self.on_own_odom,
                                      qos.SENSOR_SUB, raw=True)
-            self.create_timer(self.scans.period_s, self.discover, clock=wall)
+            self.create_timer(p.scans.period_s, self.discover, clock=wall)
             self.discover()
         else:
             input_hub.register(self)
         if input_hub is None:  # a container staggers its hosted nodes' reports instead
             self.health_reports.start()
-        self.create_timer(self.odom_timeout / 4, self.check_odometry, clock=wall)
+        self.create_timer(p.odom_timeout / 4, self.check_odometry, clock=wall)
         if self.learner is not None:
             self.create_timer(10.0, lambda: self.get_logger().info(self.learner.status()), clock=wall)
         # Last, once every subscription exists: DDS matches them and queues the latched goal,
@@ -151,7 +149,7 @@ class PolicyNode(Node):
         must be ignored."""
         try:
             odom = incoming.odometry_to_state(msg, namespace, self.origins.table)
-            check_stamp(odom.stamp_s, self.now_s(), self.max_future, self.max_age, what)
+            check_stamp(odom.stamp_s, self.now_s(), self.params.max_future, self.params.max_age, what)
         except BadMessage as exc:
             self.throttle.report(what, f"{what}: ignored: {exc}")
             return Refused.NO_ORIGIN if isinstance(exc, incoming.UnknownOrigin) else Refused.BAD
@@ -179,7 +177,7 @@ class PolicyNode(Node):
         self.view.add_known(j)
 
     def refresh_sinr_source(self) -> None:
-        self.view.sinr_expected = self.wait_for_sinr and self.count_publishers(self.sinr_topic) > 0
+        self.view.sinr_expected = self.params.wait_for_sinr and self.count_publishers(self.sinr_topic) > 0
 
     # --- callbacks ---------------------------------------------------------------------------
     def on_own_odom(self, msg: bytes) -> None:
@@ -208,7 +206,7 @@ class PolicyNode(Node):
                                       "commanding again")
         self.first_input("own odometry")
         t = state.stamp_s
-        verdict = self.sync.classify(t, self.now_s(), self.max_age)
+        verdict = self.sync.classify(t, self.now_s(), self.params.max_age)
         if verdict is OwnStamp.REPEAT:
             self.cmd_pub.publish(self.sync.last[1])  # the simulator re-sent this step
             return
@@ -246,7 +244,7 @@ class PolicyNode(Node):
     def on_sinr(self, msg: bytes) -> None:
         try:
             reading = incoming.sinr_from_msg(msg)
-            check_stamp(reading.stamp_s, self.now_s(), self.max_future, self.max_age, "sinr")
+            check_stamp(reading.stamp_s, self.now_s(), self.params.max_future, self.params.max_age, "sinr")
         except BadMessage as exc:
             self.throttle.report("sinr", f"{self.sinr_topic}: ignored: {exc}")
             return
