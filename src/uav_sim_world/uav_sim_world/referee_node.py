@@ -152,7 +152,7 @@ class RefereeNode(Node):
             ended = np.flatnonzero(report.events[0] != Outcome.FLYING)
             for j in ended:
                 w = self.referee.world
-                self.get_logger().info(f"{self.ns[j]}: {Outcome(int(report.events[0, j])).name.lower()} "
+                self.get_logger().info(f"{self.ns[j]}: {Outcome(int(report.events[0, j])).label} "
                                        f"at t = {w.end_time[0, j]:.2f} s of the flight")
             if ended.size:
                 self.publish_outcomes()
@@ -173,7 +173,7 @@ class RefereeNode(Node):
 
     def finish(self) -> None:
         self.finished = True
-        summary = ", ".join(f"{ns} {Outcome(int(o)).name.lower()}"
+        summary = ", ".join(f"{ns} {Outcome(int(o)).label}"
                             for ns, o in zip(self.ns, self.referee.world.outcome[0]))
         self.get_logger().info(f"all UAVs finished: {summary}")
         if self.record_path:

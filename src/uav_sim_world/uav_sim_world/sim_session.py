@@ -123,7 +123,7 @@ def flight_record(scenario: Scenario, case: Case, world: BatchedWorld, held: np.
         "starts": case.starts.tolist(),
         "goals": case.goals.tolist(),
         "positions": np.stack(w.trajectory)[:, 0].tolist(),
-        "outcomes": [Outcome(int(o)).name.lower() for o in w.outcome[0]],
+        "outcomes": [Outcome(int(o)).label for o in w.outcome[0]],
         "end_time_s": w.end_time[0].tolist(),
         "straight_time_s": w.straight_time[0].tolist(),
         "min_separation_m": w.min_separation[0].tolist(),

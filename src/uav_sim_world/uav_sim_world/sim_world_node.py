@@ -236,7 +236,7 @@ class SimWorldNode(Node):
         report = self.session.step()
         if np.any(report.events[0] != Outcome.FLYING):
             for j in np.flatnonzero(report.events[0] != Outcome.FLYING):
-                self.get_logger().info(f"{self.ns[j]}: {Outcome(int(report.events[0, j])).name.lower()} "
+                self.get_logger().info(f"{self.ns[j]}: {Outcome(int(report.events[0, j])).label} "
                                        f"at t = {self.session.world.end_time[0, j]:.2f} s")
             self.publish_outcomes()
         if self.session.done:
@@ -273,7 +273,7 @@ class SimWorldNode(Node):
         return self.t0 + self.session.time_s
 
     def finish(self) -> None:
-        summary = ", ".join(f"{self.ns[j]} {self.session.outcome(j).name.lower()}"
+        summary = ", ".join(f"{self.ns[j]} {self.session.outcome(j).label}"
                             for j in range(self.session.agents))
         self.get_logger().info(f"case seed {self.seed}: all UAVs finished after "
                                f"{self.session.step_index} steps: {summary}")
