@@ -30,19 +30,22 @@ from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 
 from uav_msgs_py import outgoing  # noqa: E402
+from uav_msgs_py.node_main import ScanBackoff  # noqa: E402
 from uav_msgs_py.scenario import load_scenario  # noqa: E402
 from uav_nav_policy.node import fleet_view  # noqa: E402
 from uav_nav_policy.node import policy_container  # noqa: E402
+from uav_nav_policy.node import policy_core  # noqa: E402
 from uav_nav_policy.node import policy_node  # noqa: E402
+from uav_nav_policy.node.decision_inputs import warm_up  # noqa: E402
 from uav_sim_world.cases import SPLITS, CaseGenerator  # noqa: E402
 
 PARTS = {  # label: (object, attribute) timed per step
     "read odometry (state_of)": (policy_node.PolicyNode, "state_of"),
     "what to wait for (waiting_for)": (fleet_view.FleetView, "waiting_for"),
     "observation snapshots": (fleet_view.FleetView, "snapshot"),
-    "one observation build": (policy_node.PolicyNode, "observe"),
+    "one observation build": (policy_core.PolicyCore, "observe"),
     "batched decisions": (policy_container, "decide_together"),
-    "publish commands": (policy_node.PolicyNode, "publish"),
+    "publish commands": (policy_node.PolicyNode, "send"),
 }
 
 
@@ -72,17 +75,18 @@ def main() -> None:
     scenario = load_scenario("paper")
     case = CaseGenerator(scenario).make("random", args.uavs, SPLITS["test"][0])
     host = Node("policy_container")
-    hub = policy_container.InputHub(host, 0.5)
+    hub = policy_container.InputHub(host, ScanBackoff(0.5, 0.5))
     batch = policy_container.DecisionBatch(host, 0.01)
     overrides = [Parameter("variant", value=args.policy), Parameter("fleet_size", value=args.uavs)]
     nodes = [policy_node.PolicyNode(namespace=f"/uav{i}", input_hub=hub, batcher=batch,
                                     parameter_overrides=overrides) for i in range(args.hosted)]
-    for node in nodes:
-        batch.register(node)
-        node.view.goal = case.goals[node.own_id].copy()
+    cores = [node.core for node in nodes]
+    for core in cores:
+        batch.register(core)
+        core.view.goal = case.goals[core.own_id].copy()
         for j in range(args.uavs):
-            node.view.add_known(j)
-    policy_container.warm_up_together(nodes)
+            core.view.add_known(j)
+    warm_up(cores, host.get_logger().warning)
 
     def step() -> float:
         stamp = round(time.time(), 1)

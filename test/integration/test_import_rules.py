@@ -34,7 +34,7 @@ ROS_ADAPTERS = {
     "uav_msgs_py": {"qos", "incoming", "outgoing", "params", "node_main", "origins", "command_inputs",
                     "sourced_subscription"},
     "uav_cellular_model": {"cellular_node"},
-    "uav_nav_policy": {"policy_node", "policy_container", "policy_params", "decision_inputs",
+    "uav_nav_policy": {"policy_node", "policy_container", "policy_params",
                        "peer_discovery", "health_reports"},
     "uav_sim_world": {"sim_world_node", "referee_node"},
     "uav_bringup": set(),

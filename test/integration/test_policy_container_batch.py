@@ -2,8 +2,13 @@
 
 Two fleets of per-UAV ``Decider``s fly the same world (no ROS): one decides every UAV alone, the
 other decides all flying UAVs of a step in one ``decide_together`` call; every command must agree.
-The container's flush rule is checked in-process (rclpy nodes, no spin, commands captured).
+The container's flush rule is checked in-process (rclpy nodes, no spin, commands captured), and
+``scripts/bench_container.py``, which builds a container the same way, still runs.
 """
+
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -24,6 +29,7 @@ from uav_nav_policy.node.policy_node import PolicyNode
 from uav_sim_world.cases import CaseGenerator
 from uav_sim_world.world import BatchedWorld
 
+ROOT = Path(__file__).resolve().parents[2]
 AGENTS = 6
 STEPS = 60
 
@@ -99,16 +105,16 @@ def test_container_runs_one_batch_once_no_hosted_node_owes_the_stamp():
         sent: dict[int, list] = {}
         alone = [Decider("rltcw-sp", None, sc, fallback="", fleet_size=agents) for _ in range(hosted)]
         for node in nodes:
-            batch.register(node)
-            node.view.goal = world.goal[0, node.own_id].copy()
+            batch.register(node.core)
+            node.core.view.goal = world.goal[0, node.core.own_id].copy()
             node.now_s = lambda: world.time_s
-            node.cmd_pub.publish = sent.setdefault(node.own_id, []).append
+            node.cmd_pub.publish = sent.setdefault(node.core.own_id, []).append
             for k in range(agents):
-                node.view.add_known(k)
+                node.core.view.add_known(k)
         calls = []
         for node in nodes:
-            act = node.decider.act
-            node.decider.act = lambda obs, act=act: calls.append("alone") or act(obs)
+            act = node.core.decider.act
+            node.core.decider.act = lambda obs, act=act: calls.append("alone") or act(obs)
 
         def odometry(j: int):
             return outgoing.to_msg(outgoing.odometry(topics.uav_ns(j), world.time_s, world.position[0, j],
@@ -156,7 +162,7 @@ def test_container_parses_the_outcomes_table_once_for_every_hosted_node(monkeypa
         for node in nodes:
             node.now_s = lambda: 5.0
             for k in range(4):
-                node.view.add_known(k)
+                node.core.view.add_known(k)
         subscribed = [sub.topic_name for node in nodes for sub in node.subscriptions]
         assert topics.OUTCOMES not in subscribed
         rows = [OutcomeRow(j, outcome, 4.0 if outcome is not Outcome.FLYING else float("nan"), 20.0)
@@ -166,9 +172,23 @@ def test_container_parses_the_outcomes_table_once_for_every_hosted_node(monkeypa
         monkeypatch.setattr(incoming, "outcomes_from_msg", lambda msg: parsed.append(1) or real(msg))
         hub.on_outcomes(outgoing.outcomes_msg(5.0, rows))
         assert len(parsed) == 1
-        assert [node.own_outcome for node in nodes] == [Outcome.FLYING, Outcome.SUCCESS, Outcome.FLYING]
+        assert [node.core.own_outcome for node in nodes] == [Outcome.FLYING, Outcome.SUCCESS, Outcome.FLYING]
         for node in nodes:
-            assert node.view.departed >= {1, 3} - {node.own_id}
+            assert node.core.view.departed >= {1, 3} - {node.core.own_id}
     finally:
         rclpy.try_shutdown(context=context)
         domain.close()
+
+
+def test_bench_container_times_every_part_of_a_control_step():
+    domain = Domain()
+    try:
+        out = subprocess.run([sys.executable, str(ROOT / "scripts" / "bench_container.py"), "--uavs", "4",
+                              "--hosted", "2", "--steps", "2"], capture_output=True, text=True,
+                             timeout=120, env=domain.env)
+    finally:
+        domain.close()
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "rltcw-sp, 2 hosted of 4 UAVs: step" in out.stdout
+    for part in ("read odometry", "one observation build", "batched decisions", "publish commands"):
+        assert part in out.stdout

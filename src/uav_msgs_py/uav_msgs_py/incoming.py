@@ -224,3 +224,11 @@ def outcomes_from_msg(msg: FleetOutcomes) -> dict[int, OutcomeRow]:
             raise BadMessage(f"outcomes: {entry.ns}: malformed time (end {end}, straight {straight})")
         rows[index] = OutcomeRow(index, Outcome(entry.outcome), end, straight)
     return rows
+
+
+def outcome_table(msg: FleetOutcomes) -> tuple[float, dict[int, OutcomeRow]]:
+    """The stamp and rows of a table a policy acts on; an empty one is a ``BadMessage`` too."""
+    rows = outcomes_from_msg(msg)
+    if not rows:
+        raise BadMessage("outcomes: empty table")
+    return from_stamp(msg.header.stamp), rows

@@ -1,16 +1,13 @@
-"""What a policy node decides from, shared with the container that batches its decisions:
-why an odometry was refused, a stamp ready to decide, the outcome table read, observations built
-for several ready stamps in one call, and the start-up warm-up decision."""
+"""What a policy core decides from, shared with the container that batches its decisions (pure):
+why an odometry was refused, a stamp ready to decide, observations built for several ready
+stamps in one call, and the start-up warm-up decision."""
 
 from __future__ import annotations
 
 from enum import Enum
-from typing import NamedTuple, Protocol
+from typing import Callable, NamedTuple, Protocol
 
-from uav_interfaces.msg import FleetOutcomes
-from uav_msgs_py import incoming, topics
 from uav_msgs_py.observation import Observation, split_rows
-from uav_msgs_py.validation import BadMessage, Throttle
 from uav_nav_policy.node.batch_decider import decide_together
 from uav_nav_policy.node.decider import Decider
 from uav_nav_policy.node.fleet_view import ViewSnapshot
@@ -32,20 +29,8 @@ class Ready(NamedTuple):
     since: float
 
 
-def read_outcomes(msg: FleetOutcomes, throttle: Throttle) -> tuple[float, dict] | None:
-    """The stamp and rows of a ``/world/outcomes`` table; None (reported) if it has none."""
-    try:
-        rows = incoming.outcomes_from_msg(msg)
-        if not rows:
-            raise BadMessage("outcomes: empty table")
-    except BadMessage as exc:
-        throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: {exc}")
-        return None
-    return incoming.from_stamp(msg.header.stamp), rows
-
-
 class Observer(Protocol):
-    """What builds a node's observations and decides them (a PolicyNode)."""
+    """What builds a UAV's observations and decides them (a PolicyCore)."""
 
     decider: Decider
 
@@ -54,8 +39,6 @@ class Observer(Protocol):
     def cannot_observe(self, stamp_s: float, exc: Exception) -> None: ...
 
     def warm_up_snapshot(self) -> ViewSnapshot: ...
-
-    def get_logger(self): ...
 
 
 def observe_rows(entries: list[tuple[Observer, Ready]]) -> list[Observation | None]:
@@ -77,9 +60,9 @@ def observe_rows(entries: list[tuple[Observer, Ready]]) -> list[Observation | No
     return out
 
 
-def warm_up(nodes: list[Observer]) -> None:
-    """One throw-away decision of these nodes together (one node alone, or a container's hosted
-    ones batched), then a reset: the first call into torch or RVO2, and the first batched call of
+def warm_up(nodes: list[Observer], report: Callable[[str], None]) -> None:
+    """One throw-away decision of these UAVs together (one node's alone, or a container's hosted
+    ones batched), then a reset (a failure is only ``report``-ed): the first call into torch or RVO2, and the first batched call of
     a container's size, are far slower than the others and would make the first command late."""
     try:
         observation = nodes[0].observe([node.warm_up_snapshot() for node in nodes])
@@ -88,6 +71,6 @@ def warm_up(nodes: list[Observer]) -> None:
         commands = [exc]
     failed = next((c for c in commands if isinstance(c, Exception)), None)
     if failed is not None:
-        nodes[0].get_logger().warning(f"warm-up decision failed: {failed}")
+        report(f"warm-up decision failed: {failed}")
     for node in nodes:
         node.decider.reset()

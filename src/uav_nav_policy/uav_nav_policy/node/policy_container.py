@@ -31,15 +31,16 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from uav_msgs_py import params, qos, topics
+from uav_msgs_py import incoming, params, qos, topics
 from uav_msgs_py.node_main import (ScanBackoff, declare_executor, declare_scan_backoff, run_nodes,
                                    uav_odometry_topics)
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.origins import OdomOrigins
-from uav_msgs_py.validation import Throttle
+from uav_msgs_py.validation import BadMessage, Throttle
 from uav_msgs_py.odometry import OdomState
 from uav_nav_policy.node.batch_decider import decide_together
-from uav_nav_policy.node.decision_inputs import Ready, observe_rows, read_outcomes, warm_up
+from uav_nav_policy.node.decision_inputs import Ready, observe_rows, warm_up
+from uav_nav_policy.node.policy_core import PolicyCore
 from uav_nav_policy.node.policy_node import PolicyNode
 
 
@@ -66,7 +67,7 @@ class InputHub:
         host.create_subscription(FleetOutcomes, topics.OUTCOMES, self.on_outcomes, qos.LATCHED)
 
     def register(self, node: PolicyNode) -> None:
-        self.nodes[node.own_id] = node
+        self.nodes[node.core.own_id] = node
 
     def discover(self) -> None:
         """Subscribe to every UAV odometry topic in the graph when a scan is due, and to every
@@ -84,16 +85,18 @@ class InputHub:
                 Odometry, topic, lambda msg, j=j: self.on_odom(j, msg), qos.SENSOR_SUB, raw=True)
             self.origins.watch(j)
             for node in self.nodes.values():
-                node.view.add_known(j)
+                node.core.view.add_known(j)
         self.scans.scanned(len(found), len(self.subs) - len(self.nodes))  # peers: not the hosted
 
     def on_outcomes(self, msg: FleetOutcomes) -> None:
         """Parse the table once; every hosted node applies it (each keeps its own newest stamp)."""
-        table = read_outcomes(msg, self.throttle)
-        if table is None:
+        try:
+            table = incoming.outcome_table(msg)
+        except BadMessage as exc:
+            self.throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: {exc}")
             return
         for node in self.nodes.values():
-            node.on_outcome_table(*table)
+            node.core.on_outcome_table(*table)
 
     def on_odom(self, j: int, msg: bytes) -> None:
         """Validate once (with UAV j's node if hosted here, else any), hand to every node."""
@@ -102,34 +105,35 @@ class InputHub:
         state = checker.state_of(msg, ns, f"{ns}/odom")
         for i, node in self.nodes.items():
             if i == j:
-                node.on_own_state(state)
+                node.core.on_own_state(state)
             elif isinstance(state, OdomState):
-                node.on_peer_state(j, state)
+                node.core.on_peer_state(j, state)
 
 
 class DecisionBatch:
-    """The hosted nodes' ready decisions, run together once nobody else hosted owes the stamp."""
+    """The hosted nodes' ready decisions (their cores'), run together once nobody else hosted owes
+    the stamp."""
 
     def __init__(self, host: Node, window: float):
-        self.nodes: list[PolicyNode] = []
-        self.entries: dict[int, tuple[PolicyNode, Ready]] = {}
+        self.cores: list[PolicyCore] = []
+        self.entries: dict[int, tuple[PolicyCore, Ready]] = {}
         self.timer = host.create_timer(window, self.flush, clock=Clock(clock_type=ClockType.STEADY_TIME),
                                        autostart=False)
 
-    def register(self, node: PolicyNode) -> None:
-        self.nodes.append(node)
+    def register(self, core: PolicyCore) -> None:
+        self.cores.append(core)
 
-    def add(self, node: PolicyNode, ready: Ready) -> None:
-        """Hold a node's ready decision; run the batch if no other hosted node owes its stamp."""
-        self.entries[node.own_id] = (node, ready)
+    def add(self, core: PolicyCore, ready: Ready) -> None:
+        """Hold a core's ready decision; run the batch if no other hosted core owes its stamp."""
+        self.entries[core.own_id] = (core, ready)
         if self.timer.is_canceled():
             self.timer.reset()
-        if not any(n.owes(ready.stamp_s) for n in self.nodes if n.own_id not in self.entries):
+        if not any(c.owes(ready.stamp_s) for c in self.cores if c.own_id not in self.entries):
             self.flush()
 
-    def release(self, node: PolicyNode) -> None:
-        """Run the batch now if it holds this node's decision."""
-        if node.own_id in self.entries:
+    def release(self, core: PolicyCore) -> None:
+        """Run the batch now if it holds this core's decision."""
+        if core.own_id in self.entries:
             self.flush()
 
     def flush(self) -> None:
@@ -140,16 +144,16 @@ class DecisionBatch:
         if not entries:
             return
         groups: dict[tuple, list[int]] = {}
-        for i, (node, _) in enumerate(entries):
-            groups.setdefault(node.observation_key(), []).append(i)
+        for i, (core, _) in enumerate(entries):
+            groups.setdefault(core.observation_key(), []).append(i)
         observations: list[Observation | None] = [None] * len(entries)
         for members in groups.values():
             for i, obs in zip(members, observe_rows([entries[i] for i in members])):
                 observations[i] = obs
         kept = [(entry, obs) for entry, obs in zip(entries, observations) if obs is not None]
-        commands = decide_together([node.decider for (node, _), _ in kept], [obs for _, obs in kept])
-        for ((node, ready), _), command in zip(kept, commands):
-            node.answer(ready, command)
+        commands = decide_together([core.decider for (core, _), _ in kept], [obs for _, obs in kept])
+        for ((core, ready), _), command in zip(kept, commands):
+            core.answer(ready, command)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -165,10 +169,11 @@ def main(argv: list[str] | None = None) -> int:
         batch = DecisionBatch(host, window)
         nodes: list[Node] = [host] + [PolicyNode(namespace=f"/uav{i}", input_hub=hub, batcher=batch)
                                       for i in ids]
-        for k, node in enumerate(nodes[1:]):
-            batch.register(node)
+        hosted = nodes[1:]
+        for k, node in enumerate(hosted):
+            batch.register(node.core)
             node.health_reports.start(node.health_reports.period_s * (k + 1) / len(ids))
-        warm_up(nodes[1:])
+        warm_up([node.core for node in hosted], host.get_logger().warning)
         hub.discover()
         host.get_logger().info(f"hosting {len(ids)} policy nodes: {', '.join(f'uav{i}' for i in ids)}")
         return nodes
