@@ -48,8 +48,10 @@ class BridgeConfig:
 
 
 @dataclass(frozen=True)
-class OdomSample:
-    """One odometry state in ROS frames: pose in ``map``, twist in the body (FLU)."""
+class VehiclePose:
+    """The vehicle's full 3-D state in ROS frames (pose in ``map``, twist in the body, FLU), as
+    its Odometry message carries it; ``uav_msgs_py.odometry.OdomState`` is the planar state every
+    navigator core reads back from that message."""
 
     position: tuple[float, float, float]      # map ENU, m
     orientation: tuple[float, float, float, float]  # ENU/FLU quaternion (x, y, z, w)
@@ -166,7 +168,7 @@ class BridgeCore:
         climb = max(-self.config.climb_rate, min(self.config.climb_rate, ALTITUDE_GAIN * error))
         return setpoints.velocity_setpoint((vx, vy, climb), self.config.yaw_follows_velocity), reasons
 
-    def odometry(self, now: float, at: float | None = None) -> OdomSample | None:
+    def odometry(self, now: float, at: float | None = None) -> VehiclePose | None:
         """The vehicle's state in ROS frames, or None while the link is lost. ``at`` (steady s, within
         ``MAX_EXTRAPOLATION_S`` of the last LOCAL_POSITION_NED) moves the position there at the
         measured velocity, so bridges can publish on a common time grid."""
@@ -177,5 +179,5 @@ class BridgeCore:
         velocity = ned.ned_to_enu(*self.local_velocity)
         lead = 0.0 if at is None else max(-MAX_EXTRAPOLATION_S, min(MAX_EXTRAPOLATION_S, at - self.position_s))
         position = tuple(x + v * lead for x, v in zip(self.map_position(), velocity))
-        return OdomSample(position, orientation, ned.yaw_ned_to_enu(yaw), velocity,
+        return VehiclePose(position, orientation, ned.yaw_ned_to_enu(yaw), velocity,
                           ned.rotate_world_to_body(orientation, velocity), ned.frd_to_flu(p, q, r))

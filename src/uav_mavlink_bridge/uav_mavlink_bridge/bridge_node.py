@@ -26,7 +26,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from uav_mavlink_bridge import link, modes, safety, sequence, setpoints
-from uav_mavlink_bridge.bridge_core import MIN_TAKEOFF_HEIGHT_M, BridgeConfig, BridgeCore, OdomSample
+from uav_mavlink_bridge.bridge_core import MIN_TAKEOFF_HEIGHT_M, BridgeConfig, BridgeCore, VehiclePose
 from uav_msgs_py import frames, incoming, outgoing, params, qos, topics
 from uav_msgs_py.command_inputs import CommandInput, declare_commander
 from uav_msgs_py.node_main import declare_executor, declare_stamp_window, run_nodes
@@ -318,7 +318,7 @@ class MavlinkBridgeNode(Node):
                                "the autopilot's set-point-loss failsafe")
 
 
-def odometry_msg(ns: str, t_s: float, s: OdomSample, origin, child_frame: str) -> Odometry:
+def odometry_msg(ns: str, t_s: float, s: VehiclePose, origin, child_frame: str) -> Odometry:
     """The Odometry of a sample: the contract's message, with the full attitude and 3-D twist."""
     msg = outgoing.to_msg(outgoing.odometry(ns, t_s, s.position[:2], s.position[2], s.yaw, s.velocity[:2],
                                    s.body_rates[2], origin, child_frame))
