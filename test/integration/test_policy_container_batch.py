@@ -17,6 +17,7 @@ from rclpy.node import Node
 
 from ros_support import Domain
 from uav_msgs_py import cdr, incoming, outgoing, topics
+from uav_msgs_py.fleets import for_fleet
 from uav_msgs_py.node_main import ScanBackoff
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.outcomes import Outcome, OutcomeRow
@@ -31,6 +32,7 @@ from uav_sim_world.world import BatchedWorld
 
 ROOT = Path(__file__).resolve().parents[2]
 AGENTS = 6
+DENSE = 12
 STEPS = 60
 
 
@@ -40,14 +42,16 @@ def own_row(obs: Observation, j: int) -> Observation:
                           for name, value in vars(obs).items()})
 
 
-@pytest.mark.parametrize("variant,scenario_name", [("rltcw-sp", "paper"), ("rltcw-sp", "obstacles"),
-                                                   ("orca", "paper")])
-def test_batched_decisions_equal_separate_ones(variant, scenario_name, monkeypatch):
-    sc = load_scenario(scenario_name)
-    case = CaseGenerator(sc).make("circle", AGENTS, 2_000_000)
-    alone = [Decider(variant, None, sc, fallback="", fleet_size=AGENTS) for _ in range(AGENTS)]
-    batched = [Decider(variant, None, sc, fallback="", fleet_size=AGENTS) for _ in range(AGENTS)]
+@pytest.mark.parametrize("variant,scenario_name,agents", [
+    ("rltcw-sp", "paper", AGENTS), ("rltcw-sp", "obstacles", AGENTS), ("orca", "paper", AGENTS),
+    ("rltcw-sp", "paper", DENSE)])  # a dense fleet: J_n 10 and the ORCA shield
+def test_batched_decisions_equal_separate_ones(variant, scenario_name, agents, monkeypatch):
+    sc = for_fleet(load_scenario(scenario_name), agents)
+    case = CaseGenerator(sc).make("circle", agents, 2_000_000)
+    alone = [Decider(variant, None, sc, fallback="", fleet_size=agents) for _ in range(agents)]
+    batched = [Decider(variant, None, sc, fallback="", fleet_size=agents) for _ in range(agents)]
     assert all(d.variant == variant for d in alone + batched)
+    assert all((d.policy.shield is not None) == (agents == DENSE) for d in batched if variant != "orca")
     assert all((filter_row(d) is not None) == variant.startswith("rltcw") for d in batched)
     calls = []
     real_act = rltcw.RltcwPolicy.act
@@ -63,14 +67,14 @@ def test_batched_decisions_equal_separate_ones(variant, scenario_name, monkeypat
         together = decide_together([batched[j] for j in flying], rows)
         if variant.startswith("rltcw") and len(flying) > 1:
             assert calls == [(len(flying), 1)]  # one call for every flying UAV
-        command = np.zeros((1, AGENTS, 2))
+        command = np.zeros((1, agents, 2))
         for j, row, mine in zip(flying, rows, together):
             command[0, j] = alone[j].act(row)
             np.testing.assert_allclose(mine, command[0, j], rtol=0, atol=1e-9,
                                        err_msg=f"UAV {j} at step {world.step_index}")
             decided += 1
         world.step(command)
-    assert decided > AGENTS * 30
+    assert decided > agents * 30
 
 
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the bad row's NaNs

@@ -1,4 +1,7 @@
-"""``uav-eval``: fly a policy on seeded cases with the batched world and print Section VI metrics."""
+"""``uav-eval``: fly a policy on seeded cases with the batched world and print Section VI metrics.
+
+Beyond 8 UAVs a fleet flies its dense-fleet setting (``uav_msgs_py.fleets``): J_n = 10 observed
+neighbours, and the learned variants with their ORCA shield."""
 
 from __future__ import annotations
 
@@ -8,6 +11,7 @@ import sys
 import time
 from pathlib import Path
 
+from uav_msgs_py.fleets import for_fleet
 from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_nav_policy.networks.nets import ModelFileError
 from uav_nav_policy.policies.registry import make_policy, policy_names
@@ -81,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
               "it cannot run with --workers", file=sys.stderr)
         return 2
     try:
-        scenario = load_scenario(args.scenario)
+        scenario = for_fleet(load_scenario(args.scenario), args.agents)
         policy = make_policy(args.policy, model=args.model, agents=args.agents,
                              trainable=args.online_sinr)   # online learning refits its SINR network
         generator = CaseGenerator(scenario)

@@ -59,6 +59,17 @@ def stack_rows(observations: Sequence[Observation]) -> Observation:
                                        for name in ROW_FIELDS})
 
 
+NEIGHBOUR_FIELDS = tuple(f.name for f in fields(Observation) if f.name.startswith("neighbour_"))
+
+
+def nearest_neighbours(obs: Observation, count: int) -> Observation:
+    """The observation with only its ``count`` nearest neighbour slots (slots are nearest first):
+    what a network trained on J_n = ``count`` reads when the UAV observes more (views, not copies)."""
+    if obs.neighbour_mask.shape[-1] <= count:
+        return obs
+    return replace(obs, **{name: getattr(obs, name)[:, :, :count] for name in NEIGHBOUR_FIELDS})
+
+
 def split_rows(obs: Observation) -> list[Observation]:
     """The episode rows of an observation, each its own (1, J) observation (views, not copies)."""
     return [replace(obs, **{name: getattr(obs, name)[r:r + 1] for name in ROW_FIELDS})

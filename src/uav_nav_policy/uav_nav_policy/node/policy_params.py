@@ -8,6 +8,7 @@ from dataclasses import dataclass, replace
 from rclpy.node import Node
 
 from uav_msgs_py import params, topics
+from uav_msgs_py.fleets import for_fleet
 from uav_msgs_py.node_main import ScanBackoff, declare_executor, declare_scan_backoff, declare_stamp_window
 from uav_msgs_py.scenario import Scenario, ScenarioError, load_scenario
 from uav_nav_policy.networks.inference import INFERENCE
@@ -54,7 +55,8 @@ def declare_policy_params(node: Node) -> PolicyParams:
                              fatal=True)
     model = params.declare(node, "model", "", "model file ('' = the shipped weights)", fatal=True)
     fleet_size = params.declare(node, "fleet_size", 2, "fleet size the shipped weights are chosen for "
-                                "(as uav-eval --agents); ignored with model set", params.at_least(1))
+                                "(as uav-eval --agents; ignored with model set); beyond 8 UAVs, the "
+                                "dense-fleet setting (uav_msgs_py.fleets)", params.at_least(1))
     fallback = params.declare(node, "fallback_variant", "", "used (with an error in the log) if variant "
                               "or model is unavailable; 'hold' = zero velocity; '' = refuse to start",
                               fatal=True)
@@ -88,6 +90,7 @@ def declare_policy_params(node: Node) -> PolicyParams:
                                params.one_of(*INFERENCE), fatal=True)
     if sensing != scenario.uav.sensing_range_m:
         scenario = replace(scenario, uav=replace(scenario.uav, sensing_range_m=sensing))
+    scenario = for_fleet(scenario, fleet_size)  # a dense fleet's UAV observes more neighbours
     return PolicyParams(scenario, variant, model, fleet_size, fallback, sensing, online_learning,
                         neighbour_timeout, peer_timeout, sinr_timeout, sync_timeout, wait_for_sinr,
                         max_future, max_age, scans, diagnostics_period, odom_timeout, torch_threads,

@@ -59,23 +59,26 @@ class JointOrcaPolicy:
         self._sims: list[pyrvo.RVOSimulator] = []
 
     def reset(self, scenario: Scenario, batch: int, agents: int) -> None:
-        uav = scenario.uav
+        self.scenario = scenario
         self.dt = scenario.timing.step_s
-        self._sims = []
-        for _ in range(batch):
-            sim = pyrvo.RVOSimulator(self.dt, uav.sensing_range_m, uav.observed_neighbours,
-                                     self.time_horizon_s, self.obstacle_horizon_s,
-                                     uav.radius_m + self.safety_m, uav.max_speed_mps)
-            for _ in range(agents):
-                sim.add_agent((0.0, 0.0))
-            for x, y, radius in scenario.obstacles:
-                angles = np.linspace(0, 2 * np.pi, OBSTACLE_SIDES, endpoint=False)  # counter-clockwise (RVO2)
-                ring = radius / np.cos(np.pi / OBSTACLE_SIDES)
-                sim.add_obstacle([(float(x + ring * np.cos(a)), float(y + ring * np.sin(a)))
-                                  for a in angles])
-            if len(scenario.obstacles):
-                sim.process_obstacles()
-            self._sims.append(sim)
+        self._sims = [self.simulator(agents) for _ in range(batch)]
+
+    def simulator(self, agents: int) -> pyrvo.RVOSimulator:
+        """An RVO2 simulator of the scenario's UAV limits with ``agents`` agents and its obstacles."""
+        uav, scenario = self.scenario.uav, self.scenario
+        sim = pyrvo.RVOSimulator(self.dt, uav.sensing_range_m, uav.observed_neighbours,
+                                 self.time_horizon_s, self.obstacle_horizon_s,
+                                 uav.radius_m + self.safety_m, uav.max_speed_mps)
+        for _ in range(agents):
+            sim.add_agent((0.0, 0.0))
+        for x, y, radius in scenario.obstacles:
+            angles = np.linspace(0, 2 * np.pi, OBSTACLE_SIDES, endpoint=False)  # counter-clockwise (RVO2)
+            ring = radius / np.cos(np.pi / OBSTACLE_SIDES)
+            sim.add_obstacle([(float(x + ring * np.cos(a)), float(y + ring * np.sin(a)))
+                              for a in angles])
+        if len(scenario.obstacles):
+            sim.process_obstacles()
+        return sim
 
     def act(self, obs: Observation) -> np.ndarray:
         batch, agents = obs.shape

@@ -30,13 +30,19 @@ class PerUavOrcaPolicy(JointOrcaPolicy):
     name = "orca"
 
     def reset(self, scenario: Scenario, batch: int, agents: int) -> None:
-        self.shape = (batch, agents)
         self.slots = scenario.uav.observed_neighbours
         super().reset(scenario, batch * agents, 1 + self.slots)
 
     def act(self, obs: Observation) -> np.ndarray:
+        return self.avoid(obs, self.preferred(obs, self.dt))
+
+    def avoid(self, obs: Observation, preferred: np.ndarray) -> np.ndarray:
+        """Each flying UAV's ORCA velocity nearest its ``preferred`` one (B, J, 2), from its own
+        observation alone. The simulators hold no state between calls (every agent is set anew),
+        so any number of rows may come; more simulators are made as more rows do."""
         batch, agents = obs.shape
-        pref = self.preferred(obs, self.dt)
+        while len(self._sims) < batch * agents:
+            self._sims.append(self.simulator(1 + self.slots))
         uav = obs.neighbour_mask & (obs.neighbour_id < OBSTACLE_ID_BASE)
         out = np.zeros((batch, agents, 2))
         for b in range(batch):
@@ -46,7 +52,7 @@ class PerUavOrcaPolicy(JointOrcaPolicy):
                 sim = self._sims[b * agents + j]
                 sim.set_agent_position(0, tuple(obs.position[b, j]))
                 sim.set_agent_velocity(0, tuple(obs.velocity[b, j]))
-                sim.set_agent_pref_velocity(0, tuple(pref[b, j]))
+                sim.set_agent_pref_velocity(0, tuple(preferred[b, j]))
                 for s in range(self.slots):
                     if s < uav.shape[-1] and uav[b, j, s]:
                         sim.set_agent_position(s + 1, tuple(obs.neighbour_position[b, j, s]))

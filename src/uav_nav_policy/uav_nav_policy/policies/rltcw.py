@@ -27,6 +27,13 @@ moving candidate from the same place a step later (neighbours advanced by their 
 velocities, the check phase advanced). Scored with V(s) instead, stop would lead to the very
 state it leaves, so any local maximum of V became a place to hover for ever; waiting is worth
 something only because the world moves on (a neighbour passes, a check goes by).
+
+ORCA shield (``shield``; on beyond the paper's 8 UAVs, ``registry``): the chosen velocity becomes
+the preferred velocity of ORCA (RVO2) over every neighbour the UAV observes, which may be more
+than the J_n the networks read (``nearest_neighbours``). Each UAV still decides alone from its own
+observation; every UAV doing the same makes the avoidance reciprocal. At density the lookahead's
+one-step R_c against filtered neighbours misses what reciprocity resolves: in 30 validation
+cases of 16 UAVs the shield took CR from 6.7 % to 0.8 % (docs/results.md, dense fleets).
 """
 
 from __future__ import annotations
@@ -37,11 +44,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from uav_msgs_py.geometry import first_contact_time, min_distance_in_step, velocity_response
-from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation, nearest_gbs
+from uav_msgs_py.observation import OBSTACLE_ID_BASE, Observation, nearest_gbs, nearest_neighbours
 from uav_msgs_py.scenario import Scenario
 from uav_cellular_model.levels import DISCONNECTED, SinrLevels
 from uav_cellular_model.radio import received_power, serving_sinr
 from uav_nav_policy.policies.actions import ActionSpace
+from uav_nav_policy.policies.orca_local import PerUavOrcaPolicy
 from uav_nav_policy.networks.features import FeatureLayout, sinr_features, value_features
 from uav_nav_policy.networks.inference import INFERENCE, FrozenModel, forward
 from uav_nav_policy.policies.reward import RewardConfig, collision_reward, sinr_reward
@@ -159,11 +167,12 @@ class RltcwPolicy:
                  filter_config: FilterConfig = FilterConfig(), speeds: int = 5, headings: int = 9,
                  project_to_check: bool | None = None, learned_value: bool = True,
                  collision_horizon_s: float | None = None, route_guidance: bool | None = None,
-                 inference: str = "numpy"):
+                 inference: str = "numpy", shield: bool = False):
         """Reward terms, γ, the R_s projection and R_c's horizon default to the model's training;
         ``route_guidance`` (default: on for the SINR-aware variants) steers the value toward the
         point a route over the UAV's own predicted coverage leads to; ``inference`` picks the
-        backend that runs the networks (``networks.INFERENCE``)."""
+        backend that runs the networks (``networks.INFERENCE``); ``shield`` passes the chosen
+        velocity through ORCA over every neighbour the UAV observes (``ORCA shield`` above)."""
         if variant not in VARIANTS:
             raise ValueError(f"unknown variant {variant!r}; choose from {', '.join(VARIANTS)}")
         if model.layout.include_gbs != (variant != "cadrl"):
@@ -191,6 +200,7 @@ class RltcwPolicy:
                                          if collision_horizon_s is None else collision_horizon_s)
         self.route_guidance = (variant in ("rltcw-sp", "rltcw-aw") if route_guidance is None
                                else route_guidance)
+        self.shield = PerUavOrcaPolicy() if shield else None
         self._routes: RouteFields | None = None
         self._routes_key: tuple | None = None
 
@@ -213,6 +223,8 @@ class RltcwPolicy:
         """The features' layout, as trained. At another altitude too: measured on h100, the paper
         model fed its training altitude flies 0.650 SR, fed the flown one 0.375 (100 test cases)."""
         self._routes_key = None  # the SINR network may have learned since the last flights
+        if self.shield is not None:
+            self.shield.reset(scenario, batch, agents)
 
     def filtered_velocity(self, obs: Observation) -> np.ndarray:
         """Filtered velocities (B, J, S, 2) of the observed neighbours; obstacles are at rest."""
@@ -365,18 +377,22 @@ class RltcwPolicy:
         return Lookahead(vel, reward, terminal, next_value, score)
 
     def act(self, obs: Observation) -> np.ndarray:
-        v_hat = self.filtered_velocity(obs)
-        look = self.lookahead(obs, v_hat)
+        seen = nearest_neighbours(obs, self.layout.neighbours)
+        v_hat = self.filtered_velocity(seen)
+        look = self.lookahead(seen, v_hat)
         choice = look.score.argmax(axis=-1)
         if self.epsilon > 0:
             explore = self.rng.random(choice.shape) < self.epsilon
             choice = np.where(explore, self.rng.integers(look.score.shape[-1], size=choice.shape), choice)
         rows, uavs = np.arange(choice.shape[0])[:, None], np.arange(choice.shape[1])
         command = look.velocity[rows, uavs, choice]
+        if self.shield is not None:
+            command = self.shield.avoid(obs, command)
         return np.where(obs.active[..., None], command, 0.0)
 
     def state_features(self, obs: Observation) -> np.ndarray:
         """Value-network features (B, J, F) of the observed joint state s_t (training targets)."""
+        obs = nearest_neighbours(obs, self.layout.neighbours)
         return value_features(obs.position, obs.heading, obs.goal, obs.radius,
                               obs.max_speed, obs.neighbour_position, obs.neighbour_velocity,
                               obs.neighbour_radius, obs.neighbour_mask, obs.gbs_position,
