@@ -161,3 +161,18 @@ def test_lost_odometry_is_reported_once_and_drops_the_pending_decision(rig):
     wall.t += 1.0
     core.on_own_state(state(4.0, 100.0, 150.0))
     assert "is back after" in port.lines["warning"][-1]
+
+
+def test_the_process_age_is_read_for_first_inputs_only(rig):
+    """Reading the process age is a /proc read: done per message it cost a 64-UAV container 120 ms
+    a step (issue 22's ROS run); only an input's first arrival before the first command reads it."""
+    core, port, _ = rig
+    reads = []
+    core.process_age = lambda: reads.append(1) or 1.0
+    core.on_own_state(state(1.0, 100.0, 150.0))
+    core.on_peer_state(1, state(1.0, 150.0, 150.0))   # the first command
+    before = len(reads)
+    for k in range(1, 49):
+        core.on_own_state(state(1.0 + 0.5 * k, 100.0, 150.0))
+        core.on_peer_state(1, state(1.0 + 0.5 * k, 150.0, 150.0))
+    assert len(port.sent) == 49 and len(reads) == before

@@ -92,7 +92,8 @@ class PolicyCore:
     # --- inputs ------------------------------------------------------------------------------
     def first_input(self, what: str) -> None:
         """Note when ``what`` first arrived, for the first command's log line."""
-        self.start_up.note(what, self.process_age())
+        if self.start_up.wants(what):
+            self.start_up.note(what, self.process_age())
 
     def on_own_state(self, state: OdomState | Refused) -> None:
         """A validated own odometry starts a decision; a bad one (already reported) commands a
@@ -262,9 +263,8 @@ class PolicyCore:
             command = np.zeros(2)
         self.sync.answered(ready.stamp_s, self.port.send(ready.stamp_s, command))
         self.health.decided(self.wall() - ready.since)
-        line = self.start_up.first_command(self.ns, self.process_age())
-        if line is not None:  # how long a (re)started node takes to command its UAV
-            self.port.info(line)
+        if not self.start_up.commanded:  # how long a (re)started node takes to command its UAV
+            self.port.info(self.start_up.first_command(self.ns, self.process_age()))
 
     def hold(self) -> None:
         """Zero velocity now: the safe command when the own state cannot be trusted."""

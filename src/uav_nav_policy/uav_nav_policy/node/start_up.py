@@ -11,9 +11,14 @@ class StartUpLog:
         self.commanded = False
         self.first: dict[str, float] = {}
 
+    def wants(self, what: str) -> bool:
+        """Whether ``what`` arriving now would be noted: its first time, before the first command
+        (so a node reads the process age, a /proc read, a few times in its life, not per message)."""
+        return not self.commanded and what not in self.first
+
     def note(self, what: str, age_s: float) -> None:
         """``what`` arrived (or happened) ``age_s`` into the process; only its first time counts."""
-        if not self.commanded and what not in self.first:
+        if self.wants(what):
             self.first[what] = age_s
 
     def first_command(self, namespace: str, age_s: float) -> str | None:
