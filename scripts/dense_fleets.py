@@ -4,9 +4,9 @@
     python scripts/dense_fleets.py [--fleets 8,16,32,64] [--cases 60,60,30,10] [--suspect-cases 30]
 
 Table (test seeds): SR, CR, DR and AMT of ``rltcw-sp``, ``orca`` and the privileged ``oracle``
-at each fleet size, random cases in 400 m x 300 m, each in its fleet's setting (beyond 8 UAVs the
-dense-fleet one, ``uav_msgs_py.fleets``: J_n = 10, and rltcw-sp with its ORCA shield); for the
-dense fleets also rltcw-sp and the oracle in the paper's setting (J_n = 4, no shield). Suspects (validation seeds, so nothing is
+at each fleet size, random cases in 400 m x 300 m, in the fleet's setting (beyond 8 UAVs the
+dense-fleet one, ``uav_msgs_py.fleets``: J_n = 10), and rltcw-sp without its ORCA shield in the
+paper's setting (J_n = 4) beside them (for dense fleets the oracle too). Suspects (validation seeds, so nothing is
 tuned on test cases): plain RVO2 ORCA with connectivity ignored, in the paper's world and in
 worlds that each change one thing the issue suspects (J_n observed neighbours, the step Δt, the
 turn-rate limit), and all of them at once (close to RVO2's own holonomic world, where ORCA is
@@ -22,7 +22,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from uav_msgs_py.fleets import DENSE_OBSERVED_NEIGHBOURS, for_fleet, is_dense
+from uav_msgs_py.fleets import for_fleet, is_dense
 from uav_msgs_py.scenario import Scenario, load_scenario
 from uav_nav_policy.policies.registry import make_policy
 from uav_sim_world.cases import SPLITS, CaseGenerator
@@ -49,14 +49,16 @@ def suspects(paper: Scenario) -> dict[str, Scenario]:
 
 
 def settings(paper: Scenario, agents: int) -> list[tuple[str, str, Scenario, dict]]:
-    """(policy, setting label, world, policy options) of the table's rows for one fleet size."""
+    """(policy, setting label, world, policy options) of the table's rows for one fleet size: the
+    three policies in the fleet's setting, then rltcw-sp without its shield (and, for a dense
+    fleet, the oracle) in the paper's setting."""
     fleet = for_fleet(paper, agents)
-    if not is_dense(agents):
-        return [(name, "paper", fleet, {}) for name in POLICIES]
-    rows = [(name, f"dense (J_n {DENSE_OBSERVED_NEIGHBOURS}" + (", ORCA shield)" if name == "rltcw-sp" else ")"),
-             fleet, {}) for name in POLICIES]
-    return rows + [(name, f"paper (J_n {paper.uav.observed_neighbours})", paper, {"shield": False})
-                   for name in ("rltcw-sp", "oracle")]
+    observed, papers = f"J_n {fleet.uav.observed_neighbours}", f"J_n {paper.uav.observed_neighbours}"
+    rows = [(name, observed + (", ORCA shield" if name == "rltcw-sp" else ""), fleet, {}) for name in POLICIES]
+    rows.append(("rltcw-sp", f"{papers}, no shield", paper, {"shield": False}))
+    if is_dense(agents):
+        rows.append(("oracle", papers, paper, {}))
+    return rows
 
 
 def row(label: str, agents: int, cases: int, metrics, wall: float) -> str:

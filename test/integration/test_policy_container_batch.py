@@ -44,14 +44,14 @@ def own_row(obs: Observation, j: int) -> Observation:
 
 @pytest.mark.parametrize("variant,scenario_name,agents", [
     ("rltcw-sp", "paper", AGENTS), ("rltcw-sp", "obstacles", AGENTS), ("orca", "paper", AGENTS),
-    ("rltcw-sp", "paper", DENSE)])  # a dense fleet: J_n 10 and the ORCA shield
+    ("rltcw-sp", "paper", DENSE)])  # a dense fleet: J_n 10
 def test_batched_decisions_equal_separate_ones(variant, scenario_name, agents, monkeypatch):
     sc = for_fleet(load_scenario(scenario_name), agents)
     case = CaseGenerator(sc).make("circle", agents, 2_000_000)
     alone = [Decider(variant, None, sc, fallback="", fleet_size=agents) for _ in range(agents)]
     batched = [Decider(variant, None, sc, fallback="", fleet_size=agents) for _ in range(agents)]
     assert all(d.variant == variant for d in alone + batched)
-    assert all((d.policy.shield is not None) == (agents == DENSE) for d in batched if variant != "orca")
+    assert all(d.policy.shield is not None for d in batched if variant != "orca")
     assert all((filter_row(d) is not None) == variant.startswith("rltcw") for d in batched)
     calls = []
     real_act = rltcw.RltcwPolicy.act

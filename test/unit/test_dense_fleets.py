@@ -1,7 +1,7 @@
-"""The dense-fleet setting (``uav_msgs_py.fleets``): beyond 8 UAVs each UAV observes 10 neighbours
-and the learned navigator passes its choice through an ORCA shield; up to 8 nothing changes. The
-networks read their trained J_n nearest slots of a larger observation, and the shield is what
-cuts the collisions of a crowded fleet."""
+"""The dense-fleet setting (``uav_msgs_py.fleets``: beyond 8 UAVs each UAV observes 10 neighbours;
+up to 8 the paper's 4) and the learned navigator's ORCA shield: the networks read their trained
+J_n nearest slots of a larger observation, and the shield is what cuts the collisions of a
+crowded fleet."""
 
 import numpy as np
 import pytest
@@ -26,8 +26,7 @@ def test_the_paper_fleets_keep_the_papers_setting_and_dense_ones_observe_more(pa
     dense = for_fleet(paper, PAPER_FLEET_MAX + 1)
     assert dense.uav.observed_neighbours == DENSE_OBSERVED_NEIGHBOURS
     assert dense.uav.radius_m == paper.uav.radius_m and dense.radio == paper.radio
-    assert make_policy("rltcw-sp", agents=PAPER_FLEET_MAX).shield is None
-    assert make_policy("rltcw-sp", agents=PAPER_FLEET_MAX + 1).shield is not None
+    assert make_policy("rltcw-sp", agents=2).shield is not None
     assert make_policy("rltcw-sp", agents=64, shield=False).shield is None
 
 

@@ -1,7 +1,7 @@
 """``uav-eval``: fly a policy on seeded cases with the batched world and print Section VI metrics.
 
 Beyond 8 UAVs a fleet flies its dense-fleet setting (``uav_msgs_py.fleets``): J_n = 10 observed
-neighbours, and the learned variants with their ORCA shield."""
+neighbours."""
 
 from __future__ import annotations
 

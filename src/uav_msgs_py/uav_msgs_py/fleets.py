@@ -1,5 +1,5 @@
 """Dense fleets (pure): beyond the paper's 8 UAVs a fleet flies its dense-fleet setting, in which
-each UAV observes more neighbours and the learned navigator shields its choice with ORCA.
+each UAV observes more neighbours (its ORCA shield, ``rltcw``, then avoids all of them).
 
 The paper flies 2-8 UAVs with J_n = 4 observed neighbours, and that stays the setting there. At
 32 UAVs and more, four neighbours leave a UAV blind to the ones that close in next: with plain

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Callable
 
-from uav_msgs_py.fleets import is_dense
 from uav_nav_policy.policies.baselines import JointOrcaPolicy, StraightPolicy
 from uav_nav_policy.networks.inference import frozen_beside
 from uav_nav_policy.policies.policy import Policy
@@ -51,13 +50,13 @@ def load_model(path: Path, trainable: bool = False):
 
 def _learned(variant: str, learned_value: bool = True, name: str | None = None):
     """A factory of ``variant``'s policy; ``trainable=True`` (online SINR learning) or torch
-    inference loads the torch networks; a dense fleet's (``fleets``) flies with the ORCA shield
-    unless ``shield`` says otherwise."""
+    inference loads the torch networks. It flies with its ORCA shield unless ``shield=False``
+    (training's rollouts fly without)."""
     def factory(model: str | Path | None = None, agents: int = 2, trainable: bool = False,
                 **options) -> Policy:
         path = Path(model) if model else shipped_model(variant, agents)
         torch_needed = trainable or options.get("inference") == "torch"
-        options.setdefault("shield", is_dense(agents))
+        options.setdefault("shield", True)
         policy = RltcwPolicy(load_model(path, torch_needed), variant, learned_value=learned_value,
                              **options)
         policy.name = name or variant

@@ -28,12 +28,13 @@ velocities, the check phase advanced). Scored with V(s) instead, stop would lead
 state it leaves, so any local maximum of V became a place to hover for ever; waiting is worth
 something only because the world moves on (a neighbour passes, a check goes by).
 
-ORCA shield (``shield``; on beyond the paper's 8 UAVs, ``registry``): the chosen velocity becomes
-the preferred velocity of ORCA (RVO2) over every neighbour the UAV observes, which may be more
-than the J_n the networks read (``nearest_neighbours``). Each UAV still decides alone from its own
-observation; every UAV doing the same makes the avoidance reciprocal. At density the lookahead's
-one-step R_c against filtered neighbours misses what reciprocity resolves: in 30 validation
-cases of 16 UAVs the shield took CR from 6.7 % to 0.8 % (docs/results.md, dense fleets).
+ORCA shield (``shield``; on in every policy the registry builds, off in training's rollouts):
+the chosen velocity becomes the preferred velocity of ORCA (RVO2) over every neighbour the UAV
+observes, which may be more than the J_n the networks read (``nearest_neighbours``). Each UAV
+still decides alone from its own observation; every UAV doing the same makes the avoidance
+reciprocal, which the lookahead's one-step R_c against filtered neighbours is not. On validation
+cases it took 8 UAVs' CR from 1.7 % to 0, 16 UAVs' from 6.7 % to 0.8 %, and shortened the
+missions (docs/results.md, dense fleets).
 """
 
 from __future__ import annotations
