@@ -28,7 +28,7 @@ from uav_bringup.processes import pid_in_run
 
 ROOT = Path(__file__).resolve().parent.parent
 LAUNCH = ROOT / "scripts" / "launch_sim.sh"
-FIRST = re.compile(r"first decided command ([\d.]+) s after the process started")
+FIRST = re.compile(r"first decided command ([\d.]+) s after the process started \(first ([^)]*)\)")
 
 
 def import_seconds() -> float:
@@ -39,8 +39,9 @@ def import_seconds() -> float:
     return time.perf_counter() - started
 
 
-def respawn_seconds(run_dir: Path, seed: int) -> float:
-    """One run: the restarted uav1 node's first decided command, seconds after its start."""
+def respawn_seconds(run_dir: Path, seed: int) -> tuple[float, str]:
+    """One run: the restarted uav1 node's first decided command, seconds after its start, and
+    when each of its inputs first arrived (its log line's breakdown)."""
     cmd = ["bash", str(LAUNCH), "--uavs", "3", "--policy", "rltcw-sp", "--case", "circle",
            "--rate-hz", "10", "--timeout", "150", "--seed", str(seed), "--run-dir", str(run_dir)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT)
@@ -61,7 +62,7 @@ def respawn_seconds(run_dir: Path, seed: int) -> float:
     starts = FIRST.findall((run_dir / "logs" / "policy_uav1.log").read_text())
     if len(starts) < 2:
         raise SystemExit(f"bench_respawn: the restarted node never commanded its UAV\n{out[-2000:]}")
-    return float(starts[-1])
+    return float(starts[-1][0]), starts[-1][1]
 
 
 def main() -> int:
@@ -75,8 +76,10 @@ def main() -> int:
     seconds = []
     with tempfile.TemporaryDirectory(prefix="bench_respawn_") as tmp:
         for k in range(args.runs):
-            seconds.append(respawn_seconds(Path(tmp) / f"run{k}", 2_000_000 + k))
-            print(f"run {k}: the restarted node commanded its UAV {seconds[-1]:.2f} s after it started")
+            took, inputs = respawn_seconds(Path(tmp) / f"run{k}", 2_000_000 + k)
+            seconds.append(took)
+            print(f"run {k}: the restarted node commanded its UAV {took:.2f} s after it started "
+                  f"(first {inputs})")
     print(f"restart to first command, s: median {statistics.median(seconds):.2f}, "
           f"max {max(seconds):.2f} over {len(seconds)} runs")
     return 0

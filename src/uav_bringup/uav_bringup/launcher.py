@@ -32,6 +32,9 @@ from uav_bringup.plan import LaunchConfig, available_cpus, plan
 from uav_bringup.processes import REFUSED, Child, refusal_reason, stop_all
 from uav_msgs_py.command_gate import CONFLICT_MARK
 
+FASTDDS_PROFILES = Path(__file__).with_name("fastdds_profiles.xml")
+"""Fast DDS defaults of the children: quick discovery and heartbeats, so a restarted node commands
+its UAV sooner (the file says what and why)."""
 WORLD_NODES = ("sim_world_node", "referee_node")
 """The node whose exit ends the run (it writes the run record)."""
 RECORDER = "flight_recorder"
@@ -83,6 +86,7 @@ def run_environment(run_dir: Path, domain: int | None, isolate: bool) -> dict:
     # subscriber costs p50 65 us / p90 90 us, against 160 us / 815 us handed to the asynchronous
     # writer thread (its wake-ups compete with the nodes for the cores).
     env.setdefault("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
+    env.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(FASTDDS_PROFILES))  # quick rediscovery
     env["ROS_LOG_DIR"] = str(run_dir / "ros_log")
     env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
     return env
