@@ -84,11 +84,13 @@ def _rotate(x: np.ndarray, y: np.ndarray, cos: np.ndarray,
 
 
 def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray | None,
-              layout: FeatureLayout) -> np.ndarray:
+              layout: FeatureLayout, dtype: type = np.float64) -> np.ndarray:
     """[d_B, phi_B, theta_B] of the K_n GBSs (..., K, 2) nearest ``position`` (..., 2), nearest first.
 
     Bearings are relative to ``reference`` (..., ) radians, or to the nearest GBS's bearing when
-    None; GBSs are re-sorted by distance here (their three features in one gather).
+    None. GBSs are sorted by distance first and the features computed in that order: gathering
+    the two offsets costs less than gathering three features (the same values either way). The
+    features are computed in float64 and stored as ``dtype``.
     """
     dx = gbs_xy[..., 0] - position[..., None, 0]
     dy = gbs_xy[..., 1] - position[..., None, 1]
@@ -96,21 +98,30 @@ def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray | 
     count = horizontal.shape[-1]
     order = horizontal.argsort(axis=-1, kind="stable")
     flat = order + row_offsets(order.shape[:-1], count)
-    absolute = np.arctan2(dy, dx)
+    horizontal = horizontal.take(flat)
+    absolute = np.arctan2(dy.take(flat), dx.take(flat))
     if reference is None:
-        reference = absolute.take(flat[..., 0])
+        reference = absolute[..., 0]
     dh = layout.altitude_m - layout.gbs_height_m
-    unsorted = np.empty(horizontal.shape + (GBS_FEATURES,))
-    unsorted[..., 0] = np.sqrt(horizontal ** 2 + dh ** 2)
-    unsorted[..., 1] = wrap_angle(absolute - reference[..., None])
-    unsorted[..., 2] = np.arctan2(dh, horizontal)
-    out = unsorted.reshape(-1, GBS_FEATURES).take(flat, axis=0)
+    out = np.empty(horizontal.shape + (GBS_FEATURES,), dtype=dtype)
+    out[..., 0] = np.sqrt(horizontal ** 2 + dh ** 2)
+    out[..., 1] = wrap_angle(absolute - reference[..., None])
+    out[..., 2] = np.arctan2(dh, horizontal)
     return out.reshape(*horizontal.shape[:-1], GBS_FEATURES * count)
 
 
-def sinr_features(position: np.ndarray, gbs_xy: np.ndarray, layout: FeatureLayout) -> np.ndarray:
-    """SINR-network input at positions (..., 2) given the observed GBSs (..., K, 2)."""
-    return gbs_block(position, gbs_xy, None, layout)
+def sinr_features(position: np.ndarray, gbs_xy: np.ndarray, layout: FeatureLayout,
+                  dtype: type = np.float64) -> np.ndarray:
+    """SINR-network input at positions (..., 2) given the observed GBSs (..., K, 2), as ``dtype``
+    (float32: what the network reads, without a float64 copy to convert)."""
+    return gbs_block(position, gbs_xy, None, layout, dtype)
+
+
+def present_slots(mask: np.ndarray) -> int:
+    """One past the last neighbour slot (the last axis of ``mask``) that holds a neighbour in any
+    row: the slots after it are empty everywhere, so their features are the padding alone."""
+    present = np.flatnonzero(mask.reshape(-1, mask.shape[-1]).any(axis=0))
+    return int(present[-1]) + 1 if present.size else 0
 
 
 def value_features(position: np.ndarray, heading: np.ndarray,
@@ -123,16 +134,20 @@ def value_features(position: np.ndarray, heading: np.ndarray,
     Neighbour arrays carry a slot axis (..., J_n[, 2]); GBS positions (..., K_n, 2). Every
     argument broadcasts against the agents' leading shape (a candidate axis, for instance), which
     the neighbours' positions may extend (the lookahead's situations): the features of the agent
-    alone are then computed once for all of them.
+    alone are then computed once for all of them. Slots empty in every row (``present_slots``)
+    are written as padding without computing them.
     """
     to_goal = goal - position
     d_goal = np.hypot(to_goal[..., 0], to_goal[..., 1])
     goal_angle = np.arctan2(to_goal[..., 1], to_goal[..., 0])
     cos, sin = np.cos(goal_angle), np.sin(goal_angle)
     c, s = cos[..., None], sin[..., None]
-    rel_x, rel_y = _rotate(nb_position[..., 0] - position[..., None, 0],
-                           nb_position[..., 1] - position[..., None, 1], c, s)
-    nb_vx, nb_vy = _rotate(nb_velocity[..., 0], nb_velocity[..., 1], c, s)
+    mask = nb_mask.astype(bool)
+    live = present_slots(mask)
+    seen = mask[..., :live]
+    rel_x, rel_y = _rotate(nb_position[..., :live, 0] - position[..., None, 0],
+                           nb_position[..., :live, 1] - position[..., None, 1], c, s)
+    nb_vx, nb_vy = _rotate(nb_velocity[..., :live, 0], nb_velocity[..., :live, 1], c, s)
     lead = rel_x.shape[:-1]  # the agents' and their neighbours' leading shapes, broadcast
     out = np.empty(lead + (layout.value_size,))
     out[..., 0] = d_goal
@@ -140,18 +155,19 @@ def value_features(position: np.ndarray, heading: np.ndarray,
     out[..., 2] = radius
     out[..., 3] = wrap_angle(heading - goal_angle)
     pad = PAD_DISTANCE_FACTOR * layout.sensing_range_m
-    mask = nb_mask.astype(bool)
     end = OWN_FEATURES + NEIGHBOUR_FEATURES * layout.neighbours
     # the neighbour columns of out (a view: splitting its last axis never copies)
     nb = out[..., OWN_FEATURES:end].reshape(lead + (layout.neighbours, NEIGHBOUR_FEATURES))
-    nb[..., 0] = np.where(mask, rel_x, -pad)
-    nb[..., 1] = np.where(mask, rel_y, 0.0)
-    nb[..., 2] = layout.altitude_m
-    nb[..., 3] = np.where(mask, nb_vx, 0.0)
-    nb[..., 4] = np.where(mask, nb_vy, 0.0)
-    nb[..., 5] = np.where(mask, nb_radius, 0.0)
-    nb[..., 6] = np.where(mask, np.hypot(rel_x, rel_y), pad)
-    nb[..., 7] = mask
+    nb[..., live:, :] = (-pad, 0.0, layout.altitude_m, 0.0, 0.0, 0.0, pad, 0.0)  # empty slots
+    present = nb[..., :live, :]
+    present[..., 0] = np.where(seen, rel_x, -pad)
+    present[..., 1] = np.where(seen, rel_y, 0.0)
+    present[..., 2] = layout.altitude_m
+    present[..., 3] = np.where(seen, nb_vx, 0.0)
+    present[..., 4] = np.where(seen, nb_vy, 0.0)
+    present[..., 5] = np.where(seen, nb_radius[..., :live], 0.0)
+    present[..., 6] = np.where(seen, np.hypot(rel_x, rel_y), pad)
+    present[..., 7] = seen
     if layout.include_gbs:
         out[..., end:] = gbs_block(position, gbs_xy, goal_angle, layout)
     return out

@@ -30,7 +30,7 @@ def run_layers(layers: list[tuple], x: np.ndarray) -> np.ndarray:
     y = np.asarray(x, dtype=np.float32)
     for layer in layers:  # in place where y is this function's own array (same values)
         if layer[0] == "std":
-            y = y - layer[1]
+            y = y - layer[1] if y is x else np.subtract(y, layer[1], out=y)
             y /= layer[2]
         elif layer[0] == "linear":
             y = y @ layer[1]

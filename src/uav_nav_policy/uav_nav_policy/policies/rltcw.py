@@ -51,7 +51,7 @@ from uav_cellular_model.levels import DISCONNECTED, SinrLevels
 from uav_cellular_model.radio import received_power, serving_sinr
 from uav_nav_policy.policies.actions import ActionSpace
 from uav_nav_policy.policies.orca_local import PerUavOrcaPolicy
-from uav_nav_policy.networks.features import FeatureLayout, sinr_features, value_features
+from uav_nav_policy.networks.features import FeatureLayout, present_slots, sinr_features, value_features
 from uav_nav_policy.networks.inference import INFERENCE, FrozenModel, forward
 from uav_nav_policy.policies.reward import RewardConfig, collision_reward, sinr_reward
 from uav_nav_policy.policies.routing import RouteFields, predicted_routes
@@ -253,7 +253,7 @@ class RltcwPolicy:
             power = received_power(position, gbs_xy, self.scenario.radio, self.scenario.uav.altitude_m)
             sinr, _ = serving_sinr(power, self.scenario.radio.noise_power_w)
             return np.eye(self.levels.count)[self.levels.quantise(sinr)]
-        x = sinr_features(position, gbs_xy, self.layout)
+        x = sinr_features(position, gbs_xy, self.layout, np.float32)
         logits = forward(self.model.sinr_net, x.reshape(-1, x.shape[-1]), self.inference).astype(float)
         logits -= logits.max(axis=-1, keepdims=True)
         probs = np.exp(logits)
@@ -345,11 +345,7 @@ class RltcwPolicy:
         arrived = np.isfinite(arrival)
         horizon = max(self.dt, self.collision_horizon_s)
         held, _ = velocity_response(own, vel, self.tau, horizon)
-        rel_p = (obs.position[..., None, :] - obs.neighbour_position)[..., None, :, :]
-        rel_v = held[..., :, None, :] - v_hat[..., None, :, :]
-        reach = (obs.radius[..., None] + obs.neighbour_radius)[..., None, :]
-        gap = min_distance_in_step(rel_p, rel_v, horizon) - reach
-        gap = np.where(obs.neighbour_mask[..., None, :], gap, np.inf).min(axis=-1)
+        gap = self.clearance(obs, held, v_hat, horizon)
         reward = collision_reward(gap, cfg)
         reward = np.where(arrived & (gap > 0), cfg.arrival, reward)
         terminal = arrived | (gap <= 0)
@@ -376,6 +372,17 @@ class RltcwPolicy:
         next_value = self.values(feats)
         score = reward + np.where(terminal, 0.0, self.discount * next_value)
         return Lookahead(vel, reward, terminal, next_value, score)
+
+    def clearance(self, obs: Observation, held: np.ndarray, v_hat: np.ndarray, horizon: float) -> np.ndarray:
+        """The least gap (..., A) to any observed neighbour while each candidate velocity ``held``
+        (..., A, 2) is flown for ``horizon`` s (inf with none); slots empty in every row
+        (``present_slots``) only add inf to the minimum, so they are left out."""
+        live = max(present_slots(obs.neighbour_mask), 1)
+        rel_p = (obs.position[..., None, :] - obs.neighbour_position[..., :live, :])[..., None, :, :]
+        rel_v = held[..., :, None, :] - v_hat[..., None, :live, :]
+        reach = (obs.radius[..., None] + obs.neighbour_radius[..., :live])[..., None, :]
+        gap = min_distance_in_step(rel_p, rel_v, horizon) - reach
+        return np.where(obs.neighbour_mask[..., None, :live], gap, np.inf).min(axis=-1)
 
     def act(self, obs: Observation) -> np.ndarray:
         seen = nearest_neighbours(obs, self.layout.neighbours)
