@@ -111,6 +111,8 @@ class RouteFields:
     def __init__(self, raster: Raster, cost: np.ndarray, passable: np.ndarray):
         self.raster, self.cost, self.passable = raster, cost, passable
         self.graph, self.index = grid_graph(cost, passable, raster.resolution_m)
+        self._line_costs = np.where(passable, cost, np.inf).ravel()
+        """Each cell's cost a metre to a straight line, inf where impassable (one gather a sample)."""
         self._cells = np.argwhere(passable)
         self.trace_cells = int(TRACE_M / raster.resolution_m)
         self._pad = self.trace_cells + 1
@@ -158,7 +160,7 @@ class RouteFields:
         t = np.minimum(k[None, :] / np.maximum(count[:, None] - 1, 1), 1.0)
         points = start[:, None] + t[..., None] * (end - start)[:, None]
         row, col = self.raster.cell_of(points)
-        cost = np.where(self.passable[row, col], self.cost[row, col], np.inf)
+        cost = self._line_costs.take(row * self.raster.cols + col)
         used = k[None, :] < count[:, None]
         return np.where(used, cost, 0.0).sum(axis=1) / count * length
 
