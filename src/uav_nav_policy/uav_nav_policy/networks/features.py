@@ -88,8 +88,8 @@ def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray | 
     """[d_B, phi_B, theta_B] of the K_n GBSs (..., K, 2) nearest ``position`` (..., 2), nearest first.
 
     Bearings are relative to ``reference`` (..., ) radians, or to the nearest GBS's bearing when
-    None. GBSs are sorted by distance first and the features computed in that order: gathering
-    the two offsets costs less than gathering three features (the same values either way). The
+    None. The distances and bearings are sorted first and the features computed from them in
+    that order: two gathers instead of one of three interleaved features (the same values). The
     features are computed in float64 and stored as ``dtype``.
     """
     dx = gbs_xy[..., 0] - position[..., None, 0]
@@ -99,7 +99,7 @@ def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray | 
     order = horizontal.argsort(axis=-1, kind="stable")
     flat = order + row_offsets(order.shape[:-1], count)
     horizontal = horizontal.take(flat)
-    absolute = np.arctan2(dy.take(flat), dx.take(flat))
+    absolute = np.arctan2(dy, dx).take(flat)
     if reference is None:
         reference = absolute[..., 0]
     dh = layout.altitude_m - layout.gbs_height_m
