@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
 from uav_msgs_py.scenario import Scenario
@@ -34,8 +35,15 @@ def run_policy(scenario: Scenario, policy: Policy, cases: list[Case], batch_size
 
     ``disconnection_ends_flight=False`` measures collision avoidance alone (CADRL's setting).
     ``learner`` (``online_eval.BatchSinrLearning``) sees every observation and learns after
-    each batch.
+    each batch. BLAS runs on one thread: the networks' matrices are small (two threads made an
+    8-UAV evaluation 1.4x slower here), and OpenBLAS's last bits depend on its thread count.
     """
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _run(scenario, policy, cases, batch_size, record, progress, disconnection_ends_flight, learner)
+
+
+def _run(scenario: Scenario, policy: Policy, cases: list[Case], batch_size: int, record: int,
+         progress: bool, disconnection_ends_flight: bool, learner) -> EvalResult:
     parts: list[EvalResult] = []
     bar = tqdm(total=len(cases), unit="episode", disable=not progress, desc=policy.name)
     for first in range(0, len(cases), batch_size):
