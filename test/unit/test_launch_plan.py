@@ -214,3 +214,18 @@ def test_a_recording_waits_for_the_cellular_nodes_topics_before_the_flight_start
     assert recorder["odometry_after_topics"] == ["/gbs", "/coverage", "/uav0/sinr", "/uav1/sinr"]
     alone = _params(plan(LaunchConfig(uavs=2, record="bag", cellular=False)), "flight_recorder")
     assert "odometry_after_topics" not in alone
+
+
+def test_the_launchers_children_get_the_fast_dds_profile_unless_the_caller_chose_one(tmp_path, monkeypatch):
+    """A restarted node rediscovers quickly with the shipped Fast DDS profile (docs/reliability.md);
+    a profile the caller set is kept."""
+    import xml.etree.ElementTree as ElementTree
+
+    from uav_bringup.launcher import FASTDDS_PROFILES, run_environment
+
+    ElementTree.parse(FASTDDS_PROFILES)  # well-formed, and installed beside the module
+    monkeypatch.delenv("FASTRTPS_DEFAULT_PROFILES_FILE", raising=False)
+    env = run_environment(tmp_path, 0, isolate=True)
+    assert env["FASTRTPS_DEFAULT_PROFILES_FILE"] == str(FASTDDS_PROFILES)
+    monkeypatch.setenv("FASTRTPS_DEFAULT_PROFILES_FILE", "/etc/mine.xml")
+    assert run_environment(tmp_path, 0, isolate=True)["FASTRTPS_DEFAULT_PROFILES_FILE"] == "/etc/mine.xml"
