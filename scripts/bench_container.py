@@ -83,7 +83,7 @@ def main() -> None:
     cores = [node.core for node in nodes]
     for core in cores:
         batch.register(core)
-        core.view.goal = case.goals[core.own_id].copy()
+        core.on_goal(case.goals[core.own_id].copy())  # as the latched goal arrives: its route field now
         for j in range(args.uavs):
             core.view.add_known(j)
     warm_up(cores, host.get_logger().warning)

@@ -85,3 +85,27 @@ def test_a_batch_with_more_destinations_than_the_cache_keeps_them_all(monkeypatc
     first, _ = fields.guide(position, goal)
     again, _ = fields.guide(position, goal)
     assert len(searches) == 10 and np.array_equal(first, again)
+
+
+def test_policies_of_one_shipped_model_share_their_route_fields_and_a_goal_prepares_its_own():
+    """A container's hosted UAVs load one shipped model: one numpy form, one set of route fields
+    between them, each destination's field computed as its goal arrives (``prepare``)."""
+    from uav_msgs_py.scenario import load_scenario
+    from uav_nav_policy.policies import rltcw
+    from uav_nav_policy.policies.registry import make_policy
+
+    scenario = load_scenario("paper")
+    first, second = (make_policy("rltcw-sp", agents=5) for _ in range(2))
+    assert first.model is second.model
+    for policy in (first, second):
+        policy.reset(scenario, 1, 1)
+    goal = np.array([321.0, 123.0])
+    first.prepare(goal)
+    fields = second.routes()
+    assert fields is first.routes()
+    assert (round(goal[0], 2), round(goal[1], 2)) in fields._fields
+    # a model trained here (torch) keeps fields of its own: its SINR network may learn in place
+    torch_policy = make_policy("rltcw-sp", agents=5, trainable=True)
+    torch_policy.reset(scenario, 1, 1)
+    assert torch_policy.routes() is not fields
+    assert all(model is not torch_policy.model for model, _ in rltcw.SHARED_ROUTES.values())

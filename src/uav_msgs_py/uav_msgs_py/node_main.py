@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import ctypes
 import faulthandler
+import functools
 import gc
 import os
 import signal
@@ -178,14 +179,21 @@ def _tear_down(nodes: list[Node], timeout_s: float) -> None:
 
 
 def process_age_s() -> float:
-    """Seconds since this process started (Linux /proc; NaN where that cannot be read): how long
-    a (re)started node took to do something, measured from its real start, imports included."""
+    """Seconds since this process started (Linux; NaN where that cannot be read): how long a
+    (re)started node took to do something, measured from its real start, imports included. The
+    start is read from /proc once; the boot-time clock (what /proc/uptime counts) is read after."""
+    start_s = _process_start_s()
+    return time.clock_gettime(time.CLOCK_BOOTTIME) - start_s if start_s is not None else float("nan")
+
+
+@functools.lru_cache(maxsize=1)
+def _process_start_s() -> float | None:
+    """When this process started, s on the boot-time clock (/proc/self/stat's start time)."""
     try:
         start_ticks = float(Path("/proc/self/stat").read_text().rsplit(")", 1)[1].split()[19])
-        uptime_s = float(Path("/proc/uptime").read_text().split()[0])
-        return uptime_s - start_ticks / os.sysconf("SC_CLK_TCK")
+        return start_ticks / os.sysconf("SC_CLK_TCK")
     except (OSError, ValueError, IndexError):
-        return float("nan")
+        return None
 
 
 def clock_now_s(node: Node) -> float:

@@ -83,6 +83,12 @@ class Decider:
         if self.policy is not None:
             self.policy.reset(self.scenario, 1, 1)
 
+    def prepare(self, goal: np.ndarray) -> None:
+        """Let the policy precompute what a destination needs (a route field) as the goal arrives."""
+        prepare = getattr(self.policy, "prepare", None)
+        if prepare is not None:
+            prepare(goal)
+
     def act(self, obs: Observation) -> np.ndarray:
         if self.policy is None:
             return np.zeros(2)

@@ -139,6 +139,10 @@ class PolicyCore:
             self.restart()
         self.view.goal = goal
         self.first_input("goal")
+        try:
+            self.decider.prepare(goal)
+        except Exception as exc:  # noqa: BLE001 - the first decision computes it then
+            self.port.report("prepare", f"could not prepare the route to the goal ({exc!r})")
         self.try_decide()
 
     def on_sinr(self, reading: SinrReading) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 from typing import Callable
 
@@ -38,14 +39,23 @@ def shipped_model(variant: str, agents: int) -> Path:
 
 def load_model(path: Path, trainable: bool = False):
     """The networks to decide with: the numpy form saved beside ``path`` (no torch needed) where
-    one made from that file exists and nothing will train them, else the torch model."""
+    one made from that file exists and nothing will train them, else the torch model. The
+    numpy form is read once per file version and shared (nothing writes to it), so a container's
+    hosted UAVs hold one copy and share its route fields (``rltcw.SHARED_ROUTES``)."""
     if not trainable:
-        frozen = frozen_beside(path)
+        stat = Path(path).stat()
+        frozen = _frozen_beside(str(Path(path).resolve()), stat.st_mtime_ns, stat.st_size)
         if frozen is not None:
             return frozen
     from uav_nav_policy.networks.nets import RltcwModel
 
     return RltcwModel.load(path)
+
+
+@lru_cache(maxsize=16)
+def _frozen_beside(path: str, mtime_ns: int, size: int):
+    """``frozen_beside`` of one version of a model file (its mtime and size name the version)."""
+    return frozen_beside(path)
 
 
 def _learned(variant: str, learned_value: bool = True, name: str | None = None):

@@ -67,6 +67,11 @@ STALL_WINDOWS = 1.5
 """Connectivity windows without progress after which a UAV commits to its route (see ``Progress``)."""
 PROGRESS_M = 1.0
 """Route cost a UAV must shed to count as making progress."""
+SHARED_ROUTES: dict[tuple, tuple] = {}
+"""Route fields of frozen models by what they are computed from, each with the model it is of
+(kept alive, so an id is never reused for another): the hosted UAVs of a container load one
+shipped model and compute each destination's field once between them."""
+SHARED_ROUTES_MAX = 8
 
 
 def layout_for(scenario: Scenario, variant: str) -> FeatureLayout:
@@ -266,19 +271,38 @@ class RltcwPolicy:
 
     def routes(self) -> RouteFields:
         """Route fields over the coverage this policy predicts from the scenario's GBS positions,
-        rebuilt when the GBSs or the SINR network (an online update swaps it) change."""
-        gbs = self.scenario.active_gbs_xy
-        key = (id(self.scenario), id(self.model.sinr_net), gbs.tobytes())
-        if key != self._routes_key:
+        rebuilt when the GBSs or the SINR network (an online update swaps it) change. A frozen
+        (numpy-form) model's fields are shared by every policy of the process that flies it in an
+        equal world (``SHARED_ROUTES``)."""
+        sc, gbs = self.scenario, self.scenario.active_gbs_xy
+        key = (self.variant, id(self.model.sinr_net), self.model.layout, sc.radio, sc.uav.altitude_m,
+               sc.area, sc.uav.max_speed_mps, sc.timing.connectivity_window_s, gbs.tobytes())
+        if key == self._routes_key:
+            return self._routes
+        frozen = isinstance(self.model, FrozenModel)
+        held = SHARED_ROUTES.get(key) if frozen else None
+        if held is not None and held[0] is self.model:
+            self._routes = held[1]
+        else:
             count = self.model.layout.gbs
 
             def disconnected(xy: np.ndarray) -> np.ndarray:
                 return self.level_probabilities(xy, nearest_gbs(xy, gbs, count))[:, DISCONNECTED]
 
-            self._routes = predicted_routes(self.scenario.area, disconnected, float(
-                self.scenario.uav.max_speed_mps), self.scenario.timing.connectivity_window_s)
-            self._routes_key = key
+            self._routes = predicted_routes(sc.area, disconnected, float(sc.uav.max_speed_mps),
+                                            sc.timing.connectivity_window_s)
+            if frozen:
+                while len(SHARED_ROUTES) >= SHARED_ROUTES_MAX:
+                    SHARED_ROUTES.pop(next(iter(SHARED_ROUTES)))
+                SHARED_ROUTES[key] = (self.model, self._routes)
+        self._routes_key = key
         return self._routes
+
+    def prepare(self, goal: np.ndarray) -> None:
+        """Compute the route field of a destination now, as the goal arrives, so that the first
+        decision does not (a container's first batched decision ran one Dijkstra per hosted UAV)."""
+        if self.route_guidance:
+            self.routes().field(np.asarray(goal, dtype=float))
 
     def value_goal(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
         """The destination (B, J, 2) the value network is asked about, and the remaining route
