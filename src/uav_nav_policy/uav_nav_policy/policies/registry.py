@@ -43,8 +43,8 @@ def load_model(path: Path, trainable: bool = False):
     numpy form is read once per file version and shared (nothing writes to it), so a container's
     hosted UAVs hold one copy and share its route fields (``rltcw.SHARED_ROUTES``)."""
     if not trainable:
-        stat = Path(path).stat()
-        frozen = _frozen_beside(str(Path(path).resolve()), stat.st_mtime_ns, stat.st_size)
+        path = Path(path).resolve()
+        frozen = _frozen_beside(str(path), _version(path), _version(path.with_suffix(".npz")))
         if frozen is not None:
             return frozen
     from uav_nav_policy.networks.nets import RltcwModel
@@ -52,9 +52,18 @@ def load_model(path: Path, trainable: bool = False):
     return RltcwModel.load(path)
 
 
+def _version(path: Path) -> tuple[int, int] | None:
+    """A file's version as its modification time and size (None: no such file)."""
+    try:
+        stat = path.stat()
+    except OSError:
+        return None
+    return stat.st_mtime_ns, stat.st_size
+
+
 @lru_cache(maxsize=16)
-def _frozen_beside(path: str, mtime_ns: int, size: int):
-    """``frozen_beside`` of one version of a model file (its mtime and size name the version)."""
+def _frozen_beside(path: str, model_version, numpy_version):
+    """``frozen_beside`` of one version of a model file and of the numpy form beside it."""
     return frozen_beside(path)
 
 
