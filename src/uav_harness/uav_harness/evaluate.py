@@ -35,10 +35,11 @@ def run_policy(scenario: Scenario, policy: Policy, cases: list[Case], batch_size
 
     ``disconnection_ends_flight=False`` measures collision avoidance alone (CADRL's setting).
     ``learner`` (``online_eval.BatchSinrLearning``) sees every observation and learns after
-    each batch. BLAS runs on one thread: the networks' matrices are small (two threads made an
-    8-UAV evaluation 1.4x slower here), and OpenBLAS's last bits depend on its thread count.
+    each batch. BLAS and OpenMP run on one thread: the networks' matrices are small (two BLAS
+    threads made an 8-UAV evaluation 1.4x slower here), OpenBLAS's last bits depend on its thread
+    count, and a Ray flyer must not spin threads on its neighbours' cores (``ray_eval``).
     """
-    with threadpool_limits(limits=1, user_api="blas"):
+    with threadpool_limits(limits=1):
         return _run(scenario, policy, cases, batch_size, record, progress, disconnection_ends_flight, learner)
 
 

@@ -17,7 +17,6 @@ import os
 from collections import deque
 from dataclasses import dataclass
 
-from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
 from uav_msgs_py.scenario import Scenario
@@ -91,9 +90,8 @@ def run_policy_on_ray(scenario: Scenario, policy: Policy, spec: PolicySpec, case
         def keep(a: int, b: int) -> int:
             return max(0, min(record - a, b - a))
 
-        # one core per flyer: this process's BLAS would otherwise spin a thread on the workers' core
-        with threadpool_limits(limits=1), tqdm(total=len(cases), unit="episode", disable=not progress,
-                                               desc=spec.name) as bar:
+        # one core per flyer: run_policy holds this process's BLAS to one thread
+        with tqdm(total=len(cases), unit="episode", disable=not progress, desc=spec.name) as bar:
             while queue or remote:
                 while queue and idle:                           # the Ray workers take from the front
                     a, b = queue.popleft()
