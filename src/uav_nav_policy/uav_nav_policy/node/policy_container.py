@@ -31,17 +31,17 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
-from uav_msgs_py import incoming, params, qos, topics
+from uav_msgs_py import params, qos, topics
 from uav_msgs_py.node_main import (ScanBackoff, declare_executor, declare_scan_backoff, run_nodes,
                                    uav_odometry_topics)
 from uav_msgs_py.observation import Observation
 from uav_msgs_py.origins import OdomOrigins
-from uav_msgs_py.validation import BadMessage, Throttle
+from uav_msgs_py.validation import Throttle
 from uav_msgs_py.odometry import OdomState
 from uav_nav_policy.node.batch_decider import decide_together
 from uav_nav_policy.node.decision_inputs import Ready, observe_rows, warm_up
 from uav_nav_policy.node.policy_core import PolicyCore
-from uav_nav_policy.node.policy_node import PolicyNode
+from uav_nav_policy.node.policy_node import PolicyNode, read_outcomes
 
 
 def _uav_list(value) -> str | None:
@@ -90,10 +90,8 @@ class InputHub:
 
     def on_outcomes(self, msg: FleetOutcomes) -> None:
         """Parse the table once; every hosted node applies it (each keeps its own newest stamp)."""
-        try:
-            table = incoming.outcome_table(msg)
-        except BadMessage as exc:
-            self.throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: {exc}")
+        table = read_outcomes(msg, self.throttle)
+        if table is None:
             return
         for node in self.nodes.values():
             node.core.on_outcome_table(*table)

@@ -208,12 +208,9 @@ class PolicyNode(Node):
         self.core.on_gbs(xy)
 
     def on_outcomes(self, msg: FleetOutcomes) -> None:
-        try:
-            table = incoming.outcome_table(msg)
-        except BadMessage as exc:
-            self.throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: {exc}")
-            return
-        self.core.on_outcome_table(*table)
+        table = read_outcomes(msg, self.throttle)
+        if table is not None:
+            self.core.on_outcome_table(*table)
 
     # --- online learning ---------------------------------------------------------------------
     def _make_learner(self, decider: Decider, p: PolicyParams):
@@ -230,6 +227,15 @@ class PolicyNode(Node):
             self.get_logger().info(self.learner.status())
             self.learner.close()
         return super().destroy_node()
+
+
+def read_outcomes(msg: FleetOutcomes, throttle: Throttle) -> tuple[float, dict] | None:
+    """The stamp and rows of a ``/world/outcomes`` table; None (reported) if it is refused."""
+    try:
+        return incoming.outcome_table(msg)
+    except BadMessage as exc:
+        throttle.report("outcomes", f"{topics.OUTCOMES}: ignored: {exc}")
+        return None
 
 
 def main(argv: list[str] | None = None) -> int:
