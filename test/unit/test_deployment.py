@@ -20,7 +20,8 @@ from uav_nav_policy.policies.registry import make_policy, shipped_model
 from uav_nav_policy.policies.rltcw import Progress
 from uav_nav_policy.policies.routing import GAP_COST, Raster, RouteFields
 from uav_sim_world.cases import SPLITS, CaseGenerator
-from uav_harness.adapt_cli import main as adapt_main
+from uav_nav_policy.training.trainer import selection_score
+from uav_harness.adapt_cli import ROUTE_GAP_COSTS, main as adapt_main
 from uav_harness.evaluate import run_policy
 
 OUTAGE = """extends: paper
@@ -132,8 +133,30 @@ def test_uav_adapt_scenario_writes_a_model_and_its_card(tmp_path, capsys):
     assert model.layout.altitude_m == 75.0            # features at the deployment's altitude
     assert model.training["adapted_from"].endswith("rltcw_sp_2uav.pt")
     assert model.training["refit"]["sinr_accuracy_after"] > model.training["refit"]["sinr_accuracy_before"]
-    assert (out / "model.md").read_text().count("| `") == 2
+    card = (out / "model.md").read_text()
+    assert card.count("| `") == 2
     assert "SINR accuracy on the warm-up flights" in printed
+    sweep = model.training["route_gap_cost_validation"]
+    assert [r["route_gap_cost"] for r in sweep] == list(ROUTE_GAP_COSTS)
+    assert model.decision["route_gap_cost"] == max(sweep, key=selection_score)["route_gap_cost"]
+    assert f"route gap cost {model.decision['route_gap_cost']:g}" in card
+    assert make_policy("rltcw-sp", model=out / "model.pt").route_gap_cost == model.decision["route_gap_cost"]
+
+
+def test_a_lower_route_gap_cost_crosses_a_predicted_gap_a_higher_one_goes_round():
+    passable = np.ones((3, 21), dtype=bool)
+    covered = passable.copy()
+    covered[1:, 10] = False          # a gap one cell wide, open along row 0 only
+    raster = Raster.over(0.0, 21.0, 0.0, 3.0, 1.0)
+    start, goal = np.array([[0.5, 2.5]]), np.array([[20.5, 2.5]])
+    lengths = {}
+    for cost in (1.5, 20.0):
+        fields = RouteFields(raster, np.where(covered, 1.0, cost), passable)
+        lengths[cost] = float(fields.field(goal[0])[raster.cell_of(start)][0])
+    assert lengths[1.5] == pytest.approx(18 + 2 * 1.25)          # straight through the gap
+    assert lengths[20.0] == pytest.approx(16 + 4 * math.sqrt(2))  # round it, through row 0
+    with pytest.raises(ValueError, match="route_gap_cost"):
+        make_policy("rltcw-sp", route_gap_cost=0.5)
 
 
 def test_uav_adapt_needs_a_scenario_or_bags(tmp_path, capsys):

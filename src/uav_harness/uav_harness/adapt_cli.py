@@ -8,11 +8,13 @@ disconnections, so they measure its holes), optionally survey it (``--survey-poi
 measurements spread over its area), refit the SINR network on what they
 measured, then
 fine-tune the value network for N episodes of Algorithm 1 there (the trainer's own loop,
-validation cases and model selection). ``--bags``: refit only the SINR network on the SINR
+validation cases and model selection), and last pick the price its routes put on a predicted
+coverage gap (``ROUTE_GAP_COSTS``) on the same validation cases: where the deployment's coverage
+is islands, the detours a gap-averse route takes run out of time. ``--bags``: refit only the SINR network on the SINR
 measured along recorded flights (the recorder's bags, from the simulator or a real vehicle
 through the MAVLink backend), as the paper learns it; the value network is kept. Both write
 ``DIR/model.pt`` and its model card ``DIR/model.md``; ``--evaluate N`` (with a scenario) also
-measures the result on N test cases.
+measures the result on N test cases for the card.
 """
 
 from __future__ import annotations
@@ -31,8 +33,9 @@ from uav_msgs_py.cli import fail, parse_args
 from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_nav_policy.networks.nets import ModelFileError, RltcwModel
 from uav_nav_policy.policies.registry import shipped_model
-from uav_nav_policy.policies.rltcw import layout_for
-from uav_nav_policy.training.trainer import TrainConfig, Trainer
+from uav_nav_policy.policies.rltcw import RltcwPolicy, layout_for
+from uav_nav_policy.training.rollout import summary
+from uav_nav_policy.training.trainer import TrainConfig, Trainer, selection_score
 from uav_sim_world.cases import CaseError
 from uav_harness.train_cli import SimEpisodeSource
 
@@ -40,6 +43,9 @@ PROG = "uav-adapt"
 ADAPT_EPISODES = 10
 ADAPT_VALIDATION_CASES = 100
 BAG_EPOCHS = 40
+ROUTE_GAP_COSTS = (20.0, 10.0, 6.0, 3.0)
+"""Prices a metre of predicted gap may take in an adapted model's routes (``routing``): the
+shipped 20 first, so it is kept unless a lower price flies the validation cases better."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -95,20 +101,41 @@ def adapt_to_scenario(args: argparse.Namespace, base_path: Path) -> int:
     started = time.perf_counter()
     trainer = Trainer(cfg, source, args.out)
     model = trainer.run(progress=not args.no_progress, resume=False)
+    cost, sweep = choose_route_gap_cost(model, source, cfg.variant)
+    model.decision = {**model.decision, "route_gap_cost": cost}
     model.training["command"] = f"{PROG} " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     model.training["adapted_from"] = str(base_path)
     model.training["refit"] = trainer.warmup
+    model.training["route_gap_cost_validation"] = sweep
     path = model.save(args.out / "model.pt")
     (args.out / "config.json").write_text(json.dumps(cfg.as_dict(), indent=2) + "\n")
     print(f"{PROG}: {cfg.episodes} episodes, SINR accuracy on the warm-up flights "
           f"{trainer.warmup['sinr_accuracy_before']:.3f} -> {trainer.warmup['sinr_accuracy_after']:.3f}, "
-          f"{time.perf_counter() - started:.0f} s; model written to {path}")
-    if args.evaluate:
-        from uav_harness.model_card import evaluate_and_write_card
+          f"route gap cost {cost:g} (validation SR "
+          + ", ".join(f"{r['route_gap_cost']:g}: {r['sr']:.3f}" for r in sweep)
+          + f"), {time.perf_counter() - started:.0f} s; model written to {path}")
+    from uav_harness.model_card import evaluate_and_write_card
 
-        card = evaluate_and_write_card(path, cfg, args.evaluate, log=args.out / "train_log.csv")
-        print(f"{PROG}: model card written to {card}")
+    card = evaluate_and_write_card(path, cfg, args.evaluate, log=args.out / "train_log.csv")
+    print(f"{PROG}: model card written to {card}")
     return 0
+
+
+def choose_route_gap_cost(model: RltcwModel, source: SimEpisodeSource, variant: str
+                          ) -> tuple[float, list[dict]]:
+    """The route gap cost of ``ROUTE_GAP_COSTS`` the model flies best (``selection_score``) on
+    the deployment's validation cases, as a node flies it (ORCA shield on), and every cost's
+    validation results."""
+    sweep = []
+    for cost in ROUTE_GAP_COSTS:
+        world = source.validation_world()
+        policy = RltcwPolicy(model, variant, route_gap_cost=cost, shield=True)
+        policy.reset(world.scenario, *world.outcome.shape)
+        while not world.done:
+            world.step(policy.act(world.observe()))
+        sweep.append({"route_gap_cost": cost, **summary(world.outcome, world.end_time, world.straight_time)})
+    best = max(sweep, key=selection_score)   # the first of equals: the highest price
+    return best["route_gap_cost"], sweep
 
 
 def adapt_to_bags(args: argparse.Namespace, base_path: Path) -> int:

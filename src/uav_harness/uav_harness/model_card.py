@@ -15,15 +15,19 @@ from uav_nav_policy.policies.rltcw import RltcwPolicy
 from uav_sim_world.cases import SPLITS, CaseGenerator
 from uav_harness.evaluate import run_policy
 
+PROG_HINT = "uav-eval --scenario FILE --policy rltcw-sp --model MODEL"
+"""How a card with no test table says its model is measured."""
+
 
 def evaluate_model(model_path: Path, variant: str, scenario_name: str, agents: int, episodes: int,
                    seed: int = SPLITS["test"][0], connectivity: bool = True,
                    learned_value: bool = True) -> dict:
-    """Metrics of a model file on ``episodes`` test cases (the uav-eval measurement);
-    ``learned_value=False`` flies the same networks with the straight-line value (``slv-*``)."""
+    """Metrics of a model file on ``episodes`` test cases (the uav-eval measurement: the policy as
+    the registry builds it, ORCA shield on); ``learned_value=False`` flies the same networks with
+    the straight-line value (``slv-*``)."""
     scenario = load_scenario(scenario_name)
     cases = CaseGenerator(scenario).make_many("random", agents, seed, episodes)
-    policy = RltcwPolicy(RltcwModel.load(model_path), variant, learned_value=learned_value)
+    policy = RltcwPolicy(RltcwModel.load(model_path), variant, learned_value=learned_value, shield=True)
     result = run_policy(scenario, policy, cases, disconnection_ends_flight=connectivity)
     name = variant if learned_value else straight_value_name(variant)
     return {"scenario": scenario_name, "agents": agents, "episodes": episodes, "seed": seed,
@@ -31,11 +35,12 @@ def evaluate_model(model_path: Path, variant: str, scenario_name: str, agents: i
 
 
 def evaluate_and_write_card(model_path: Path, cfg: TrainConfig, episodes: int, log: Path) -> Path:
-    """Evaluate the model on the test split and write ``<model>.md`` beside it."""
+    """Evaluate the model on ``episodes`` cases of the test split (none: 0) and write
+    ``<model>.md`` beside it."""
     model = RltcwModel.load(model_path)
     rows = [evaluate_model(model_path, cfg.variant, cfg.scenario, cfg.agents, episodes,
                            connectivity=cfg.variant != "cadrl", learned_value=learned)
-            for learned in (True, False)]
+            for learned in (True, False)] if episodes else []
     history = list(csv.DictReader(log.open())) if log.is_file() else []
     validations = [r for r in history if r.get("val_sr")]
     card = model_path.with_suffix(".md")
@@ -67,11 +72,18 @@ def evaluate_and_write_card(model_path: Path, cfg: TrainConfig, episodes: int, l
         f"- feature layout: {json.dumps(model.layout.as_dict())}",
         f"- scenario assumptions: {json.dumps(model.assumptions)}",
         "",
-        "## Measured on held-out test cases",
-        "",
-        "| policy | scenario | UAVs | episodes | seed | SR | CR | DR | stuck | AMT (s) |",
-        "|---|---|---|---|---|---|---|---|---|---|",
     ]
+    sweep = training.get("route_gap_cost_validation")
+    if sweep:
+        lines.append(f"- route gap cost {model.decision['route_gap_cost']:g}, picked on the validation "
+                     "cases (SR " + ", ".join(f"{r['route_gap_cost']:g}: {r['sr']:.3f}" for r in sweep)
+                     + "; `uav-adapt`)")
+    lines += ["", "## Measured on held-out test cases", ""]
+    if not rows:
+        lines.append(f"Not measured: `{PROG_HINT}` measures it.")
+    else:
+        lines += ["| policy | scenario | UAVs | episodes | seed | SR | CR | DR | stuck | AMT (s) |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| `{r['variant']}` | {r['scenario']} | {r['agents']} | {r['episodes']} | {r['seed']} | "
                      f"{r['success_rate']:.3f} | {r['collision_rate']:.3f} | {r['disconnection_rate']:.3f} | "

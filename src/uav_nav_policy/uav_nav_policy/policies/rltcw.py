@@ -54,7 +54,7 @@ from uav_nav_policy.policies.orca_local import PerUavOrcaPolicy
 from uav_nav_policy.networks.features import FeatureLayout, present_slots, sinr_features, value_features
 from uav_nav_policy.networks.inference import INFERENCE, FrozenModel, forward
 from uav_nav_policy.policies.reward import RewardConfig, collision_reward, sinr_reward
-from uav_nav_policy.policies.routing import RouteFields, predicted_routes
+from uav_nav_policy.policies.routing import PREDICTED_GAP_COST, RouteFields, predicted_routes
 from uav_nav_policy.policies.value import state_value
 from uav_nav_policy.policies.velocity_filter import BatchedVelocityFilter, FilterConfig, NeighbourTracker
 
@@ -173,10 +173,12 @@ class RltcwPolicy:
                  filter_config: FilterConfig = FilterConfig(), speeds: int = 5, headings: int = 9,
                  project_to_check: bool | None = None, learned_value: bool = True,
                  collision_horizon_s: float | None = None, route_guidance: bool | None = None,
-                 inference: str = "numpy", shield: bool = False):
+                 route_gap_cost: float | None = None, inference: str = "numpy", shield: bool = False):
         """Reward terms, γ, the R_s projection and R_c's horizon default to the model's training;
         ``route_guidance`` (default: on for the SINR-aware variants) steers the value toward the
-        point a route over the UAV's own predicted coverage leads to; ``inference`` picks the
+        point a route over the UAV's own predicted coverage leads to, pricing a predicted gap at
+        ``route_gap_cost`` a metre (default: the model's, which ``uav-adapt`` picks for its
+        deployment, else ``routing.PREDICTED_GAP_COST``); ``inference`` picks the
         backend that runs the networks (``networks.INFERENCE``); ``shield`` passes the chosen
         velocity through ORCA over every neighbour the UAV observes (``ORCA shield`` above)."""
         if variant not in VARIANTS:
@@ -206,6 +208,10 @@ class RltcwPolicy:
                                          if collision_horizon_s is None else collision_horizon_s)
         self.route_guidance = (variant in ("rltcw-sp", "rltcw-aw") if route_guidance is None
                                else route_guidance)
+        self.route_gap_cost = float(decision.get("route_gap_cost", PREDICTED_GAP_COST)
+                                    if route_gap_cost is None else route_gap_cost)
+        if not self.route_gap_cost >= 1.0:
+            raise ValueError(f"route_gap_cost must be >= 1 (a covered metre costs 1), got {self.route_gap_cost}")
         self.shield = PerUavOrcaPolicy() if shield else None
         self._routes: RouteFields | None = None
         self._routes_key: tuple | None = None
@@ -276,7 +282,7 @@ class RltcwPolicy:
         equal world (``SHARED_ROUTES``)."""
         sc, gbs = self.scenario, self.scenario.active_gbs_xy
         key = (self.variant, id(self.model.sinr_net), self.model.layout, sc.radio, sc.uav.altitude_m,
-               sc.area, sc.uav.max_speed_mps, sc.timing.connectivity_window_s, gbs.tobytes())
+               sc.area, sc.uav.max_speed_mps, sc.timing.connectivity_window_s, gbs.tobytes(), self.route_gap_cost)
         if key == self._routes_key:
             return self._routes
         frozen = isinstance(self.model, FrozenModel)
@@ -290,7 +296,7 @@ class RltcwPolicy:
                 return self.level_probabilities(xy, nearest_gbs(xy, gbs, count))[:, DISCONNECTED]
 
             self._routes = predicted_routes(sc.area, disconnected, float(sc.uav.max_speed_mps),
-                                            sc.timing.connectivity_window_s)
+                                            sc.timing.connectivity_window_s, self.route_gap_cost)
             if frozen:
                 while len(SHARED_ROUTES) >= SHARED_ROUTES_MAX:
                     SHARED_ROUTES.pop(next(iter(SHARED_ROUTES)))

@@ -233,14 +233,14 @@ costs only time (the oracle, which knows the map and its timing, uses GAP_COST).
 
 
 def predicted_routes(area, disconnected: Callable[[np.ndarray], np.ndarray], max_speed_mps: float,
-                     window_s: float) -> RouteFields:
+                     window_s: float, gap_cost: float = PREDICTED_GAP_COST) -> RouteFields:
     """Route fields over the coverage a navigator predicts: ``disconnected`` maps positions
     (N, 2) to P(SINR below the threshold) (N,); cells above 0.5 are gaps, crossable as the
-    case generator's are (``coverage.crossable``)."""
+    case generator's are (``coverage.crossable``), at ``gap_cost`` a metre."""
     width, height = area.x_max - area.x_min, area.y_max - area.y_min
     res = max(MIN_RESOLUTION_M, float(np.sqrt(width * height / PREDICTED_CELLS)))
     raster = Raster.over(area.x_min, area.x_max, area.y_min, area.y_max, res)
     p_off = disconnected(raster.centres().reshape(-1, 2)).reshape(raster.rows, raster.cols)
     covered = p_off < 0.5
-    cost = np.where(covered, np.where(p_off >= EDGE_PROBABILITY, EDGE_COST, 1.0), PREDICTED_GAP_COST)
+    cost = np.where(covered, np.where(p_off >= EDGE_PROBABILITY, EDGE_COST, 1.0), gap_cost)
     return RouteFields(raster, cost, crossable(covered, res, max_speed_mps, window_s))

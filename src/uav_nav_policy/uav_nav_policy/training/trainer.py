@@ -191,6 +191,13 @@ def _check_fields(config, source: str, prefix: str = "") -> None:
             raise ValueError(f"{source}: field '{name}': {why}, got {value!r}")
 
 
+def selection_score(val: dict) -> tuple[float, float, float]:
+    """How validation results (a ``summary``) rank, higher first: best SR, then fewest failures,
+    then the shortest added mission time."""
+    amt = val.get("amt", float("nan"))
+    return val["sr"], -val["cr"] - val["dr"], -amt if amt == amt else -1e9
+
+
 class Trainer:
     """Runs Algorithm 1 with checkpoints, a CSV log and a progress bar."""
 
@@ -384,10 +391,8 @@ class Trainer:
         return self.out / "best.pt"
 
     def keep_if_best(self, val: dict) -> None:
-        """Model selection on the validation cases (never the test ones): best SR, then fewest
-        failures, then the shortest added mission time."""
-        amt = val.get("amt", float("nan"))
-        score = (val["sr"], -val["cr"] - val["dr"], -amt if amt == amt else -1e9)
+        """Model selection on the validation cases (never the test ones, ``selection_score``)."""
+        score = selection_score(val)
         if self.best_path.is_file():
             best = torch.load(self.best_path, map_location="cpu", weights_only=False)
             if tuple(best["score"]) >= score:
