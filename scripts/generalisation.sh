@@ -66,13 +66,15 @@ adapt() {  # adapt ROW SCENARIO: uav-adapt --scenario, then the adapted model on
 }
 
 from_bags() {  # from_bags ROW SCENARIO: 8 recorded 3-UAV lockstep flights, uav-adapt --bags
+    # Measurement flights fly on through disconnections, as uav-adapt --scenario's warm-up does
+    # (a real vehicle does not stop at one either): they measure the holes the navigator meets.
     local row="$1" scenario="$2" bags=()
     for k in $(seq 0 $((BAG_FLIGHTS - 1))); do
         local bag="$GEN/bags_$row/flight$k"
         rm -rf "$bag" "$GEN/bags_$row/run$k"
         scripts/launch_sim.sh --uavs 3 --lockstep --scenario "$scenario" --policy rltcw-sp \
             --seed $((BAG_SEED + k)) --case random --record "$bag" --run-dir "$GEN/bags_$row/run$k" \
-            --quiet >/dev/null
+            --sim-param disconnection_ends_flight:=false --quiet >/dev/null
         bags+=("$bag")
     done
     echo "== gen_${row}_bags: uav-adapt --bags (${#bags[@]} flights)"

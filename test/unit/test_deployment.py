@@ -136,6 +136,9 @@ def test_uav_adapt_scenario_writes_a_model_and_its_card(tmp_path, capsys):
     card = (out / "model.md").read_text()
     assert card.count("| `") == 2
     assert "SINR accuracy on the warm-up flights" in printed
+    selected = torch.load(out / "best.pt", map_location="cpu", weights_only=False)
+    for key, weights in selected["sinr"].items():   # the selected round's SINR network, not the last
+        assert torch.equal(weights, model.sinr_net.state_dict()[key])
     sweep = model.training["route_gap_cost_validation"]
     assert [r["route_gap_cost"] for r in sweep] == list(ROUTE_GAP_COSTS)
     assert model.decision["route_gap_cost"] == max(sweep, key=selection_score)["route_gap_cost"]

@@ -5,12 +5,12 @@
 
 ``--scenario``: warm-start from the model, fly the warm-up cases in the deployment (on through
 disconnections, so they measure its holes), optionally survey it (``--survey-points``
-measurements spread over its area), refit the SINR network on what they
-measured, then
+measurements spread over its area), refit the SINR network on what they measured, then
 fine-tune the value network for N episodes of Algorithm 1 there (the trainer's own loop,
-validation cases and model selection), and last pick the price its routes put on a predicted
-coverage gap (``ROUTE_GAP_COSTS``) on the same validation cases: where the deployment's coverage
-is islands, the detours a gap-averse route takes run out of time. ``--bags``: refit only the SINR network on the SINR
+validation cases and model selection, which here keeps the selected round's SINR network too),
+and last pick the price its routes put on a predicted coverage gap (``ROUTE_GAP_COSTS``) on the
+same validation cases: where the deployment's coverage is islands, the detours a gap-averse
+route takes run out of time. ``--bags``: refit only the SINR network on the SINR
 measured along recorded flights (the recorder's bags, from the simulator or a real vehicle
 through the MAVLink backend), as the paper learns it; the value network is kept. Both write
 ``DIR/model.pt`` and its model card ``DIR/model.md``; ``--evaluate N`` (with a scenario) also
@@ -101,6 +101,7 @@ def adapt_to_scenario(args: argparse.Namespace, base_path: Path) -> int:
     started = time.perf_counter()
     trainer = Trainer(cfg, source, args.out)
     model = trainer.run(progress=not args.no_progress, resume=False)
+    trainer.restore_selected_sinr()
     cost, sweep = choose_route_gap_cost(model, source, cfg.variant)
     model.decision = {**model.decision, "route_gap_cost": cost}
     model.training["command"] = f"{PROG} " + " ".join(shlex.quote(a) for a in sys.argv[1:])

@@ -284,6 +284,13 @@ class Trainer:
                                "selected_validation": best["validation"]}
         return self.model
 
+    def restore_selected_sinr(self) -> None:
+        """Give the model the SINR network of the selected validation round too, not the one
+        trained through the last episode (``uav-adapt``: in a new radio, fine-tuning flights that
+        end at their first disconnection made it worse, tilt15 validation SR 0.78 -> 0.69)."""
+        best = torch.load(self.best_path, map_location="cpu", weights_only=False)
+        self.model.sinr_net.load_state_dict(best["sinr"])
+
     def warm_up(self) -> None:
         """Straight-line-value flights: standardisation statistics and the first SINR fit."""
         rolls = self.fly_warmup()
