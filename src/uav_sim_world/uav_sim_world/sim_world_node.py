@@ -285,12 +285,15 @@ class SimWorldNode(Node):
         self.write_record()
 
     def next_case(self) -> None:
-        """Loop mode: keep the finished case's outcomes, then fly the next seed's case from here
-        (the case is made first, so a stop meanwhile leaves the record consistent)."""
-        case = self.cases.make(self.case_kind, self.session.agents, self.seed + 1)
+        """Loop mode: keep the finished case's outcomes and write them, then fly the next seed's
+        case from here. The record holds the case before the next is drawn: its outcome table is
+        already published (and in a bag), and a stop while the next case is made (which takes a
+        while on a loaded machine) must not leave the record a case short of the bag."""
         record = self.session.record()
         self.episodes.append({k: record[k] for k in ("seed", "outcomes", "end_time_s", "straight_time_s",
                                                      "min_separation_m", "held_steps", "steps")})
+        self.write_record()
+        case = self.cases.make(self.case_kind, self.session.agents, self.seed + 1)
         self.t0 = self.now_s() + self.session.world.dt
         self.seed += 1
         self.session = SimSession(self.scenario, case, *self.session_options)
