@@ -119,6 +119,7 @@ class SimWorldNode(Node):
             self.scenario = load_scenario(scenario_name)
             self.cases = CaseGenerator(self.scenario)  # kept: it holds the coverage map
             case = self.cases.make(case_kind, uavs, seed)
+            self.upcoming = self.cases.make(case_kind, uavs, seed + 1) if self.loop else None
         except (ScenarioError, CaseError, ValueError) as exc:
             raise SystemExit(f"sim_world_node: error: {exc}") from None
         self.session = SimSession(self.scenario, case, cmd_timeout, ends_flight)
@@ -285,15 +286,14 @@ class SimWorldNode(Node):
         self.write_record()
 
     def next_case(self) -> None:
-        """Loop mode: keep the finished case's outcomes and write them, then fly the next seed's
-        case from here. The record holds the case before the next is drawn: its outcome table is
-        already published (and in a bag), and a stop while the next case is made (which takes a
-        while on a loaded machine) must not leave the record a case short of the bag."""
+        """Loop mode: keep the finished case's outcomes, then fly the next seed's case from here,
+        and draw the one after it. Cases are drawn a case ahead (the draw takes a while on a
+        loaded machine): a stop then never falls between a case's outcome table (already in a
+        bag) and the record that keeps it with the case in flight."""
         record = self.session.record()
         self.episodes.append({k: record[k] for k in ("seed", "outcomes", "end_time_s", "straight_time_s",
                                                      "min_separation_m", "held_steps", "steps")})
-        self.write_record()
-        case = self.cases.make(self.case_kind, self.session.agents, self.seed + 1)
+        case = self.upcoming
         self.t0 = self.now_s() + self.session.world.dt
         self.seed += 1
         self.session = SimSession(self.scenario, case, *self.session_options)
@@ -303,6 +303,7 @@ class SimWorldNode(Node):
             self.goal_pub[j].publish(outgoing.goal_msg(self.now_s(), case.goals[j], self.altitude))
         self.publish_outcomes()
         self.publish_step()
+        self.upcoming = self.cases.make(self.case_kind, self.session.agents, self.seed + 1)
 
     def write_record(self) -> None:
         """The run record of the current case (with the cases flown before it, in loop mode)."""
