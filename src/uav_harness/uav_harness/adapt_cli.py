@@ -34,7 +34,6 @@ from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_nav_policy.networks.nets import ModelFileError, RltcwModel
 from uav_nav_policy.policies.registry import shipped_model
 from uav_nav_policy.policies.rltcw import RltcwPolicy, layout_for
-from uav_nav_policy.training.rollout import summary
 from uav_nav_policy.training.trainer import TrainConfig, Trainer, selection_score
 from uav_sim_world.cases import CaseError
 from uav_harness.train_cli import SimEpisodeSource
@@ -100,9 +99,8 @@ def adapt_to_scenario(args: argparse.Namespace, base_path: Path) -> int:
         return fail(PROG, str(exc))
     started = time.perf_counter()
     trainer = Trainer(cfg, source, args.out)
-    model = trainer.run(progress=not args.no_progress, resume=False)
-    trainer.restore_selected_sinr()
-    cost, sweep = choose_route_gap_cost(model, source, cfg.variant)
+    model = trainer.run(progress=not args.no_progress, resume=False, selected_sinr=True)
+    cost, sweep = choose_route_gap_cost(trainer)
     model.decision = {**model.decision, "route_gap_cost": cost}
     model.training["command"] = f"{PROG} " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     model.training["adapted_from"] = str(base_path)
@@ -122,19 +120,14 @@ def adapt_to_scenario(args: argparse.Namespace, base_path: Path) -> int:
     return 0
 
 
-def choose_route_gap_cost(model: RltcwModel, source: SimEpisodeSource, variant: str
-                          ) -> tuple[float, list[dict]]:
-    """The route gap cost of ``ROUTE_GAP_COSTS`` the model flies best (``selection_score``) on
-    the deployment's validation cases, as a node flies it (ORCA shield on), and every cost's
-    validation results."""
-    sweep = []
-    for cost in ROUTE_GAP_COSTS:
-        world = source.validation_world()
-        policy = RltcwPolicy(model, variant, route_gap_cost=cost, shield=True)
-        policy.reset(world.scenario, *world.outcome.shape)
-        while not world.done:
-            world.step(policy.act(world.observe()))
-        sweep.append({"route_gap_cost": cost, **summary(world.outcome, world.end_time, world.straight_time)})
+def choose_route_gap_cost(trainer: Trainer) -> tuple[float, list[dict]]:
+    """The route gap cost of ``ROUTE_GAP_COSTS`` the trained model flies best
+    (``selection_score``) on the deployment's validation cases, as a node flies it (ORCA shield
+    on), and every cost's validation results."""
+    sweep = [{"route_gap_cost": cost,
+              **trainer.validate(RltcwPolicy(trainer.model, trainer.cfg.variant, route_gap_cost=cost,
+                                             shield=True))}
+             for cost in ROUTE_GAP_COSTS]
     best = max(sweep, key=selection_score)   # the first of equals: the highest price
     return best["route_gap_cost"], sweep
 

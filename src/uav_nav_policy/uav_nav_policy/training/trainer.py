@@ -231,8 +231,12 @@ class Trainer:
         self.elapsed = 0.0
 
     # ----- the algorithm -----------------------------------------------------------------------
-    def run(self, progress: bool = True, resume: bool = True) -> RltcwModel:
-        """Train to ``cfg.episodes`` (resuming from the checkpoint if one exists)."""
+    def run(self, progress: bool = True, resume: bool = True, selected_sinr: bool = False) -> RltcwModel:
+        """Train to ``cfg.episodes`` (resuming from the checkpoint if one exists). The returned
+        model has the selected validation round's value network and the SINR network trained
+        through the last episode, or with ``selected_sinr`` the selected round's (``uav-adapt``:
+        in a new radio, fine-tuning flights that end at their first disconnection made it worse,
+        tilt15 validation SR 0.78 -> 0.69)."""
         resumed = resume and self.load_checkpoint()
         log_path = self.out / "train_log.csv"
         started = time.perf_counter() - self.elapsed
@@ -279,17 +283,12 @@ class Trainer:
         bar.close()
         best = torch.load(self.best_path, map_location="cpu", weights_only=False)
         self.model.value_net.load_state_dict(best["value"])  # the SINR network keeps all its data
+        if selected_sinr:
+            self.model.sinr_net.load_state_dict(best["sinr"])
         self.model.training = {"config": self.cfg.as_dict(), "episodes": self.episode,
                                "wall_time_s": round(self.elapsed, 1), "selected_episode": best["episode"],
                                "selected_validation": best["validation"]}
         return self.model
-
-    def restore_selected_sinr(self) -> None:
-        """Give the model the SINR network of the selected validation round too, not the one
-        trained through the last episode (``uav-adapt``: in a new radio, fine-tuning flights that
-        end at their first disconnection made it worse, tilt15 validation SR 0.78 -> 0.69)."""
-        best = torch.load(self.best_path, map_location="cpu", weights_only=False)
-        self.model.sinr_net.load_state_dict(best["sinr"])
 
     def warm_up(self) -> None:
         """Straight-line-value flights: standardisation statistics and the first SINR fit."""
@@ -385,9 +384,10 @@ class Trainer:
             pred = self.model.sinr_net(torch.from_numpy(x)).argmax(dim=-1).numpy()
         return float(np.mean(pred == y))
 
-    def validate(self) -> dict:
+    def validate(self, policy: RltcwPolicy | None = None) -> dict:
+        """``summary`` of ``policy`` (default: the greedy training policy) on the validation cases."""
         world = self.source.validation_world()
-        policy = self.policy(0.0)
+        policy = policy or self.policy(0.0)
         policy.reset(world.scenario, *world.outcome.shape)
         while not world.done:
             world.step(policy.act(world.observe()))
