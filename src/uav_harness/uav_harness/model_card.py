@@ -10,8 +10,7 @@ from pathlib import Path
 from uav_msgs_py.scenario import load_scenario
 from uav_nav_policy.training.trainer import TrainConfig
 from uav_nav_policy.networks.nets import RltcwModel
-from uav_nav_policy.policies.registry import straight_value_name
-from uav_nav_policy.policies.rltcw import RltcwPolicy
+from uav_nav_policy.policies.registry import make_policy, straight_value_name
 from uav_sim_world.cases import SPLITS, CaseGenerator
 from uav_harness.evaluate import run_policy
 
@@ -27,9 +26,9 @@ def evaluate_model(model_path: Path, variant: str, scenario_name: str, agents: i
     the straight-line value (``slv-*``)."""
     scenario = load_scenario(scenario_name)
     cases = CaseGenerator(scenario).make_many("random", agents, seed, episodes)
-    policy = RltcwPolicy(RltcwModel.load(model_path), variant, learned_value=learned_value, shield=True)
-    result = run_policy(scenario, policy, cases, disconnection_ends_flight=connectivity)
     name = variant if learned_value else straight_value_name(variant)
+    policy = make_policy(name, model=model_path, agents=agents)
+    result = run_policy(scenario, policy, cases, disconnection_ends_flight=connectivity)
     return {"scenario": scenario_name, "agents": agents, "episodes": episodes, "seed": seed,
             "variant": name, **result.metrics.as_dict()}
 
