@@ -7,6 +7,7 @@ import dataclasses
 import json
 import math
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -17,7 +18,7 @@ from uav_msgs_py.scenario import load_scenario
 from uav_cellular_model.radio import RadioModel, to_db
 from uav_nav_policy.networks.nets import RltcwModel
 from uav_nav_policy.policies.registry import make_policy, shipped_model
-from uav_nav_policy.policies.rltcw import Progress
+from uav_nav_policy.policies.rltcw import APPROACH_WINDOWS, Progress
 from uav_nav_policy.policies.routing import GAP_COST, Raster, RouteFields
 from uav_sim_world.cases import SPLITS, CaseGenerator
 from uav_nav_policy.training.trainer import selection_score
@@ -77,6 +78,56 @@ def test_progress_commits_at_a_check_instant_after_the_patience_and_for_one_wind
         if blind[0, 0]:
             blind_steps.append(step)
     assert blind_steps[:8] == list(range(16, 24))            # patience 12 steps, then the check at 16
+
+
+def test_a_stalled_uav_approaches_its_crossing_and_commits_there_at_a_check_instant():
+    progress = Progress(batch=1, agents=1, check_every=8)
+    active = np.ones((1, 1), dtype=bool)
+    blind_steps, approaching = [], []
+    for step in range(48):
+        ready = np.array([[step >= 26]])     # not at its crossing's start until step 26
+        if progress.committed(step, np.array([[100.0]]), active, ready)[0, 0]:
+            blind_steps.append(step)
+        approaching.append(bool(progress.approach[0, 0]))
+    assert blind_steps[:8] == list(range(32, 40))            # the first check instant once ready
+    assert approaching[12:32] == [True] * 20 and not any(approaching[32:40])
+
+
+def test_an_approach_that_gets_no_closer_commits_from_where_the_uav_is():
+    routes = two_islands()
+    policy = make_policy("rltcw-sp", agents=1)
+    policy.reset(load_scenario("paper"), 1, 1)
+    policy.routes = lambda: routes             # the two islands instead of the paper's coverage
+    n_t = policy.check_every
+    hovering = SimpleNamespace(active=np.ones((1, 1), dtype=bool), position=np.array([[[50.0, 22.5]]]),
+                               goal=np.array([[[180.0, 22.5]]]), max_speed=np.array([[10.0]]))
+    commits = []
+    for step in range(80):
+        launch, ready = policy.crossing_start(hovering, hovering.goal)
+        if policy.progress.committed(step, np.array([[100.0]]), hovering.active, ready)[0, 0]:
+            commits.append(step)
+        elif policy.progress.approach[0, 0]:
+            assert launch[0, 0] == pytest.approx([72.5, 22.5])   # asked about the launch point
+    first = policy.progress.patience + APPROACH_WINDOWS * n_t
+    assert commits[0] == int(np.ceil(first / n_t) * n_t)   # held back, then at the next check instant
+
+
+def two_islands() -> RouteFields:
+    """Two covered stretches of 5 m cells, columns 0-14 and 22-39, with a 7-cell gap between."""
+    raster = Raster.over(0.0, 200.0, 0.0, 50.0, 5.0)
+    covered = np.ones((raster.rows, raster.cols), dtype=bool)
+    covered[:, 15:22] = False
+    return RouteFields(raster, np.where(covered, 1.0, 20.0), np.ones(covered.shape, dtype=bool))
+
+
+def test_the_launch_point_is_the_last_covered_cell_before_the_gap_on_the_route():
+    routes = two_islands()
+    start = np.array([[50.0, 22.5], [50.0, 22.5]])
+    goal = np.array([[180.0, 22.5], [60.0, 22.5]])      # across the gap, and on the same island
+    edge, gap = routes.launch(start, goal)
+    assert edge[0] == pytest.approx([72.5, 22.5])           # column 14's centre
+    assert gap[0] == pytest.approx(40.0)                    # from column 14 to column 22
+    assert gap[1] == 0.0 and np.array_equal(edge[1], start[1])
 
 
 @pytest.fixture(scope="module")

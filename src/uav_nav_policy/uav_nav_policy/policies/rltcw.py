@@ -67,6 +67,9 @@ STALL_WINDOWS = 1.5
 """Connectivity windows without progress after which a UAV commits to its route (see ``Progress``)."""
 PROGRESS_M = 1.0
 """Route cost a UAV must shed to count as making progress."""
+APPROACH_WINDOWS = 2
+"""Connectivity windows a stalled UAV may spend approaching its crossing without progress before
+it commits from where it is (see ``Progress``)."""
 SHARED_ROUTES: dict[tuple, tuple] = {}
 """Route fields of frozen models by what they are computed from, each with the model it is of
 (kept alive, so an id is never reused for another): the hosted UAVs of a container load one
@@ -112,25 +115,37 @@ class TrackerFilter:
 
 
 class Progress:
-    """Per-UAV progress along its route, and the commitment that keeps it from hovering for ever.
+    """Per-UAV progress along its route, and the timed crossing that keeps it from hovering for ever.
 
     A UAV whose remaining route cost has not dropped ``PROGRESS_M`` below its last mark for
-    ``STALL_WINDOWS`` connectivity windows commits, at the next check instant, to one window of
-    flight in which the lookahead drops its connectivity terms and, where some move is free of
+    ``STALL_WINDOWS`` connectivity windows commits, at a check instant, to one window of flight
+    in which the lookahead drops its connectivity terms and, where some move is free of
     collisions, the stop action: it then flies its route (and avoids collisions) across the gap
-    it predicted it could not cross, whatever its value network has learned of hovering. Where the prediction was
-    pessimistic it arrives; where it was right the flight ends as a disconnection instead of a
-    stuck UAV. A step is counted once per UAV however often it decides in it (a node may decide
-    again when a late message arrives).
+    it predicted it could not cross, whatever its value network has learned of hovering. Where
+    the prediction was pessimistic it arrives; where it was right the flight ends as a
+    disconnection instead of a stuck UAV.
+
+    The window is timed as the oracle times its crossings: a stalled UAV whose route leaves its
+    predicted coverage first *approaches* (the value is asked about the route's last covered
+    point before the gap, connectivity terms kept) and commits only at a check instant within
+    one step's flight of that point (``ready``), so the whole window is spent on the gap; one
+    that gets no closer for ``APPROACH_WINDOWS`` more windows commits from where it is, so a UAV
+    still hovers at most patience + approach + one window. On validation cases of an
+    island-coverage radio member (seed 1,000,603, adapted) blind windows begun wherever the UAV
+    stalled held 52 of its 54 disconnections.
+
+    A step is counted once per UAV however often it decides in it (a node may decide again when
+    a late message arrives).
     """
 
-    FIELDS = ("mark", "stalled", "committed_until", "seen")
+    FIELDS = ("mark", "stalled", "committed_until", "seen", "approach")
 
     def __init__(self, batch: int, agents: int, check_every: int):
         self.mark = np.full((batch, agents), np.inf)
         self.stalled = np.zeros((batch, agents), dtype=np.int64)
         self.committed_until = np.full((batch, agents), -1, dtype=np.int64)
         self.seen = np.full((batch, agents), -1, dtype=np.int64)
+        self.approach = np.zeros((batch, agents), dtype=bool)
         self.check_every = check_every
         self.patience = int(np.ceil(STALL_WINDOWS * check_every))
 
@@ -151,15 +166,24 @@ class Progress:
                 getattr(part, name)[...] = getattr(self, name)[rows]
             first = rows.stop
 
-    def committed(self, step: int, remaining: np.ndarray, active: np.ndarray) -> np.ndarray:
+    def due(self) -> np.ndarray:
+        """Which UAVs (B, J) may commit at their next decision (stalled, or approaching)."""
+        return (self.stalled >= self.patience - 1) | self.approach
+
+    def committed(self, step: int, remaining: np.ndarray, active: np.ndarray,
+                  ready: np.ndarray | None = None) -> np.ndarray:
         """Which UAVs (B, J) fly this step blind to connectivity, given their remaining route
-        cost (B, J)."""
+        cost (B, J) and whether each is where its crossing starts (``ready``; default: all).
+        Updates ``approach``: the UAVs due to commit that are not yet ready."""
         new = self.seen != step
         self.seen[new] = step
         better = new & (remaining < self.mark - PROGRESS_M)
         self.mark = np.where(better, remaining, self.mark)
         self.stalled = np.where(new, np.where(better | ~active, 0, self.stalled + 1), self.stalled)
-        start = new & (self.stalled >= self.patience) & (step % self.check_every == 0) & active
+        due = ((self.stalled >= self.patience) | self.approach) & active
+        ready = np.ones_like(due) if ready is None else ready
+        start = new & due & ready & (step % self.check_every == 0)
+        self.approach = np.where(new, due & ~start & (step >= self.committed_until), self.approach)
         self.committed_until = np.where(start, step + self.check_every, self.committed_until)
         self.stalled = np.where(start, 0, self.stalled)
         return step < self.committed_until
@@ -325,6 +349,21 @@ class RltcwPolicy:
                                                                  obs.goal[flying])
         return out, remaining
 
+    def crossing_start(self, obs: Observation, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Where each UAV due to commit (``Progress.due``) would start its crossing (B, J, 2): the
+        last point its route keeps in predicted coverage before a gap (else ``goal``), and whether
+        it is within one step's flight of that point, or its route ahead has no gap (B, J)."""
+        launch, ready = goal.copy(), np.ones(obs.active.shape, dtype=bool)
+        due = obs.active & self.progress.due()
+        if self.route_guidance and due.any():
+            edge, gap = self.routes().launch(obs.position[due], obs.goal[due])
+            reach = obs.max_speed[due] * self.dt
+            pr = self.progress
+            held = (pr.approach & (pr.stalled >= pr.patience + APPROACH_WINDOWS * pr.check_every))[due]
+            ready[due] = (gap == 0) | (np.hypot(*(edge - obs.position[due]).T) <= reach) | held
+            launch[due] = np.where((gap > 0)[:, None], edge, goal[due])
+        return launch, ready
+
     def values(self, features: np.ndarray) -> np.ndarray:
         """V for feature rows (..., F): V_sl plus the network's correction, in one forward pass."""
         return state_value(features, self.model.value_net if self.learned_value else None, self.reward,
@@ -343,7 +382,9 @@ class RltcwPolicy:
                                                     obs.neighbour_position + v_hat * self.dt]))
         to_check = self.check_every - np.array([[obs.step], [obs.step + 1]]) % self.check_every
         goal, remaining = self.value_goal(obs)
-        blind = self.progress.committed(obs.step, remaining, obs.active)
+        launch, ready = self.crossing_start(obs, goal)
+        blind = self.progress.committed(obs.step, remaining, obs.active, ready)
+        goal = np.where(self.progress.approach[..., None], launch, goal)
         look = self.one_step(both, v_hat, to_check, goal, blind)
         now = Lookahead(look.velocity, look.reward[0], look.terminal[0], look.next_value[0],
                         look.score[0])

@@ -188,12 +188,35 @@ class RouteFields:
                                        col[detour], here[detour])
         return out, here
 
-    def _pursue(self, fields: list[np.ndarray], position: np.ndarray, row: np.ndarray, col: np.ndarray,
-                here: np.ndarray) -> np.ndarray:
-        """For each of M UAVs (its padded field, position, cell and route cost): follow the field
-        downhill for up to TRACE_M and aim at the farthest point in sight (all UAVs at once)."""
-        res, steps, w = self.raster.resolution_m, self.trace_cells, self._pad
-        # the window of each field around its UAV's cell (window cell (w, w) is the UAV's)
+    def launch(self, position: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Where each UAV's route (M, 2 positions and goals) first leaves the coverage it is
+        predicted over, within its next ``TRACE_M``: the last covered point before that gap
+        (M, 2), and the gap's length along the route (M,; 0 where the traced route stays
+        covered, the point then the position itself)."""
+        fields = [self._padded(g) for g in goal]
+        row, col = self.raster.cell_of(position)
+        _, path_r, path_c, taken = self._trace(fields, row, col)
+        w = self._pad
+        path_r, path_c = path_r + (row - w)[:, None], path_c + (col - w)[:, None]
+        gap = taken & (self.cost[path_r, path_c] > EDGE_COST)
+        first = np.argmax(gap, axis=1)
+        k = np.arange(gap.shape[1])[None]
+        beyond = taken & ~gap & (k > first[:, None])
+        crossed = gap.any(axis=1) & beyond.any(axis=1)
+        last = np.argmax(beyond, axis=1)
+        m = np.arange(len(fields))
+        points = self.raster.centre_of(path_r, path_c)
+        edge = np.where((first > 0)[:, None], points[m, np.maximum(first - 1, 0)], position)
+        hops = np.hypot(*np.diff(np.concatenate([edge[:, None], points], axis=1), axis=1).transpose(2, 0, 1))
+        length = np.where((k >= first[:, None]) & (k <= last[:, None]), hops, 0.0).sum(axis=1)
+        return np.where(crossed[:, None], edge, position), np.where(crossed, length, 0.0)
+
+    def _trace(self, fields: list[np.ndarray], row: np.ndarray, col: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Each UAV's route (its padded field and cell) followed downhill for ``TRACE_M``: the
+        window of each field round its UAV (window cell (w, w) is the UAV's), the window cells
+        (M, steps) of the path and which steps moved (all UAVs at once)."""
+        steps, w = self.trace_cells, self._pad
         window = np.stack([f[r:r + 2 * w + 1, c:c + 2 * w + 1] for f, r, c in zip(fields, row, col)])
         m = np.arange(len(fields))
         at_r, at_c = np.full(len(fields), w), np.full(len(fields), w)
@@ -208,6 +231,15 @@ class RouteFields:
             moving &= window[m, br, bc] < window[m, at_r, at_c]
             at_r, at_c = np.where(moving, br, at_r), np.where(moving, bc, at_c)
             path_r[:, k], path_c[:, k], taken[:, k] = at_r, at_c, moving
+        return window, path_r, path_c, taken
+
+    def _pursue(self, fields: list[np.ndarray], position: np.ndarray, row: np.ndarray, col: np.ndarray,
+                here: np.ndarray) -> np.ndarray:
+        """For each of M UAVs (its padded field, position, cell and route cost): follow the field
+        downhill for up to TRACE_M and aim at the farthest point in sight (all UAVs at once)."""
+        res, steps, w = self.raster.resolution_m, self.trace_cells, self._pad
+        m = np.arange(len(fields))
+        window, path_r, path_c, taken = self._trace(fields, row, col)
         points = self.raster.centre_of(path_r + (row - w)[:, None], path_c + (col - w)[:, None])
         remaining = window[m[:, None], path_r, path_c].astype(float)
         direct = self.line_cost(np.repeat(position, steps, axis=0), points.reshape(-1, 2)).reshape(-1, steps)
