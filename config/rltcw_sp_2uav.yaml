@@ -4,6 +4,8 @@
 # the straight-line value (so no ORCA imitation step), a target network, Adam 1e-3 for the value
 # (CrowdNav/RGL), gamma 0.95 per second (the paper default of RewardConfig), TD(lambda = 0.5) targets, the stuck limit a truncation,
 # R_s projected to the next check instant and R_c over a 1 s hold of each candidate (CADRL).
+# D_w starts with a no-fading SINR survey of the paper world and 60 layout-family members
+# (docs/results_notes.md section 7), so the SINR network reads coverage from geometry, not one layout.
 seed: 0
 scenario: paper
 variant: rltcw-sp
@@ -16,7 +18,9 @@ epsilon_start: 0.05
 epsilon_end: 0.01
 epsilon_decay_episodes: 30
 replay_capacity: 100000
-sinr_capacity: 100000
+sinr_capacity: 400000
+sinr_survey_points: 90000
+sinr_survey_members: 60
 batch_size: 200
 learning_rate: 0.001
 sinr_learning_rate: 0.01

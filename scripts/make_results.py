@@ -197,10 +197,13 @@ def main() -> None:
              "## AMT comparisons (Section VI-B), baselines and other settings (VI-D, VI-E)", "",
              *other_rows(args.results), "",
              "## Generalisation: deployments the navigator never trained on (`scripts/generalisation.sh`)", "",
-             "The shipped `rltcw-sp` networks (trained on `paper` alone) out of the box, after "
-             "`uav-adapt --scenario` (about 2 minutes here: the SINR network refitted on warm-up flights "
-             "in the deployment, then 10 episodes of Algorithm 1), and after `uav-adapt --bags` on 8 "
-             "recorded 3-UAV lockstep flights of the out-of-the-box navigator there (SINR network only), "
+             "The shipped `rltcw-sp` networks (trained on `paper`, their SINR memory started with "
+             "surveys of `paper` and of 60 layout-family members with the paper's radio) out of the "
+             "box, after `uav-adapt --scenario` (a few minutes here: the SINR network refitted on "
+             "warm-up flights in the deployment, 10 episodes of Algorithm 1, the routes' gap cost "
+             "picked on validation cases), and after `uav-adapt --bags` on 8 recorded 3-UAV lockstep "
+             "flights of the out-of-the-box navigator there, flown on through disconnections (SINR "
+             "network only), "
              "beside the privileged oracle on the same test cases. Deployments not in the repository are "
              "drawn from the deployment family (`uav-scenario sample`) with test-range seeds.", "",
              *generalisation_table(args.results), "",
