@@ -352,7 +352,8 @@ class RltcwPolicy:
     def crossing_start(self, obs: Observation, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Where each UAV due to commit (``Progress.due``) would start its crossing (B, J, 2): the
         last point its route keeps in predicted coverage before a gap (else ``goal``), and whether
-        it is within one step's flight of that point, or its route ahead has no gap (B, J)."""
+        it may commit now (B, J): within one step's flight of that point, no gap on its route
+        ahead, or ``APPROACH_WINDOWS`` windows of approach past its patience without progress."""
         launch, ready = goal.copy(), np.ones(obs.active.shape, dtype=bool)
         due = obs.active & self.progress.due()
         if self.route_guidance and due.any():
