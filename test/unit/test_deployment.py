@@ -44,7 +44,7 @@ def wall_with_gate(gate_row: int) -> RouteFields:
     passable = np.ones((raster.rows, raster.cols), dtype=bool)
     passable[:, 20] = False
     passable[gate_row, 20] = True
-    return RouteFields(raster, np.ones(passable.shape), passable)
+    return RouteFields(raster, np.ones(passable.shape), passable, np.ones(passable.shape, dtype=bool))
 
 
 def test_the_guide_is_the_goal_on_a_clear_line_and_leads_through_the_gate_otherwise():
@@ -117,7 +117,7 @@ def two_islands() -> RouteFields:
     raster = Raster.over(0.0, 200.0, 0.0, 50.0, 5.0)
     covered = np.ones((raster.rows, raster.cols), dtype=bool)
     covered[:, 15:22] = False
-    return RouteFields(raster, np.where(covered, 1.0, 20.0), np.ones(covered.shape, dtype=bool))
+    return RouteFields(raster, np.where(covered, 1.0, 20.0), np.ones(covered.shape, dtype=bool), covered)
 
 
 def test_the_launch_point_is_the_last_covered_cell_before_the_gap_on_the_route():
@@ -128,6 +128,13 @@ def test_the_launch_point_is_the_last_covered_cell_before_the_gap_on_the_route()
     assert edge[0] == pytest.approx([72.5, 22.5])           # column 14's centre
     assert gap[0] == pytest.approx(40.0)                    # from column 14 to column 22
     assert gap[1] == 0.0 and np.array_equal(edge[1], start[1])
+
+
+def test_a_gap_priced_below_a_coverage_border_is_still_found_as_a_gap():
+    cheap = two_islands()
+    cheap = RouteFields(cheap.raster, np.where(cheap.covered, 1.0, 1.5), cheap.passable, cheap.covered)
+    edge, gap = cheap.launch(np.array([[50.0, 22.5]]), np.array([[180.0, 22.5]]))
+    assert edge[0] == pytest.approx([72.5, 22.5]) and gap[0] == pytest.approx(40.0)
 
 
 @pytest.fixture(scope="module")
@@ -205,7 +212,7 @@ def test_a_lower_route_gap_cost_crosses_a_predicted_gap_a_higher_one_goes_round(
     start, goal = np.array([[0.5, 2.5]]), np.array([[20.5, 2.5]])
     lengths = {}
     for cost in (1.5, 20.0):
-        fields = RouteFields(raster, np.where(covered, 1.0, cost), passable)
+        fields = RouteFields(raster, np.where(covered, 1.0, cost), passable, covered)
         lengths[cost] = float(fields.field(goal[0])[raster.cell_of(start)][0])
     assert lengths[1.5] == pytest.approx(18 + 2 * 1.25)          # straight through the gap
     assert lengths[20.0] == pytest.approx(16 + 4 * math.sqrt(2))  # round it, through row 0

@@ -45,7 +45,7 @@ def world(seed: int) -> RouteFields:
         hole = rng.uniform([0, 0], [300, 200])
         cost[np.hypot(*(centres - hole).transpose(2, 0, 1)) < rng.uniform(15, 45)] = routing.GAP_COST
     passable = rng.random(cost.shape) > 0.03
-    return RouteFields(raster, cost, passable)
+    return RouteFields(raster, cost, passable, cost == 1.0)
 
 
 @pytest.mark.parametrize("seed", range(4))

@@ -106,10 +106,11 @@ def grid_graph(cost: np.ndarray, passable: np.ndarray, resolution_m: float
 
 
 class RouteFields:
-    """Cost-to-go fields over one raster's passable cells, one per destination (cached)."""
+    """Cost-to-go fields over one raster's passable cells, one per destination (cached); the
+    cells ``covered`` (predicted in coverage) are where a route's gaps end (``launch``)."""
 
-    def __init__(self, raster: Raster, cost: np.ndarray, passable: np.ndarray):
-        self.raster, self.cost, self.passable = raster, cost, passable
+    def __init__(self, raster: Raster, cost: np.ndarray, passable: np.ndarray, covered: np.ndarray):
+        self.raster, self.cost, self.passable, self.covered = raster, cost, passable, covered
         self.graph, self.index = grid_graph(cost, passable, raster.resolution_m)
         self._line_costs = np.where(passable, cost, np.inf).ravel()
         """Each cell's cost a metre to a straight line, inf where impassable (one gather a sample)."""
@@ -198,7 +199,7 @@ class RouteFields:
         _, path_r, path_c, taken = self._trace(fields, row, col)
         w = self._pad
         path_r, path_c = path_r + (row - w)[:, None], path_c + (col - w)[:, None]
-        gap = taken & (self.cost[path_r, path_c] > EDGE_COST)
+        gap = taken & ~self.covered[path_r, path_c]
         first = np.argmax(gap, axis=1)
         k = np.arange(gap.shape[1])[None]
         beyond = taken & ~gap & (k > first[:, None])
@@ -275,4 +276,4 @@ def predicted_routes(area, disconnected: Callable[[np.ndarray], np.ndarray], max
     p_off = disconnected(raster.centres().reshape(-1, 2)).reshape(raster.rows, raster.cols)
     covered = p_off < 0.5
     cost = np.where(covered, np.where(p_off >= EDGE_PROBABILITY, EDGE_COST, 1.0), gap_cost)
-    return RouteFields(raster, cost, crossable(covered, res, max_speed_mps, window_s))
+    return RouteFields(raster, cost, crossable(covered, res, max_speed_mps, window_s), covered)
