@@ -173,15 +173,17 @@ class Progress:
     def committed(self, step: int, remaining: np.ndarray, active: np.ndarray,
                   ready: np.ndarray | None = None) -> np.ndarray:
         """Which UAVs (B, J) fly this step blind to connectivity, given their remaining route
-        cost (B, J) and whether each is where its crossing starts (``ready``; default: all).
-        Updates ``approach``: the UAVs due to commit that are not yet ready."""
+        cost (B, J) and whether each is where its crossing starts (``ready``; default: all; an
+        approach ``APPROACH_WINDOWS`` windows past the patience without progress is ready
+        wherever it is). Updates ``approach``: the UAVs due to commit that are not yet ready."""
+        expired = self.approach & (self.stalled >= self.patience + APPROACH_WINDOWS * self.check_every)
         new = self.seen != step
         self.seen[new] = step
         better = new & (remaining < self.mark - PROGRESS_M)
         self.mark = np.where(better, remaining, self.mark)
         self.stalled = np.where(new, np.where(better | ~active, 0, self.stalled + 1), self.stalled)
         due = ((self.stalled >= self.patience) | self.approach) & active
-        ready = np.ones_like(due) if ready is None else ready
+        ready = np.ones_like(due) if ready is None else ready | expired
         start = new & due & ready & (step % self.check_every == 0)
         self.approach = np.where(new, due & ~start & (step >= self.committed_until), self.approach)
         self.committed_until = np.where(start, step + self.check_every, self.committed_until)
@@ -352,16 +354,14 @@ class RltcwPolicy:
     def crossing_start(self, obs: Observation, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Where each UAV due to commit (``Progress.due``) would start its crossing (B, J, 2): the
         last point its route keeps in predicted coverage before a gap (else ``goal``), and whether
-        it may commit now (B, J): within one step's flight of that point, no gap on its route
-        ahead, or ``APPROACH_WINDOWS`` windows of approach past its patience without progress."""
+        it is where its crossing starts (B, J): within one step's flight of that point, or with no
+        gap on its route ahead."""
         launch, ready = goal.copy(), np.ones(obs.active.shape, dtype=bool)
         due = obs.active & self.progress.due()
         if self.route_guidance and due.any():
             edge, gap = self.routes().launch(obs.position[due], obs.goal[due])
             reach = obs.max_speed[due] * self.dt
-            pr = self.progress
-            held = (pr.approach & (pr.stalled >= pr.patience + APPROACH_WINDOWS * pr.check_every))[due]
-            ready[due] = (gap == 0) | (np.hypot(*(edge - obs.position[due]).T) <= reach) | held
+            ready[due] = (gap == 0) | (np.hypot(*(edge - obs.position[due]).T) <= reach)
             launch[due] = np.where((gap > 0)[:, None], edge, goal[due])
         return launch, ready
 
