@@ -155,7 +155,6 @@ def test_container_runs_one_batch_once_no_hosted_node_owes_the_stamp():
 def test_container_parses_the_outcomes_table_once_for_every_hosted_node(monkeypatch):
     """One /world/outcomes subscription per container, parsed once: every hosted node learns
     from it who departed and its own outcome."""
-    sc = load_scenario("paper")
     domain = Domain()
     context = rclpy.Context()
     rclpy.init(context=context, domain_id=domain.id, args=["--ros-args", "-p", "variant:=orca"])

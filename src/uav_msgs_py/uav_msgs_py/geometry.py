@@ -32,6 +32,17 @@ def _wrap_one_turn(shifted: np.ndarray) -> np.ndarray:
     return shifted - turns
 
 
+def wrap_difference(difference: np.ndarray) -> np.ndarray:
+    """``wrap_angle`` of a float64 difference of two wrapped angles (in [-2 pi, 2 pi]), overwriting
+    it: the same values without the range check and the temporaries."""
+    difference += np.pi
+    turns = np.floor(difference / TWO_PI)
+    turns *= TWO_PI
+    difference -= turns
+    difference -= np.pi
+    return difference
+
+
 def planar_dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Element-wise dot product of planar vectors (..., 2): the products in one pass, then one sum,
     which numpy runs over whole arrays (a two-term einsum loops over each vector; same values)."""

@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from uav_msgs_py.geometry import wrap_angle
+from uav_msgs_py.geometry import wrap_angle, wrap_difference
 from uav_msgs_py.observation import row_offsets
 
 FEATURE_LAYOUT_VERSION = 4
@@ -88,26 +88,32 @@ def gbs_block(position: np.ndarray, gbs_xy: np.ndarray, reference: np.ndarray | 
     """[d_B, phi_B, theta_B] of the K_n GBSs (..., K, 2) nearest ``position`` (..., 2), nearest first.
 
     Bearings are relative to ``reference`` (..., ) radians, or to the nearest GBS's bearing when
-    None. The distances and bearings are sorted first and the features computed from them in
-    that order: two gathers instead of one of three interleaved features (the same values). The
-    features are computed in float64 and stored as ``dtype``.
+    None. The squared distances and the bearings are sorted first and the features computed from
+    them in that order: two gathers instead of one of three interleaved features. Distances are
+    square roots of squared sums (np.hypot, a libm call an element, took 40 % of the block; the
+    two differ by at most an ulp of float64, which the networks' float32 inputs round away). The
+    features are computed in float64 and stored as ``dtype``, each written into place.
     """
     dx = gbs_xy[..., 0] - position[..., None, 0]
     dy = gbs_xy[..., 1] - position[..., None, 1]
-    horizontal = np.hypot(dx, dy)
-    count = horizontal.shape[-1]
-    order = horizontal.argsort(axis=-1, kind="stable")
+    squared = dx * dx
+    squared += dy * dy
+    count = squared.shape[-1]
+    order = squared.argsort(axis=-1, kind="stable")
     flat = order + row_offsets(order.shape[:-1], count)
-    horizontal = horizontal.take(flat)
-    absolute = np.arctan2(dy, dx).take(flat)
+    squared = squared.take(flat)
+    bearing = np.arctan2(dy, dx).take(flat)
     if reference is None:
-        reference = absolute[..., 0]
+        reference = bearing[..., 0]
     dh = layout.altitude_m - layout.gbs_height_m
-    out = np.empty(horizontal.shape + (GBS_FEATURES,), dtype=dtype)
-    out[..., 0] = np.sqrt(horizontal ** 2 + dh ** 2)
-    out[..., 1] = wrap_angle(absolute - reference[..., None])
-    out[..., 2] = np.arctan2(dh, horizontal)
-    return out.reshape(*horizontal.shape[:-1], GBS_FEATURES * count)
+    out = np.empty(squared.shape + (GBS_FEATURES,), dtype=dtype)
+    horizontal = np.sqrt(squared)
+    squared += dh ** 2
+    np.sqrt(squared, out=out[..., 0])
+    bearing -= reference[..., None]
+    out[..., 1] = wrap_difference(bearing)
+    np.arctan2(dh, horizontal, out=out[..., 2])
+    return out.reshape(*squared.shape[:-1], GBS_FEATURES * count)
 
 
 def sinr_features(position: np.ndarray, gbs_xy: np.ndarray, layout: FeatureLayout,
@@ -127,8 +133,10 @@ def present_slots(mask: np.ndarray) -> int:
 def value_features(position: np.ndarray, heading: np.ndarray,
                    goal: np.ndarray, radius: np.ndarray, max_speed: np.ndarray,
                    nb_position: np.ndarray, nb_velocity: np.ndarray, nb_radius: np.ndarray,
-                   nb_mask: np.ndarray, gbs_xy: np.ndarray, layout: FeatureLayout) -> np.ndarray:
-    """Value-network input rows (..., F) for agents with leading shape (...).
+                   nb_mask: np.ndarray, gbs_xy: np.ndarray, layout: FeatureLayout,
+                   dtype: type = np.float64) -> np.ndarray:
+    """Value-network input rows (..., F) for agents with leading shape (...), computed in float64
+    and stored as ``dtype`` (float32: what the network reads, without a float64 copy).
 
     ``heading`` (...) is the agent's own (after the candidate action).
     Neighbour arrays carry a slot axis (..., J_n[, 2]); GBS positions (..., K_n, 2). Every
@@ -149,7 +157,7 @@ def value_features(position: np.ndarray, heading: np.ndarray,
                            nb_position[..., :live, 1] - position[..., None, 1], c, s)
     nb_vx, nb_vy = _rotate(nb_velocity[..., :live, 0], nb_velocity[..., :live, 1], c, s)
     lead = rel_x.shape[:-1]  # the agents' and their neighbours' leading shapes, broadcast
-    out = np.empty(lead + (layout.value_size,))
+    out = np.empty(lead + (layout.value_size,), dtype=dtype)
     out[..., 0] = d_goal
     out[..., 1] = max_speed
     out[..., 2] = radius
@@ -169,5 +177,5 @@ def value_features(position: np.ndarray, heading: np.ndarray,
     present[..., 6] = np.where(seen, np.hypot(rel_x, rel_y), pad)
     present[..., 7] = seen
     if layout.include_gbs:
-        out[..., end:] = gbs_block(position, gbs_xy, goal_angle, layout)
+        out[..., end:] = gbs_block(position, gbs_xy, goal_angle, layout, dtype)
     return out

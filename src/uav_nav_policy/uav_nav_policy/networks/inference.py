@@ -40,6 +40,23 @@ def run_layers(layers: list[tuple], x: np.ndarray) -> np.ndarray:
     return y
 
 
+def softmax(logits: np.ndarray) -> np.ndarray:
+    """Row-wise softmax (N, L) in float64 of float32 logits, a column at a time: numpy reduces a
+    short last axis row by row, so max and sum over the L columns as whole-array operations are
+    twice as fast (the same values: the same maxima, the same sums in the same order)."""
+    columns = np.ascontiguousarray(logits.T, dtype=np.float64)
+    top = columns[0].copy()
+    for column in columns[1:]:
+        np.maximum(top, column, out=top)
+    columns -= top
+    np.exp(columns, out=columns)
+    total = columns[0].copy()
+    for column in columns[1:]:
+        total += column
+    columns /= total
+    return np.ascontiguousarray(columns.T)
+
+
 @dataclass
 class FrozenNetwork:
     """A network as numpy layers only (its weights cannot be trained)."""

@@ -52,10 +52,10 @@ from uav_cellular_model.radio import received_power, serving_sinr
 from uav_nav_policy.policies.actions import ActionSpace
 from uav_nav_policy.policies.orca_local import PerUavOrcaPolicy
 from uav_nav_policy.networks.features import FeatureLayout, present_slots, sinr_features, value_features
-from uav_nav_policy.networks.inference import INFERENCE, FrozenModel, forward
+from uav_nav_policy.networks.inference import INFERENCE, FrozenModel, forward, softmax
 from uav_nav_policy.policies.reward import RewardConfig, collision_reward, sinr_reward
 from uav_nav_policy.policies.routing import PREDICTED_GAP_COST, RouteFields, predicted_routes
-from uav_nav_policy.policies.value import state_value
+from uav_nav_policy.policies.value import state_value, straight_line_return
 from uav_nav_policy.policies.velocity_filter import BatchedVelocityFilter, FilterConfig, NeighbourTracker
 
 if TYPE_CHECKING:
@@ -291,10 +291,7 @@ class RltcwPolicy:
             sinr, _ = serving_sinr(power, self.scenario.radio.noise_power_w)
             return np.eye(self.levels.count)[self.levels.quantise(sinr)]
         x = sinr_features(position, gbs_xy, self.layout, np.float32)
-        logits = forward(self.model.sinr_net, x.reshape(-1, x.shape[-1]), self.inference).astype(float)
-        logits -= logits.max(axis=-1, keepdims=True)
-        probs = np.exp(logits)
-        probs /= probs.sum(axis=-1, keepdims=True)
+        probs = softmax(forward(self.model.sinr_net, x.reshape(-1, x.shape[-1]), self.inference))
         return probs.reshape(position.shape[:-1] + (probs.shape[-1],))
 
     def predict_levels(self, position: np.ndarray, gbs_xy: np.ndarray) -> np.ndarray:
@@ -365,10 +362,11 @@ class RltcwPolicy:
             launch[due] = np.where((gap > 0)[:, None], edge, goal[due])
         return launch, ready
 
-    def values(self, features: np.ndarray) -> np.ndarray:
-        """V for feature rows (..., F): V_sl plus the network's correction, in one forward pass."""
+    def values(self, features: np.ndarray, prior: np.ndarray | None = None) -> np.ndarray:
+        """V for feature rows (..., F): V_sl (``prior`` where given) plus the network's correction,
+        in one forward pass."""
         return state_value(features, self.model.value_net if self.learned_value else None, self.reward,
-                           self.dt, self.inference)
+                           self.dt, self.inference, prior)
 
     def lookahead(self, obs: Observation, v_hat: np.ndarray) -> Lookahead:
         """Score every candidate action of every UAV (Algorithm 2, lines 5-10); stop one step deeper.
@@ -440,8 +438,11 @@ class RltcwPolicy:
         feats = value_features(
             nxt, head, target[..., None, :], radius, obs.max_speed[..., None],
             nb_next[..., None, :, :], v_hat[..., None, :, :], obs.neighbour_radius[..., None, :],
-            obs.neighbour_mask[..., None, :], obs.gbs_position[..., None, :, :], self.layout)
-        next_value = self.values(feats)
+            obs.neighbour_mask[..., None, :], obs.gbs_position[..., None, :, :], self.layout, np.float32)
+        to_target = target[..., None, :] - nxt
+        prior = straight_line_return(np.hypot(to_target[..., 0], to_target[..., 1]), obs.max_speed[..., None],
+                                     radius, cfg, self.dt)
+        next_value = self.values(feats, prior)
         score = reward + np.where(terminal, 0.0, self.discount * next_value)
         return Lookahead(vel, reward, terminal, next_value, score)
 

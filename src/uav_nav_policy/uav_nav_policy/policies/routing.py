@@ -35,6 +35,10 @@ TRACE_M = 80.0
 """How far along the route the guide point may lie."""
 MAX_FIELDS = 512
 """Cost-to-go fields kept per raster (one per destination); the oldest go first."""
+FIELD_LISTS = 8
+"""Arrays of destinations whose fields are kept listed (a batch's goals, and its flying UAVs')."""
+SIGHT_CHUNK = 4
+"""Route points a UAV's line of sight is tested on at once, farthest first (``_pursue``)."""
 NEIGHBOURS = np.array([(0, 1), (1, 0), (0, -1), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1)])
 
 
@@ -121,6 +125,9 @@ class RouteFields:
         in the window around it, and never steps off the raster."""
         self._fields: dict[tuple[float, float], np.ndarray] = {}   # padded fields by destination
         self._max_fields = MAX_FIELDS
+        self._field_lists: dict[bytes, list[np.ndarray]] = {}
+        """The fields of a whole array of destinations (a batch's goals, the same every step), so
+        that a step looks them up once instead of once a UAV."""
 
     def field(self, goal: np.ndarray) -> np.ndarray:
         """Route cost (rows, cols) from every cell to ``goal`` (2,); inf where no route exists.
@@ -151,6 +158,16 @@ class RouteFields:
         self._fields[key] = padded
         return padded
 
+    def _fields_of(self, goal: np.ndarray) -> list[np.ndarray]:
+        """The padded field of each destination in ``goal`` (M, 2)."""
+        key = np.asarray(goal, dtype=float).tobytes()
+        fields = self._field_lists.get(key)
+        if fields is None:
+            if len(self._field_lists) >= FIELD_LISTS:
+                self._field_lists.pop(next(iter(self._field_lists)))
+            fields = self._field_lists[key] = [self._padded(g) for g in goal]
+        return fields
+
     def line_cost(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
         """Cost (M,) of flying straight from ``start`` to ``end`` (M, 2) over the cell costs
         (inf through impassable cells), each line sampled every cell on its own (so a row's cost
@@ -178,7 +195,7 @@ class RouteFields:
         # keep every destination in flight cached: evicting one a batch still flies to would
         # recompute its Dijkstra at every step
         self._max_fields = max(self._max_fields, 2 * len(goal))
-        fields = [self._padded(g) for g in goal]
+        fields = self._fields_of(goal)
         row, col = self.raster.cell_of(position)
         w = self._pad
         here = np.array([f[r + w, c + w] for f, r, c in zip(fields, row, col)], dtype=float)
@@ -194,7 +211,7 @@ class RouteFields:
         predicted over, within its next ``TRACE_M``: the last covered point before that gap
         (M, 2), and the gap's length along the route (M,; 0 where the traced route stays
         covered, the point then the position itself)."""
-        fields = [self._padded(g) for g in goal]
+        fields = self._fields_of(goal)
         row, col = self.raster.cell_of(position)
         _, path_r, path_c, taken = self._trace(fields, row, col)
         w = self._pad
@@ -238,20 +255,44 @@ class RouteFields:
                 here: np.ndarray) -> np.ndarray:
         """For each of M UAVs (its padded field, position, cell and route cost): follow the field
         downhill for up to TRACE_M and aim at the farthest point in sight (all UAVs at once)."""
-        res, steps, w = self.raster.resolution_m, self.trace_cells, self._pad
+        w = self._pad
         m = np.arange(len(fields))
         window, path_r, path_c, taken = self._trace(fields, row, col)
         points = self.raster.centre_of(path_r + (row - w)[:, None], path_c + (col - w)[:, None])
         remaining = window[m[:, None], path_r, path_c].astype(float)
-        direct = self.line_cost(np.repeat(position, steps, axis=0), points.reshape(-1, 2)).reshape(-1, steps)
-        in_sight = taken & (direct <= STRAIGHT_SLACK * (here[:, None] - remaining) + 2 * res)
-        k = np.where(in_sight.any(axis=1), steps - 1 - np.argmax(in_sight[:, ::-1], axis=1), 0)
+        k = self._farthest_in_sight(position, points, remaining, taken, here)
         aim, rest = points[m, k], remaining[m, k]
         step = aim - position
         length = np.hypot(step[:, 0], step[:, 1])
         ahead = position + step / np.maximum(length, 1e-300)[:, None] * (length + rest)[:, None]
         out = np.where((length < 1e-9)[:, None], aim, ahead)
         return np.where(taken[:, :1], out, position)
+
+    def _farthest_in_sight(self, position: np.ndarray, points: np.ndarray, remaining: np.ndarray,
+                           taken: np.ndarray, here: np.ndarray) -> np.ndarray:
+        """The farthest step (M,) of each traced route (points (M, steps, 2), their remaining cost;
+        ``taken`` a prefix of each row) that the UAV can fly straight to at the route's cost (0
+        where none). Lines are costed ``SIGHT_CHUNK`` steps at a time from each route's end, and
+        only for UAVs still without a point in sight: a route that runs straight is settled by its
+        first chunk (each line's cost is its own, so the answer is what costing every line gives)."""
+        res = self.raster.resolution_m
+        k = np.zeros(len(points), dtype=np.int64)
+        open_ = np.flatnonzero(taken[:, 0])
+        end = taken.sum(axis=1)
+        back = np.arange(SIGHT_CHUNK)
+        while len(open_):
+            idx = end[open_, None] - 1 - back          # farthest first
+            valid = idx >= 0
+            idx = np.maximum(idx, 0)
+            rows = open_[:, None]
+            direct = self.line_cost(np.repeat(position[open_], SIGHT_CHUNK, axis=0),
+                                    points[rows, idx].reshape(-1, 2)).reshape(idx.shape)
+            in_sight = valid & (direct <= STRAIGHT_SLACK * (here[rows] - remaining[rows, idx]) + 2 * res)
+            found = in_sight.any(axis=1)
+            k[open_[found]] = idx[found, np.argmax(in_sight[found], axis=1)]
+            end[open_] -= SIGHT_CHUNK
+            open_ = open_[~found & (end[open_] > 0)]
+        return k
 
 
 PREDICTED_CELLS = 40_000

@@ -22,7 +22,12 @@ from uav_nav_policy.policies.reward import RewardConfig
 
 def straight_line_value(rows: np.ndarray, reward: RewardConfig, step_s: float) -> np.ndarray:
     """V_sl of value-network rows (..., F): the return of a straight flight at v_max."""
-    d_goal, speed, radius = rows[..., D_GOAL], rows[..., MAX_SPEED], rows[..., RADIUS]
+    return straight_line_return(rows[..., D_GOAL], rows[..., MAX_SPEED], rows[..., RADIUS], reward, step_s)
+
+
+def straight_line_return(d_goal: np.ndarray, speed: np.ndarray, radius: np.ndarray,
+                         reward: RewardConfig, step_s: float) -> np.ndarray:
+    """V_sl from the distance to the destination, v_max and the radius (arrays that broadcast)."""
     # np.maximum is what np.clip(x, low, None) runs, without its Python layers
     steps = np.maximum(d_goal - radius, 0.0) / (np.maximum(speed, 1e-6) * step_s)
     reach = reward.gamma_per_s ** (steps * step_s)
@@ -41,13 +46,16 @@ def bounded_correction(target: np.ndarray, prior: np.ndarray, floor: float) -> n
     return np.clip(target - prior, floor - prior, 0.0)
 
 
-def state_value(rows: np.ndarray, network, reward: RewardConfig,
-                step_s: float, inference: str = "numpy") -> np.ndarray:
+def state_value(rows: np.ndarray, network, reward: RewardConfig, step_s: float,
+                inference: str = "numpy", prior: np.ndarray | None = None) -> np.ndarray:
     """V of value-network rows (..., F): V_sl + min(correction, 0), so a network output can only
     lower the straight-line value; ``network`` is a torch ``ValueNetwork`` or a ``FrozenNetwork``
-    (None: V_sl alone), run by the ``inference`` backend (``inference.INFERENCE``)."""
-    prior = straight_line_value(rows, reward, step_s)
+    (None: V_sl alone), run by the ``inference`` backend (``inference.INFERENCE``). ``prior`` is
+    V_sl where the caller has it in full precision (rows in float32), else read off the rows; it
+    broadcasts against the rows' leading shape."""
+    if prior is None:
+        prior = straight_line_value(rows, reward, step_s)
     if network is None:
-        return prior
+        return np.array(np.broadcast_to(prior, rows.shape[:-1]))
     correction = forward(network, rows.reshape(-1, rows.shape[-1]), inference)[:, 0]
     return prior + np.minimum(correction.reshape(rows.shape[:-1]).astype(float), 0.0)
