@@ -2,11 +2,14 @@
 """Benchmark one UAV's RLTCW-SP decision on one thread, and batched decisions per second.
 
 A decision is what a policy node runs (``decide_together`` of its one ``Decider``): the
-velocity-filter update of its neighbours (filterpy's equations over the stacked tracks), building the features of every candidate, the SINR prediction and the value network's
-forward pass over the full action set: 4 neighbours, 8 GBSs. Prints p50/p99 latency back to
-back and with the thread asleep ``--gap-ms`` between decisions (a node at 10 Hz: what a decision
-needs is evicted from the caches meanwhile, so a live decision costs more), and the batched throughput
-(B = 256 episodes x J = 2 UAVs, as training and uav-eval use it).
+velocity-filter update of its neighbours (filterpy's equations over the stacked tracks),
+building the features of every candidate, the SINR prediction and the value network's forward
+pass over the full action set: 4 neighbours, 8 GBSs. Prints p50/p99 latency back to back (each
+observation decided once before, as a node mid-flight has its destination's route field; those
+first decisions are reported apart) and with the thread asleep ``--gap-ms`` between decisions
+(a node at 10 Hz: what a decision needs is evicted from the caches meanwhile, so a live decision
+costs more), and the batched throughput (B = 256 episodes x J = 2 UAVs, as training and
+uav-eval use it).
 """
 
 from __future__ import annotations
@@ -83,8 +86,9 @@ def main() -> None:
     single = Decider("rltcw-sp", str(args.model) if args.model else None, scenario, fallback="",
                      fleet_size=5)
     observations = crowded_observations(scenario, args.decisions)
-    for obs in observations[:50]:
-        decide_together([single], [obs])
+    # A node computes its destination's route field at its first decision, once a flight: the
+    # first decision on each observation is timed apart, the others see the field cached.
+    first = decision_ms(single, observations)
     lat = decision_ms(single, observations)
     spaced = decision_ms(single, observations[:args.spaced], args.gap_ms / 1000.0)
     cases = CaseGenerator(scenario).make_many("random", 2, SPLITS["test"][0], 256)
@@ -99,12 +103,16 @@ def main() -> None:
         batched.act(obs)
     per_s = rounds * obs.active.sum() / (time.perf_counter() - started)
     result = {"p50_ms": round(float(np.percentile(lat, 50)), 3), "p99_ms": round(float(np.percentile(lat, 99)), 3),
+              "first_p50_ms": round(float(np.percentile(first, 50)), 3),
+              "first_p99_ms": round(float(np.percentile(first, 99)), 3),
               "spaced_p50_ms": round(float(np.percentile(spaced, 50)), 3),
               "spaced_p99_ms": round(float(np.percentile(spaced, 99)), 3), "gap_ms": args.gap_ms,
               "decisions_per_s": round(float(per_s)), "decisions_timed": len(lat), "threads": 1,
               "actions": single.policy.actions.size, "neighbours": int(observations[0].neighbour_mask.sum())}
     print(f"single UAV decision ({result['actions']} actions, {result['neighbours']} neighbours, 8 GBSs, the node's path): "
           f"p50 {result['p50_ms']:.3f} ms, p99 {result['p99_ms']:.3f} ms over {len(lat)} decisions")
+    print(f"  first decisions (a new destination's route field computed on some): p50 {result['first_p50_ms']:.3f} ms, "
+          f"p99 {result['first_p99_ms']:.3f} ms over {len(first)} decisions")
     print(f"  {args.gap_ms:g} ms apart (a live node's cold start): p50 {result['spaced_p50_ms']:.3f} ms, "
           f"p99 {result['spaced_p99_ms']:.3f} ms over {len(spaced)} decisions")
     print(f"batched (256 episodes x 2 UAVs): {result['decisions_per_s']:,} decisions/s")

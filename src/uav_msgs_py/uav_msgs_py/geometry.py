@@ -54,8 +54,8 @@ def min_distance_in_step(rel_pos: np.ndarray, rel_vel: np.ndarray, duration: flo
     """Minimum of |rel_pos + rel_vel * tau| over tau in [0, duration], element-wise over (..., 2)."""
     vv = planar_dot(rel_vel, rel_vel)
     pv = planar_dot(rel_pos, rel_vel)
-    with np.errstate(divide="ignore", invalid="ignore"):  # .clip: np.clip's kernel, less wrapper
-        tau = np.where(vv > 1e-12, (-pv / vv).clip(0.0, duration), 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):  # what clip computes, without its wrapper
+        tau = np.where(vv > 1e-12, np.minimum(np.maximum(-pv / vv, 0.0), duration), 0.0)
     closest = rel_pos + rel_vel * tau[..., None]
     return np.sqrt(planar_dot(closest, closest))
 

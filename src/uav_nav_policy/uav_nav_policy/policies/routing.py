@@ -40,6 +40,22 @@ FIELD_LISTS = 8
 SIGHT_CHUNK = 4
 """Route points a UAV's line of sight is tested on at once, farthest first (``_pursue``)."""
 NEIGHBOURS = np.array([(0, 1), (1, 0), (0, -1), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1)])
+STAY = len(NEIGHBOURS)
+"""The downhill code of a cell no neighbour of which is lower (a route's end)."""
+
+
+def downhill_codes(padded: np.ndarray) -> np.ndarray:
+    """Each cell's step down a padded field (rows, cols): the index into NEIGHBOURS of its lowest
+    neighbour (the first of equals), STAY where none is lower than the cell or on the outer ring
+    (which no traced route reaches). Computed once a field, so a trace is one gather a step."""
+    rows, cols = padded.shape
+    inner = padded[1:-1, 1:-1]
+    around = np.stack([padded[1 + dr:rows - 1 + dr, 1 + dc:cols - 1 + dc] for dr, dc in NEIGHBOURS])
+    best = around.argmin(axis=0)
+    lower = np.take_along_axis(around, best[None], axis=0)[0] < inner
+    codes = np.full(padded.shape, STAY, dtype=np.int8)
+    codes[1:-1, 1:-1] = np.where(lower, best, STAY)
+    return codes
 
 
 @dataclass(frozen=True)
@@ -67,11 +83,10 @@ class Raster:
 
     def cell_of(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Row and column (...) of the cell holding each position (..., 2), clipped to the raster."""
-        col = np.clip(np.rint((xy[..., 0] - self.x0) / self.resolution_m).astype(np.int64), 0,
-                      self.cols - 1)
-        row = np.clip(np.rint((xy[..., 1] - self.y0) / self.resolution_m).astype(np.int64), 0,
-                      self.rows - 1)
-        return row, col
+        # np.maximum then np.minimum: what np.clip computes, without its Python layers
+        col = np.rint((xy[..., 0] - self.x0) / self.resolution_m).astype(np.int64)
+        row = np.rint((xy[..., 1] - self.y0) / self.resolution_m).astype(np.int64)
+        return np.minimum(np.maximum(row, 0), self.rows - 1), np.minimum(np.maximum(col, 0), self.cols - 1)
 
     def centre_of(self, row: np.ndarray, col: np.ndarray) -> np.ndarray:
         return np.stack([self.x0 + self.resolution_m * col, self.y0 + self.resolution_m * row], axis=-1)
@@ -123,9 +138,10 @@ class RouteFields:
         self._pad = self.trace_cells + 1
         """Each field is kept inside a border of inf this wide: a route traced from any cell stays
         in the window around it, and never steps off the raster."""
-        self._fields: dict[tuple[float, float], np.ndarray] = {}   # padded fields by destination
+        self._fields: dict[tuple[float, float], tuple[np.ndarray, np.ndarray]] = {}
+        """Padded fields by destination, each with its ``downhill_codes``."""
         self._max_fields = MAX_FIELDS
-        self._field_lists: dict[bytes, list[np.ndarray]] = {}
+        self._field_lists: dict[bytes, list[tuple[np.ndarray, np.ndarray]]] = {}
         """The fields of a whole array of destinations (a batch's goals, the same every step), so
         that a step looks them up once instead of once a UAV."""
 
@@ -134,9 +150,10 @@ class RouteFields:
 
         A destination outside the passable cells is reached from the passable cell nearest it."""
         w = self._pad
-        return self._padded(goal)[w:-w, w:-w]
+        return self._route(goal)[0][w:-w, w:-w]
 
-    def _padded(self, goal: np.ndarray) -> np.ndarray:
+    def _route(self, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The padded field to ``goal`` (2,) and its downhill codes (cached)."""
         from scipy.sparse.csgraph import dijkstra
 
         key = (round(float(goal[0]), 2), round(float(goal[1]), 2))
@@ -155,17 +172,17 @@ class RouteFields:
             out[self.passable] = dijkstra(self.graph, indices=int(self.index[row, col])) + offset
         if len(self._fields) >= self._max_fields:
             self._fields.pop(next(iter(self._fields)))
-        self._fields[key] = padded
-        return padded
+        self._fields[key] = padded, downhill_codes(padded)
+        return self._fields[key]
 
-    def _fields_of(self, goal: np.ndarray) -> list[np.ndarray]:
-        """The padded field of each destination in ``goal`` (M, 2)."""
+    def _fields_of(self, goal: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The padded field and downhill codes of each destination in ``goal`` (M, 2)."""
         key = np.asarray(goal, dtype=float).tobytes()
         fields = self._field_lists.get(key)
         if fields is None:
             if len(self._field_lists) >= FIELD_LISTS:
                 self._field_lists.pop(next(iter(self._field_lists)))
-            fields = self._field_lists[key] = [self._padded(g) for g in goal]
+            fields = self._field_lists[key] = [self._route(g) for g in goal]
         return fields
 
     def line_cost(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
@@ -198,7 +215,7 @@ class RouteFields:
         fields = self._fields_of(goal)
         row, col = self.raster.cell_of(position)
         w = self._pad
-        here = np.array([f[r + w, c + w] for f, r, c in zip(fields, row, col)], dtype=float)
+        here = np.array([f[r + w, c + w] for (f, _), r, c in zip(fields, row, col)], dtype=float)
         straight = self.line_cost(position, goal)
         detour = np.flatnonzero(np.isfinite(here) & (straight > STRAIGHT_SLACK * here + 2 * res))
         if len(detour):
@@ -213,7 +230,7 @@ class RouteFields:
         covered, the point then the position itself)."""
         fields = self._fields_of(goal)
         row, col = self.raster.cell_of(position)
-        _, path_r, path_c, taken = self._trace(fields, row, col)
+        path_r, path_c, taken = self._trace(fields, row, col)
         w = self._pad
         path_r, path_c = path_r + (row - w)[:, None], path_c + (col - w)[:, None]
         gap = taken & ~self.covered[path_r, path_c]
@@ -229,37 +246,37 @@ class RouteFields:
         length = np.where((k >= first[:, None]) & (k <= last[:, None]), hops, 0.0).sum(axis=1)
         return np.where(crossed[:, None], edge, position), np.where(crossed, length, 0.0)
 
-    def _trace(self, fields: list[np.ndarray], row: np.ndarray, col: np.ndarray
-               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Each UAV's route (its padded field and cell) followed downhill for ``TRACE_M``: the
-        window of each field round its UAV (window cell (w, w) is the UAV's), the window cells
-        (M, steps) of the path and which steps moved (all UAVs at once)."""
+    def _trace(self, fields: list[tuple[np.ndarray, np.ndarray]], row: np.ndarray, col: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Each UAV's route (its padded field and codes, and its cell) followed downhill for
+        ``TRACE_M``: the window cells (M, steps) of the path, in the window of the field round
+        its UAV (window cell (w, w) is the UAV's), and which steps moved (all UAVs at once). A
+        route stops where no neighbour is lower and stays stopped."""
         steps, w = self.trace_cells, self._pad
-        window = np.stack([f[r:r + 2 * w + 1, c:c + 2 * w + 1] for f, r, c in zip(fields, row, col)])
-        m = np.arange(len(fields))
-        at_r, at_c = np.full(len(fields), w), np.full(len(fields), w)
-        path_r = np.zeros((len(fields), steps), dtype=np.int64)
-        path_c = np.zeros((len(fields), steps), dtype=np.int64)
-        moving = np.ones(len(fields), dtype=bool)
-        taken = np.zeros((len(fields), steps), dtype=bool)
+        side = 2 * w + 1
+        codes = np.stack([d[r:r + side, c:c + side] for (_, d), r, c in zip(fields, row, col)])
+        jump = np.append(NEIGHBOURS[:, 0] * side + NEIGHBOURS[:, 1], 0)
+        base = np.arange(len(fields)) * side * side
+        flat = codes.reshape(-1)
+        at = np.full(len(fields), w * side + w)
+        path = np.empty((len(fields), steps), dtype=np.int64)
         for k in range(steps):
-            r, c = at_r[:, None] + NEIGHBOURS[:, 0], at_c[:, None] + NEIGHBOURS[:, 1]
-            best = np.argmin(window[m[:, None], r, c], axis=1)
-            br, bc = r[m, best], c[m, best]
-            moving &= window[m, br, bc] < window[m, at_r, at_c]
-            at_r, at_c = np.where(moving, br, at_r), np.where(moving, bc, at_c)
-            path_r[:, k], path_c[:, k], taken[:, k] = at_r, at_c, moving
-        return window, path_r, path_c, taken
+            at = at + jump.take(flat.take(base + at))
+            path[:, k] = at
+        taken = path != np.concatenate([np.full((len(fields), 1), w * side + w), path[:, :-1]], axis=1)
+        path_r, path_c = np.divmod(path, side)
+        return path_r, path_c, taken
 
-    def _pursue(self, fields: list[np.ndarray], position: np.ndarray, row: np.ndarray, col: np.ndarray,
+    def _pursue(self, fields: list[tuple[np.ndarray, np.ndarray]], position: np.ndarray, row: np.ndarray, col: np.ndarray,
                 here: np.ndarray) -> np.ndarray:
-        """For each of M UAVs (its padded field, position, cell and route cost): follow the field
+        """For each of M UAVs (its padded field and codes, position, cell and route cost): follow the field
         downhill for up to TRACE_M and aim at the farthest point in sight (all UAVs at once)."""
         w = self._pad
         m = np.arange(len(fields))
-        window, path_r, path_c, taken = self._trace(fields, row, col)
-        points = self.raster.centre_of(path_r + (row - w)[:, None], path_c + (col - w)[:, None])
-        remaining = window[m[:, None], path_r, path_c].astype(float)
+        path_r, path_c, taken = self._trace(fields, row, col)
+        path_r, path_c = path_r + row[:, None], path_c + col[:, None]   # padded cells
+        remaining = np.stack([f[r, c] for (f, _), r, c in zip(fields, path_r, path_c)]).astype(float)
+        points = self.raster.centre_of(path_r - w, path_c - w)
         k = self._farthest_in_sight(position, points, remaining, taken, here)
         aim, rest = points[m, k], remaining[m, k]
         step = aim - position
