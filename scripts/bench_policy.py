@@ -78,6 +78,7 @@ def main() -> None:
     parser.add_argument("--decisions", type=int, default=2000)
     parser.add_argument("--gap-ms", type=float, default=100.0, help="sleep between the spaced decisions")
     parser.add_argument("--spaced", type=int, default=50, help="decisions timed --gap-ms apart")
+    parser.add_argument("--rounds", type=int, default=20, help="batched decisions timed")
     parser.add_argument("--json", type=Path)
     args = parser.parse_args()
     torch.set_num_threads(1)
@@ -97,17 +98,19 @@ def main() -> None:
     batched.reset(scenario, *world.shape)
     obs = world.observe()
     batched.act(obs)
-    started = time.perf_counter()
-    rounds = 10
-    for _ in range(rounds):
+    acts = []
+    for _ in range(args.rounds):
+        started = time.perf_counter()
         batched.act(obs)
-    per_s = rounds * obs.active.sum() / (time.perf_counter() - started)
+        acts.append(time.perf_counter() - started)
+    per_s = args.rounds * obs.active.sum() / sum(acts)
+    fastest_per_s = obs.active.sum() / min(acts)
     result = {"p50_ms": round(float(np.percentile(lat, 50)), 3), "p99_ms": round(float(np.percentile(lat, 99)), 3),
               "first_p50_ms": round(float(np.percentile(first, 50)), 3),
               "first_p99_ms": round(float(np.percentile(first, 99)), 3),
               "spaced_p50_ms": round(float(np.percentile(spaced, 50)), 3),
               "spaced_p99_ms": round(float(np.percentile(spaced, 99)), 3), "gap_ms": args.gap_ms,
-              "decisions_per_s": round(float(per_s)), "decisions_timed": len(lat), "threads": 1,
+              "decisions_per_s": round(float(per_s)), "fastest_decisions_per_s": round(float(fastest_per_s)), "decisions_timed": len(lat), "threads": 1,
               "actions": single.policy.actions.size, "neighbours": int(observations[0].neighbour_mask.sum())}
     print(f"single UAV decision ({result['actions']} actions, {result['neighbours']} neighbours, 8 GBSs, the node's path): "
           f"p50 {result['p50_ms']:.3f} ms, p99 {result['p99_ms']:.3f} ms over {len(lat)} decisions")
@@ -115,7 +118,8 @@ def main() -> None:
           f"p99 {result['first_p99_ms']:.3f} ms over {len(first)} decisions")
     print(f"  {args.gap_ms:g} ms apart (a live node's cold start): p50 {result['spaced_p50_ms']:.3f} ms, "
           f"p99 {result['spaced_p99_ms']:.3f} ms over {len(spaced)} decisions")
-    print(f"batched (256 episodes x 2 UAVs): {result['decisions_per_s']:,} decisions/s")
+    print(f"batched (256 episodes x 2 UAVs): {result['decisions_per_s']:,} decisions/s over {args.rounds} rounds, "
+          f"{result['fastest_decisions_per_s']:,} in the fastest")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(result, indent=2) + "\n")
