@@ -18,7 +18,10 @@ from uav_msgs_py.scenario import load_scenario
 from uav_cellular_model.radio import RadioModel, to_db
 from uav_nav_policy.networks.nets import RltcwModel
 from uav_nav_policy.policies.registry import make_policy, shipped_model
-from uav_nav_policy.policies.rltcw import APPROACH_WINDOWS, Progress
+from uav_cellular_model.levels import DISCONNECTED, MARGINAL
+from uav_msgs_py.observation import nearest_neighbours
+from uav_nav_policy.policies.rltcw import APPROACH_OFF_PROBABILITY, APPROACH_WINDOWS, Progress
+from uav_sim_world.world import BatchedWorld
 from uav_nav_policy.policies.routing import GAP_COST, Raster, RouteFields
 from uav_sim_world.cases import SPLITS, CaseGenerator
 from uav_nav_policy.training.trainer import selection_score
@@ -118,6 +121,48 @@ def two_islands() -> RouteFields:
     covered = np.ones((raster.rows, raster.cols), dtype=bool)
     covered[:, 15:22] = False
     return RouteFields(raster, np.where(covered, 1.0, 20.0), np.ones(covered.shape, dtype=bool), covered)
+
+
+def test_a_crossing_may_start_inside_the_island_where_a_window_still_clears_the_gap():
+    raster = Raster.over(0.0, 200.0, 0.0, 50.0, 5.0)
+    covered = np.ones((raster.rows, raster.cols), dtype=bool)
+    covered[:, 15:18] = False                                # a 3-cell gap: 20 m from column 14 on
+    routes = RouteFields(raster, np.where(covered, 1.0, 20.0), np.ones(covered.shape, dtype=bool), covered)
+    policy = make_policy("rltcw-sp", agents=2)
+    policy.reset(load_scenario("paper"), 1, 2)
+    policy.routes = lambda: routes
+    policy.progress.approach[:] = True
+    # 15 m and 22.5 m short of the launch point (72.5 m): a 40 m window with a 5 m step to spare
+    # clears 15 + 20 m, not 22.5 + 20 m
+    obs = SimpleNamespace(active=np.ones((1, 2), dtype=bool), position=np.array([[[57.5, 22.5], [50.0, 22.5]]]),
+                          goal=np.array([[[180.0, 22.5], [180.0, 22.5]]]), max_speed=np.array([[10.0, 10.0]]))
+    _, ready = policy.crossing_start(obs, obs.goal)
+    assert ready.tolist() == [[True, False]]
+
+
+def test_an_approaching_uav_reads_its_predicted_coverage_as_covered_or_not():
+    sc = load_scenario("paper")
+    world = BatchedWorld(sc, CaseGenerator(sc).make_many("random", 2, SPLITS["validation"][0], 1))
+    policy = make_policy("rltcw-sp", agents=2)
+    policy.reset(sc, 1, 2)
+    obs = nearest_neighbours(world.observe(), policy.layout.neighbours)
+    v_hat = policy.filtered_velocity(obs)
+    approach = np.ones((1, 2), dtype=bool)
+    off = policy.reward.disconnected
+    for p_off, binary in ((APPROACH_OFF_PROBABILITY - 0.05, 0.0), (APPROACH_OFF_PROBABILITY + 0.05, off)):
+        def uncertain(xy, gbs, p_off=p_off):
+            probs = np.zeros(xy.shape[:-1] + (policy.levels.count,))
+            probs[..., DISCONNECTED], probs[..., MARGINAL] = p_off, 1.0 - p_off
+            return probs
+        policy.level_probabilities = uncertain
+        plain = policy.one_step(obs, v_hat, np.array([8]))
+        near_edge = policy.one_step(obs, v_hat, np.array([8]), approach=approach)
+        expected = p_off * off + (1 - p_off) * policy.reward.marginal_sinr
+        assert np.allclose(near_edge.reward - plain.reward, binary - expected)
+    # at a check instant the link counts as lost where P(disconnected) reaches the threshold,
+    # though another level is likelier
+    assert not policy.one_step(obs, v_hat, np.array([1])).terminal.any()
+    assert policy.one_step(obs, v_hat, np.array([1]), approach=approach).terminal.all()
 
 
 def test_the_launch_point_is_the_last_covered_cell_before_the_gap_on_the_route():

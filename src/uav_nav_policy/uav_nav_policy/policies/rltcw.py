@@ -70,6 +70,14 @@ PROGRESS_M = 1.0
 APPROACH_WINDOWS = 2
 """Connectivity windows a stalled UAV may spend approaching its crossing without progress before
 it commits from where it is (see ``Progress``)."""
+APPROACH_OFF_PROBABILITY = 0.3
+"""An approaching UAV reads its predicted coverage as covered or not: off where P(disconnected)
+reaches this (its routes' gaps start at 0.5, ``routing.predicted_routes``), so it flies up to
+the edge it launches from, a margin inside it, instead of stopping where the expected R_s of an
+uncertain edge starts to bite (about 16 m short on island-coverage radios)."""
+READY_SLACK_STEPS = 1
+"""A crossing may start where the route's gap ends within one window's flight from the UAV,
+with this many steps' flight to spare."""
 SHARED_ROUTES: dict[tuple, tuple] = {}
 """Route fields of frozen models by what they are computed from, each with the model it is of
 (kept alive, so an id is never reused for another): the hosted UAVs of a container load one
@@ -127,8 +135,9 @@ class Progress:
 
     The window is timed as the oracle times its crossings: a stalled UAV whose route leaves its
     predicted coverage first *approaches* (the value is asked about the route's last covered
-    point before the gap, connectivity terms kept) and commits only at a check instant within
-    one step's flight of that point (``ready``), so the whole window is spent on the gap; one
+    point before the gap, and R_s reads the predicted coverage as covered or not,
+    ``APPROACH_OFF_PROBABILITY``) and commits only at a check instant from where a window's
+    flight clears the gap (``ready``), so the whole window is spent on the gap; one
     that gets no closer for ``APPROACH_WINDOWS`` more windows commits from where it is, so a UAV
     still hovers at most patience + approach + one window. On validation cases of an
     island-coverage radio member (seed 1,000,603, adapted) blind windows begun wherever the UAV
@@ -351,14 +360,17 @@ class RltcwPolicy:
     def crossing_start(self, obs: Observation, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Where each UAV due to commit (``Progress.due``) would start its crossing (B, J, 2): the
         last point its route keeps in predicted coverage before a gap (else ``goal``), and whether
-        it is where its crossing starts (B, J): within one step's flight of that point, or with no
-        gap on its route ahead."""
+        it may start it from where it is (B, J): within one step's flight of that point, or close
+        enough that the point and the gap after it fit in a window's flight with
+        ``READY_SLACK_STEPS`` to spare, or with no gap on its route ahead."""
         launch, ready = goal.copy(), np.ones(obs.active.shape, dtype=bool)
         due = obs.active & self.progress.due()
         if self.route_guidance and due.any():
             edge, gap = self.routes().launch(obs.position[due], obs.goal[due])
             reach = obs.max_speed[due] * self.dt
-            ready[due] = (gap == 0) | (np.hypot(*(edge - obs.position[due]).T) <= reach)
+            to_edge = np.hypot(*(edge - obs.position[due]).T)
+            window = reach * self.check_every
+            ready[due] = (gap == 0) | (to_edge <= reach) | (to_edge + gap <= window - READY_SLACK_STEPS * reach)
             launch[due] = np.where((gap > 0)[:, None], edge, goal[due])
         return launch, ready
 
@@ -384,7 +396,7 @@ class RltcwPolicy:
         launch, ready = self.crossing_start(obs, goal)
         blind = self.progress.committed(obs.step, remaining, obs.active, ready)
         goal = np.where(self.progress.approach[..., None], launch, goal)
-        look = self.one_step(both, v_hat, to_check, goal, blind)
+        look = self.one_step(both, v_hat, to_check, goal, blind, self.progress.approach)
         now = Lookahead(look.velocity, look.reward[0], look.terminal[0], look.next_value[0],
                         look.score[0])
         after = look.score[1, ..., :-1].max(axis=-1)
@@ -397,13 +409,16 @@ class RltcwPolicy:
         return now
 
     def one_step(self, obs: Observation, v_hat: np.ndarray, to_check: np.ndarray,
-                 value_goal: np.ndarray | None = None, blind: np.ndarray | None = None) -> Lookahead:
+                 value_goal: np.ndarray | None = None, blind: np.ndarray | None = None,
+                 approach: np.ndarray | None = None) -> Lookahead:
         """R + γ^Δt V(ŝ') of every candidate, each held for one step. Fields of ``obs`` may carry
         leading axes (the lookahead's situations) over which the others broadcast; ``to_check``
         (..., B) is the number of steps to the next connectivity check of each episode row. A
         candidate moves the UAV by the scenario's velocity response from its present velocity
         (τ = 0: the candidate). V is asked about ``value_goal`` (default: the goal); arrival and
-        its reward are always the goal's. UAVs ``blind`` (B, J) score no connectivity terms."""
+        its reward are always the goal's. UAVs ``blind`` (B, J) score no connectivity terms; UAVs
+        ``approach``-ing their crossing (B, J) score R_s and the loss of the link on whether
+        P(disconnected) reaches ``APPROACH_OFF_PROBABILITY``, not on the level expected."""
         cfg = self.reward
         vel, head = self.actions.candidates(obs.heading, obs.max_speed)
         pos = obs.position[..., None, :]
@@ -428,9 +443,14 @@ class RltcwPolicy:
             at_check = pos + velocity_response(own, vel, self.tau, until)[0] * until
             probs = self.level_probabilities(at_check, obs.gbs_position[..., None, :, :])
             expected = probs @ self.level_reward
+            lost_level = probs.argmax(axis=-1) == DISCONNECTED
+            if approach is not None and approach.any():
+                off = probs[..., DISCONNECTED] >= APPROACH_OFF_PROBABILITY
+                expected = np.where(approach[..., None], np.where(off, cfg.disconnected, 0.0), expected)
+                lost_level = np.where(approach[..., None], off, lost_level)
             sighted = ~scored if blind is None else ~scored | blind[..., None]
             reward = reward + np.where(arrived | sighted, 0.0, expected)
-            lost = at_check_now & (probs.argmax(axis=-1) == DISCONNECTED)
+            lost = at_check_now & lost_level
             terminal |= lost if blind is None else lost & ~blind[..., None]
         reward = reward + cfg.per_step
         nb_next = obs.neighbour_position + v_hat * self.dt
