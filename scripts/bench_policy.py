@@ -110,7 +110,8 @@ def main() -> None:
               "first_p99_ms": round(float(np.percentile(first, 99)), 3),
               "spaced_p50_ms": round(float(np.percentile(spaced, 50)), 3),
               "spaced_p99_ms": round(float(np.percentile(spaced, 99)), 3), "gap_ms": args.gap_ms,
-              "decisions_per_s": round(float(per_s)), "fastest_decisions_per_s": round(float(fastest_per_s)), "decisions_timed": len(lat), "threads": 1,
+              "decisions_per_s": round(float(per_s)), "fastest_decisions_per_s": round(float(fastest_per_s)),
+              "decisions_timed": len(lat), "threads": 1,
               "actions": single.policy.actions.size, "neighbours": int(observations[0].neighbour_mask.sum())}
     print(f"single UAV decision ({result['actions']} actions, {result['neighbours']} neighbours, 8 GBSs, the node's path): "
           f"p50 {result['p50_ms']:.3f} ms, p99 {result['p99_ms']:.3f} ms over {len(lat)} decisions")

@@ -23,22 +23,21 @@ def wrap_angle(angle: np.ndarray) -> np.ndarray:
     return shifted % TWO_PI - np.pi
 
 
-def _wrap_one_turn(shifted: np.ndarray) -> np.ndarray:
+def _wrap_one_turn(shifted: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     """``shifted % TWO_PI`` for float64 values in [-2 pi, 4 pi) (a difference of two wrapped
     angles, plus pi), ten times cheaper: floor(x / 2 pi) is then exactly -1, 0 or 1 and x minus
-    that many turns is the value the remainder rounds to (exact, or the one rounding of x + 2 pi)."""
+    that many turns is the value the remainder rounds to (exact, or the one rounding of x + 2 pi).
+    Written into ``out`` where given (``shifted`` itself, for instance)."""
     turns = np.floor(shifted / TWO_PI)
     turns *= TWO_PI
-    return shifted - turns
+    return np.subtract(shifted, turns, out=out)
 
 
 def wrap_difference(difference: np.ndarray) -> np.ndarray:
     """``wrap_angle`` of a float64 difference of two wrapped angles (in [-2 pi, 2 pi]), overwriting
     it: the same values without the range check and the temporaries."""
     difference += np.pi
-    turns = np.floor(difference / TWO_PI)
-    turns *= TWO_PI
-    difference -= turns
+    _wrap_one_turn(difference, out=difference)
     difference -= np.pi
     return difference
 
