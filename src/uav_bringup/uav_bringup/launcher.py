@@ -7,7 +7,8 @@ localhost-only discovery. Every node logs to ``<run-dir>/logs/<node>.log``; the 
 ``<run-dir>/record.json``. The run ends when every UAV has finished (the simulator exits), on
 Ctrl-C, or after ``timeout``; every child is then stopped (SIGINT, then SIGTERM, then SIGKILL).
 A policy or cellular node that dies is restarted (``respawn``, at most ``max_restarts`` times per
-node); its UAV holds meanwhile through the simulator's command timeout. After a run in which a
+node), on a Fast DDS participant ID of its own (``dds_participants``); its UAV holds meanwhile
+through the simulator's command timeout. After a run in which a
 node was killed or restarted, the shared-memory files that Fast DDS processes left when they died
 are removed (``uav_bringup.dds_shm``). The per-UAV outcome table with SR, CR, DR and AMT is
 printed, with the restarts.
@@ -24,6 +25,7 @@ from pathlib import Path
 from typing import Callable
 
 from uav_bringup.cpu_latency import CpuLatencyError, hold_cpu_latency
+from uav_bringup.dds_participants import ParticipantIds, respawn_environment
 from uav_bringup.dds_shm import SHM_DIR, remove_stale_files
 from uav_bringup.executables import has_ros2_command, spec_command
 from uav_bringup.isolation import attach_line, claim_domain, isolated_env, isolated_mavlink_port
@@ -149,6 +151,7 @@ def supervise(kids: list[Child], env: dict, run_dir: Path, options: LauncherOpti
     old = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     status = 0
     world = next(c for c in kids if c.name in WORLD_NODES)
+    ids = ParticipantIds(first_start=len(kids))
     try:
         for c in kids:
             c.start(env, run_dir)
@@ -174,7 +177,7 @@ def supervise(kids: list[Child], env: dict, run_dir: Path, options: LauncherOpti
                     status = 1
                 break
             status = _respawn_or_fail([c for c in kids if c is not world and c.poll() is not None],
-                                      env, run_dir, options.max_restarts, time.monotonic() - started)
+                                      env, run_dir, options.max_restarts, time.monotonic() - started, ids)
             if status:
                 break
             time.sleep(0.1)
@@ -187,14 +190,17 @@ def supervise(kids: list[Child], env: dict, run_dir: Path, options: LauncherOpti
     return status
 
 
-def _respawn_or_fail(dead: list[Child], env: dict, run_dir: Path, max_restarts: int, at: float) -> int:
-    """Restart each dead child that may be; 1 if one may not (its refusal said once), else 0."""
+def _respawn_or_fail(dead: list[Child], env: dict, run_dir: Path, max_restarts: int, at: float,
+                     ids: ParticipantIds) -> int:
+    """Restart each dead child that may be, on a participant ID of its own (``dds_participants``);
+    1 if one may not (its refusal said once), else 0."""
     status, told = 0, set()  # the same refusal from several nodes is said once
     for c in dead:
         if c.respawn and c.rc != REFUSED and len(c.restarts) < max_restarts:
             _error(f"{c.name} exited (exit {c.rc}) at {at:.1f} s; restarting it "
                    f"({len(c.restarts) + 1} of {max_restarts})")
-            c.restart(env, run_dir, at)
+            c.restart(respawn_environment(env, FASTDDS_PROFILES, ids, run_dir / "fastdds", c.name),
+                      run_dir, at)
             continue
         why = c.refusal()
         if not why or refusal_reason(why) not in told:
