@@ -88,6 +88,22 @@ def test_a_respawned_commander_is_no_conflict():
     assert g.admit(LATE, "after") == "after" and not g.conflicts
 
 
+def test_a_quick_restart_waits_for_its_predecessors_window_and_is_no_conflict():
+    """A restart commanding within the window of the killed node's last command holds (refused,
+    no conflict) until that window has passed; if the first one commands again, it is one."""
+    clock = Clock()
+    g = gate({POLICY: "/uav0/policy_node", LATE: "/uav0/policy_node"}, clock)
+    assert g.admit(POLICY, "before") == "before"
+    clock.t = 0.7
+    assert g.admit(LATE, "early") is None and g.admit(LATE, "again") is None
+    assert not g.conflicts and g.refused == {
+        "/uav0/policy_node (a new one, while the one before commanded within 1 s)": 2}
+    clock.t = 1.1
+    assert g.admit(LATE, "after") == "after" and not g.conflicts
+    clock.t = 1.2   # the first one was not dead after all: the two take turns
+    assert g.admit(POLICY, "back") is None and len(g.conflicts) == 1
+
+
 def test_presence_asks_the_graph():
     graph = {STRAY: "/teleop"}
     g = gate(graph, Clock())

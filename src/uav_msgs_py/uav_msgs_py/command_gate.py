@@ -4,10 +4,13 @@ names (no rclpy; the ROS side is ``command_inputs``).
 A publisher is known by its GID; the ROS graph names the node that owns it. Commands from any
 other node are refused and counted. A GID the graph cannot name yet (discovery of the node's
 name can trail its first message) is held, newest message only, until the graph names it or
-``resolve_timeout_s`` passes. Two publishers both named as the commander and both commanding
-within ``conflict_window_s`` is a conflict: one of them is an impostor, and which one cannot be
-told, so both are refused (the UAV holds) until one stops; a dead node's publisher, which sends
-nothing, is not one. This is not authentication; docs/security.md says what it is.
+``resolve_timeout_s`` passes. Two publishers both named as the commander that take turns
+within ``conflict_window_s`` (each commanded since the other began) is a conflict: one of them is
+an impostor, and which one cannot be told, so both are refused (the UAV holds) until one stops.
+A second one that starts while the first commanded within the window is refused, without a
+conflict, until the first falls silent: a restarted node whose killed predecessor's publisher
+is still in the graph commands once that one's window has passed. This is not authentication;
+docs/security.md says what it is.
 """
 
 from __future__ import annotations
@@ -59,6 +62,7 @@ class CommandGate(Generic[Payload]):
     conflicts: list[str] = field(default_factory=list)
     _names: dict[bytes, str] = field(default_factory=dict)
     _held: dict[bytes, tuple[float, Payload]] = field(default_factory=dict)
+    _first_seen: dict[bytes, float] = field(default_factory=dict)
     _last_seen: dict[bytes, float] = field(default_factory=dict)
     _looked_up: float = float("-inf")
 
@@ -112,9 +116,11 @@ class CommandGate(Generic[Payload]):
             self.on_refused(name)
             return None
         now = self.clock()
-        rivals = [other for other, seen in self._last_seen.items()
-                  if other != gid and now - seen <= self.conflict_window_s]
+        began = self._first_seen.setdefault(gid, now)
+        recent = {other: seen for other, seen in self._last_seen.items()
+                  if other != gid and now - seen <= self.conflict_window_s}
         self._last_seen[gid] = now
+        rivals = [other for other, seen in recent.items() if seen >= began]   # they take turns
         for other in rivals:
             first, second = sorted((other, gid))
             text = (f"two publishers named {self.commander} command at once "
@@ -122,8 +128,10 @@ class CommandGate(Generic[Payload]):
             if text not in self.conflicts:
                 self.conflicts.append(text)
                 self.on_conflict(text)
-        if rivals:  # which one is the plan's cannot be told: the UAV holds until one stops
-            name = f"{self.commander} (one of {len(rivals) + 1} at once)"
+        if rivals or recent:  # which one is the plan's cannot be told: the UAV holds until one stops
+            name = (f"{self.commander} (one of {len(rivals) + 1} at once)" if rivals else
+                    f"{self.commander} (a new one, while the one before commanded within "
+                    f"{self.conflict_window_s:g} s)")
             self.refused[name] = self.refused.get(name, 0) + 1
             self.on_refused(name)
             return None
