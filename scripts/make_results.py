@@ -202,8 +202,8 @@ def main() -> None:
              "box, after `uav-adapt --scenario` (a few minutes here: the SINR network refitted on "
              "warm-up flights in the deployment, 10 episodes of Algorithm 1, the routes' gap cost "
              "picked on validation cases), and after `uav-adapt --bags` on 8 recorded 3-UAV lockstep "
-             "flights of the out-of-the-box navigator there, flown on through disconnections (SINR "
-             "network only), "
+             "flights of the out-of-the-box navigator there, flown on through disconnections (the SINR "
+             "network refitted, the routes' gap cost set to the 10 chosen on validation draws), "
              "beside the privileged oracle on the same test cases. Deployments not in the repository are "
              "drawn from the deployment family (`uav-scenario sample`) with test-range seeds.", "",
              *generalisation_table(args.results), "",

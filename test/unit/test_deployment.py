@@ -20,12 +20,12 @@ from uav_nav_policy.networks.nets import RltcwModel
 from uav_nav_policy.policies.registry import make_policy, shipped_model
 from uav_cellular_model.levels import DISCONNECTED, MARGINAL
 from uav_msgs_py.observation import nearest_neighbours
-from uav_nav_policy.policies.rltcw import APPROACH_OFF_PROBABILITY, APPROACH_WINDOWS, Progress
+from uav_nav_policy.policies.rltcw import APPROACH_OFF_PROBABILITY, APPROACH_WINDOWS, Progress, RltcwPolicy
 from uav_sim_world.world import BatchedWorld
 from uav_nav_policy.policies.routing import GAP_COST, Raster, RouteFields
 from uav_sim_world.cases import SPLITS, CaseGenerator
 from uav_nav_policy.training.trainer import selection_score
-from uav_harness.adapt_cli import ROUTE_GAP_COSTS, main as adapt_main
+from uav_harness.adapt_cli import BAG_ROUTE_GAP_COST, ROUTE_GAP_COSTS, main as adapt_main
 from uav_harness.evaluate import run_policy
 
 OUTAGE = """extends: paper
@@ -333,6 +333,10 @@ def test_uav_adapt_bags_refits_the_sinr_network_and_keeps_the_value_network(tmp_
     assert adapted.level_edges_linear[0] == pytest.approx(10 ** -0.35)
     assert report["accuracy_after"] > report["accuracy_before"]
     assert "measurements from 4 bag(s)" in printed and (out / "model.md").is_file()
+    # its routes price a predicted gap as chosen for bag-refitted models, and the node reads it
+    assert adapted.decision["route_gap_cost"] == BAG_ROUTE_GAP_COST
+    assert RltcwPolicy(adapted).route_gap_cost == BAG_ROUTE_GAP_COST
+    assert "route gap cost: 10" in (out / "model.md").read_text()
 
 
 def test_uav_adapt_bags_names_a_path_that_is_not_a_bag(tmp_path, capsys):

@@ -12,7 +12,8 @@ and last pick the price its routes put on a predicted coverage gap (``ROUTE_GAP_
 same validation cases: where the deployment's coverage is islands, the detours a gap-averse
 route takes run out of time. ``--bags``: refit only the SINR network on the SINR
 measured along recorded flights (the recorder's bags, from the simulator or a real vehicle
-through the MAVLink backend), as the paper learns it; the value network is kept. Both write
+through the MAVLink backend), as the paper learns it; the value network is kept, and the
+routes price a predicted gap at ``BAG_ROUTE_GAP_COST``. Both write
 ``DIR/model.pt`` and its model card ``DIR/model.md``; ``--evaluate N`` (with a scenario) also
 measures the result on N test cases for the card.
 """
@@ -45,6 +46,12 @@ BAG_EPOCHS = 40
 ROUTE_GAP_COSTS = (20.0, 10.0, 6.0, 3.0)
 """Prices a metre of predicted gap may take in an adapted model's routes (``routing``): the
 shipped 20 first, so it is kept unless a lower price flies the validation cases better."""
+BAG_ROUTE_GAP_COST = 10.0
+"""The price a model refitted on bags puts on a predicted gap: with no simulator to sweep
+``ROUTE_GAP_COSTS`` on, the one that flew best over the validation draws (validation cases of
+radio members 1,000,103 and 1,000,603 and of tilt15, each refitted on 8 bags: SR at 20 / 10 / 6
+/ 3: 0.130 / 0.240 / 0.255 / 0.265, 0.560 / 0.585 / 0.565 / 0.520, 0.710 / 0.745 / 0.710 /
+0.615; h100 0.995 at 20 and 10; docs/results_notes.md)."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -161,6 +168,7 @@ def adapt_to_bags(args: argparse.Namespace, base_path: Path) -> int:
         return fail(PROG, "the bags hold no SINR measurements with odometry (/uav<i>/sinr, /uav<i>/odom)")
     report = refit_sinr_network(model, np.concatenate(xs), np.concatenate(ys), epochs=BAG_EPOCHS,
                                 seed=args.seed)
+    model.decision = {**model.decision, "route_gap_cost": BAG_ROUTE_GAP_COST}
     model.training = {**model.training, "adapted_from": str(base_path),
                       "command": f"{PROG} " + " ".join(shlex.quote(a) for a in sys.argv[1:]),
                       "bags": [str(b) for b in args.bags], "sinr_refit": dataclasses.asdict(report)}
@@ -168,7 +176,7 @@ def adapt_to_bags(args: argparse.Namespace, base_path: Path) -> int:
     write_bag_card(path, base_path, args, report, len(flights))
     print(f"{PROG}: {report.pairs} measurements from {len(flights)} bag(s); SINR accuracy on "
           f"{report.held_out} held-out ones {report.accuracy_before:.3f} -> {report.accuracy_after:.3f}; "
-          f"model written to {path}")
+          f"route gap cost {BAG_ROUTE_GAP_COST:g}; model written to {path}")
     return 0
 
 
@@ -205,6 +213,8 @@ def write_bag_card(path: Path, base_path: Path, args: argparse.Namespace, report
         f"- measurements: {report.pairs} (position, measured SINR) pairs; {report.held_out} held out",
         f"- SINR level accuracy on the held-out pairs: {report.accuracy_before:.3f} before, "
         f"{report.accuracy_after:.3f} after ({report.updates} minibatch updates, seed {args.seed})",
+        f"- route gap cost: {BAG_ROUTE_GAP_COST:g} a metre of predicted gap (`BAG_ROUTE_GAP_COST`, "
+        "chosen on validation draws; the base model's routes price it at its own)",
         f"- bags: {', '.join(f'`{b}`' for b in args.bags)}",
     ]
     card.write_text("\n".join(lines) + "\n")
