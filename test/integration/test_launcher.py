@@ -141,8 +141,8 @@ def test_a_killed_policy_node_is_restarted_and_the_run_completes(tmp_path):
     assert record["held_steps"][1] > 0   # it held while its node was down
     log = (run_dir / "logs" / "policy_uav1.log").read_text()
     assert log.count("variant rltcw-sp") == 2  # the restarted node started again
-    # on a Fast DDS participant ID of its own: one past the run's first start
-    first_start = len(re.findall(r"^\$ ", "".join(f.read_text() for f in (run_dir / "logs").glob("*.log")), re.M)) - 1
+    # on a Fast DDS participant ID of its own: one past the run's first start (a log per child)
+    first_start = len(list((run_dir / "logs").glob("*.log")))
     assert [f.name for f in (run_dir / "fastdds").iterdir()] == [f"policy_uav1_participant_{first_start}.xml"]
     # the killed process's Fast DDS segment is gone with it
     assert re.search(r"^uav-launch: removed [1-9]\d* shared-memory files \([\d.]+ MiB\) that Fast DDS "

@@ -48,10 +48,8 @@ ROUTE_GAP_COSTS = (20.0, 10.0, 6.0, 3.0)
 shipped 20 first, so it is kept unless a lower price flies the validation cases better."""
 BAG_ROUTE_GAP_COST = 10.0
 """The price a model refitted on bags puts on a predicted gap: with no simulator to sweep
-``ROUTE_GAP_COSTS`` on, the one that flew best over the validation draws (validation cases of
-radio members 1,000,103 and 1,000,603 and of tilt15, each refitted on 8 bags: SR at 20 / 10 / 6
-/ 3: 0.130 / 0.240 / 0.255 / 0.265, 0.560 / 0.585 / 0.565 / 0.520, 0.710 / 0.745 / 0.710 /
-0.615; h100 0.995 at 20 and 10; docs/results_notes.md)."""
+``ROUTE_GAP_COSTS`` on, the one that flew the validation draws best (each draw refitted on 8
+bags; best or within 0.025 of the best on every draw: the table in docs/results_notes.md)."""
 
 
 def build_parser() -> argparse.ArgumentParser:
