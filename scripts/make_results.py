@@ -13,6 +13,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 from matplotlib.figure import Figure
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -117,20 +118,35 @@ GENERALISATION_ROWS = [  # (row, label, paper's SR in % where it has one)
 ]
 
 
-def generalisation_table(results: Path) -> list[str]:
+def picked_decision(adapted_dir: Path) -> str:
+    """How the model ``uav-adapt --scenario`` wrote to ``adapted_dir`` decides (its numpy form's
+    ``decision``), in the model card's words; a dash where there is none."""
+    from uav_harness.model_card import decision_name
+
+    frozen = adapted_dir / "model.npz"
+    if not frozen.is_file():
+        return "—"
+    with np.load(frozen, allow_pickle=False) as blob:
+        decision = json.loads(str(blob["meta"]))["decision"]
+    return decision_name(decision) if "planner" in decision else "—"
+
+
+def generalisation_table(results: Path, adapted: Path) -> list[str]:
+    """The generalisation rows; ``adapted`` holds each row's ``adapt_ROW`` model directory."""
     lines = ["| deployment | UAVs | cases | SR out of the box | stuck | CR | SR after `uav-adapt --scenario` "
-             "| SR after `uav-adapt --bags` (8 flights) | SR `oracle` | SR paper |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| decision it picked | SR after `uav-adapt --bags` (8 flights) | SR `oracle` | SR paper |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for row, label, paper in GENERALISATION_ROWS:
         sp = load(results, f"gen_{row}_rltcw-sp")
         if sp is None:
             continue
-        adapted = load(results, f"gen_{row}_adapt") or {}
+        adapt = load(results, f"gen_{row}_adapt") or {}
         bags = load(results, f"gen_{row}_bags") or {}
         oracle = load(results, f"gen_{row}_oracle") or {}
+        picked = picked_decision(adapted / f"adapt_{row}") if adapt else "—"
         lines.append(f"| {label} | {sp['agents']} | {sp['episodes']} | {pct(sp['success_rate'])} | "
                      f"{pct(sp['stuck_rate'])} | {pct(sp['collision_rate'])} | "
-                     f"{pct(adapted.get('success_rate'))} | {pct(bags.get('success_rate'))} | "
+                     f"{pct(adapt.get('success_rate'))} | {picked} | {pct(bags.get('success_rate'))} | "
                      f"{pct(oracle.get('success_rate'))} | {'—' if paper is None else paper} |")
     return lines
 
@@ -180,6 +196,8 @@ def dense_fleets_block(previous: Path) -> list[str]:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--results", type=Path, default=ROOT / "out/results")
+    p.add_argument("--generalisation", type=Path, default=ROOT / "out/generalisation",
+                   help="where scripts/generalisation.sh wrote its adapted models")
     p.add_argument("--episodes", type=int, default=500)
     p.add_argument("--command", default="bash scripts/reproduce_paper.sh")
     p.add_argument("--out", type=Path, default=ROOT / "docs/results.md")
@@ -200,13 +218,15 @@ def main() -> None:
              "The shipped `rltcw-sp` networks (trained on `paper`, their SINR memory started with "
              "surveys of `paper` and of 60 layout-family members with the paper's radio) out of the "
              "box, after `uav-adapt --scenario` (a few minutes here: the SINR network refitted on "
-             "warm-up flights in the deployment, 10 episodes of Algorithm 1, the routes' gap cost "
-             "picked on validation cases), and after `uav-adapt --bags` on 8 recorded 3-UAV lockstep "
+             "warm-up flights in the deployment, 10 episodes of Algorithm 1, then how it decides "
+             "picked on validation cases: scoring its action set with the routes' gap cost at 20, 10, 6 "
+             "or 3, or flying ORCA along routes over its predicted coverage with the holes drawn from "
+             "P(disconnected) 0.05-0.5 on), and after `uav-adapt --bags` on 8 recorded 3-UAV lockstep "
              "flights of the out-of-the-box navigator there, flown on through disconnections (the SINR "
              "network refitted, the routes' gap cost set to the 10 chosen on validation draws), "
              "beside the privileged oracle on the same test cases. Deployments not in the repository are "
              "drawn from the deployment family (`uav-scenario sample`) with test-range seeds.", "",
-             *generalisation_table(args.results), "",
+             *generalisation_table(args.results, args.generalisation), "",
              "## Dense fleets (`scripts/dense_fleets.py`)", "", *dense_fleets_block(args.out), "",
              "## Training of the shipped 2-UAV model (Fig. 4, Table I)", "",
              *training_section(MODELS / "rltcw_sp_2uav.train_log.csv", ROOT / "docs/img/training_rltcw_sp_2uav.png"), ""]

@@ -22,10 +22,12 @@ from uav_cellular_model.levels import DISCONNECTED, MARGINAL
 from uav_msgs_py.observation import nearest_neighbours
 from uav_nav_policy.policies.rltcw import APPROACH_OFF_PROBABILITY, APPROACH_WINDOWS, Progress, RltcwPolicy
 from uav_sim_world.world import BatchedWorld
+from uav_nav_policy.policies.route_follow import RouteFollower
 from uav_nav_policy.policies.routing import GAP_COST, Raster, RouteFields
 from uav_sim_world.cases import SPLITS, CaseGenerator
 from uav_nav_policy.training.trainer import selection_score
-from uav_harness.adapt_cli import BAG_ROUTE_GAP_COST, ROUTE_GAP_COSTS, main as adapt_main
+from uav_harness.adapt_cli import BAG_ROUTE_GAP_COST, DECISIONS, main as adapt_main
+from uav_harness.model_card import decision_name
 from uav_harness.evaluate import run_policy
 
 OUTAGE = """extends: paper
@@ -242,11 +244,13 @@ def test_uav_adapt_scenario_writes_a_model_and_its_card(tmp_path, capsys):
     selected = torch.load(out / "best.pt", map_location="cpu", weights_only=False)
     for key, weights in selected["sinr"].items():   # the selected round's SINR network, not the last
         assert torch.equal(weights, model.sinr_net.state_dict()[key])
-    sweep = model.training["route_gap_cost_validation"]
-    assert [r["route_gap_cost"] for r in sweep] == list(ROUTE_GAP_COSTS)
-    assert model.decision["route_gap_cost"] == max(sweep, key=selection_score)["route_gap_cost"]
-    assert f"route gap cost {model.decision['route_gap_cost']:g}" in card
-    assert make_policy("rltcw-sp", model=out / "model.pt").route_gap_cost == model.decision["route_gap_cost"]
+    sweep = model.training["decision_validation"]
+    assert [r["decision"] for r in sweep] == DECISIONS
+    chosen = max(sweep, key=selection_score)["decision"]
+    assert {key: model.decision[key] for key in chosen} == chosen
+    assert f"decision {decision_name(chosen)}" in card
+    policy = make_policy("rltcw-sp", model=out / "model.pt")
+    assert (policy.planner, policy.route_gap_cost) == (chosen["planner"], chosen["route_gap_cost"])
 
 
 def test_a_lower_route_gap_cost_crosses_a_predicted_gap_a_higher_one_goes_round():
@@ -436,3 +440,44 @@ def test_uav_eval_online_sinr_reports_sr_by_batch(tmp_path, capsys):
     assert [b["episodes"] for b in batches] == [4, 4]
     assert batches[1]["measurements"] > batches[0]["measurements"] > 0
     assert eval_main(["--policy", "orca", "--episodes", "2", "--online-sinr", "--no-progress"]) == 2
+
+
+def _one_uav_at(x: float, step: int, goal_x: float = 60.0) -> SimpleNamespace:
+    """The fields ``RouteFollower`` reads of one UAV at (x, 0) flying east at 10 m/s."""
+    return SimpleNamespace(position=np.array([[[x, 0.0]]]), goal=np.array([[[goal_x, 0.0]]]),
+                           max_speed=np.array([[10.0]]), active=np.array([[True]]), step=step)
+
+
+def test_the_route_follower_waits_in_coverage_for_a_check_that_would_fall_in_a_gap():
+    def straight(xy, goal):
+        return np.hypot(*(goal - xy).T)
+
+    def covered(xy):                         # a gap from x = 10 to 20 m
+        return (xy[..., 0] < 10.0) | (xy[..., 0] > 20.0)
+
+    follower = RouteFollower(straight, covered, check_every=4)   # 5 m a step, a check every 4 steps
+    wait = follower.preferred_velocity(_one_uav_at(5.0, step=2), dt=0.5)   # next check at x = 15
+    assert np.array_equal(wait, np.zeros((1, 1, 2)))
+    for x, step in ((5.0, 0), (4.0, 3)):  # at a check (a window's flight clears the gap); a covered next check
+        go = follower.preferred_velocity(_one_uav_at(x, step=step), dt=0.5)
+        assert go[0, 0] == pytest.approx([10.0, 0.0])
+
+    def endless(xy):                         # no coverage after x = 10: waiting would not help
+        return xy[..., 0] < 10.0
+
+    on = RouteFollower(straight, endless, check_every=4).preferred_velocity(_one_uav_at(5.0, step=2), dt=0.5)
+    assert on[0, 0] == pytest.approx([10.0, 0.0])
+
+
+def test_the_routes_planner_flies_orca_along_the_predicted_routes():
+    scenario = load_scenario("paper")
+    cases = CaseGenerator(scenario).make_many("random", 2, SPLITS["test"][0], 8)
+    policy, lookahead = (make_policy("rltcw-sp", agents=2, **options)
+                         for options in ({"planner": "routes", "route_gap_probability": 0.2}, {}))
+    result = run_policy(scenario, policy, cases)
+    lookahead.reset(scenario, 1, 2)
+    assert policy.shield is not None and policy.routes().covered.mean() < lookahead.routes().covered.mean()
+    assert (result.outcome == 1).mean() >= 0.9 and not (result.outcome == 2).any()
+    for bad, match in (({"planner": "search"}, "planner"), ({"route_gap_probability": 0.0}, "route_gap_probability")):
+        with pytest.raises(ValueError, match=match):
+            make_policy("rltcw-sp", **bad)

@@ -8,9 +8,12 @@ disconnections, so they measure its holes), optionally survey it (``--survey-poi
 measurements spread over its area), refit the SINR network on what they measured, then
 fine-tune the value network for N episodes of Algorithm 1 there (the trainer's own loop,
 validation cases and model selection, which here keeps the selected round's SINR network too),
-and last pick the price its routes put on a predicted coverage gap (``ROUTE_GAP_COSTS``) on the
-same validation cases: where the deployment's coverage is islands, the detours a gap-averse
-route takes run out of time. ``--bags``: refit only the SINR network on the SINR
+and last pick how the adapted navigator decides (``DECISIONS``) on the same validation cases: the
+price its routes put on a predicted coverage gap (where the deployment's coverage is islands,
+the detours a gap-averse route takes run out of time), and whether it scores its action set
+(``planner: lookahead``) or flies ORCA along routes over coverage it draws with wider holes
+(``planner: routes``; where a ring of fringe coverage fails one check in three, that wins).
+``--bags``: refit only the SINR network on the SINR
 measured along recorded flights (the recorder's bags, from the simulator or a real vehicle
 through the MAVLink backend), as the paper learns it; the value network is kept, and the
 routes price a predicted gap at ``BAG_ROUTE_GAP_COST``. Both write
@@ -35,8 +38,10 @@ from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_nav_policy.networks.nets import ModelFileError, RltcwModel
 from uav_nav_policy.policies.registry import shipped_model
 from uav_nav_policy.policies.rltcw import RltcwPolicy, layout_for
+from uav_nav_policy.policies.routing import GAP_COST
 from uav_nav_policy.training.trainer import TrainConfig, Trainer, selection_score
 from uav_sim_world.cases import CaseError
+from uav_harness.model_card import decision_name, evaluate_and_write_card
 from uav_harness.train_cli import SimEpisodeSource
 
 PROG = "uav-adapt"
@@ -46,6 +51,14 @@ BAG_EPOCHS = 40
 ROUTE_GAP_COSTS = (20.0, 10.0, 6.0, 3.0)
 """Prices a metre of predicted gap may take in an adapted model's routes (``routing``): the
 shipped 20 first, so it is kept unless a lower price flies the validation cases better."""
+ROUTE_PLANNER_GAP_PROBABILITIES = (0.5, 0.3, 0.2, 0.15, 0.1, 0.05)
+"""Where ``planner: routes`` may start its predicted gaps (P(disconnected) from this on); it
+prices a gap metre at the oracle's ``routing.GAP_COST``."""
+DECISIONS = ([{"planner": "lookahead", "route_gap_cost": cost} for cost in ROUTE_GAP_COSTS]
+             + [{"planner": "routes", "route_gap_cost": GAP_COST, "route_gap_probability": p}
+                for p in ROUTE_PLANNER_GAP_PROBABILITIES])
+"""The decisions ``uav-adapt --scenario`` flies its validation cases with, the shipped one first
+(so it is kept unless another flies them better)."""
 BAG_ROUTE_GAP_COST = 10.0
 """The price a model refitted on bags puts on a predicted gap: with no simulator to sweep
 ``ROUTE_GAP_COSTS`` on, the one that flew the validation draws best (each draw refitted on 8
@@ -105,36 +118,33 @@ def adapt_to_scenario(args: argparse.Namespace, base_path: Path) -> int:
     started = time.perf_counter()
     trainer = Trainer(cfg, source, args.out)
     model = trainer.run(progress=not args.no_progress, resume=False, selected_sinr=True)
-    cost, sweep = choose_route_gap_cost(trainer)
-    model.decision = {**model.decision, "route_gap_cost": cost}
+    decision, sweep = choose_decision(trainer)
+    model.decision = {**model.decision, **decision}
     model.training["command"] = f"{PROG} " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     model.training["adapted_from"] = str(base_path)
     model.training["refit"] = trainer.warmup
-    model.training["route_gap_cost_validation"] = sweep
+    model.training["decision_validation"] = sweep
     path = model.save(args.out / "model.pt")
     (args.out / "config.json").write_text(json.dumps(cfg.as_dict(), indent=2) + "\n")
     print(f"{PROG}: {cfg.episodes} episodes, SINR accuracy on the warm-up flights "
           f"{trainer.warmup['sinr_accuracy_before']:.3f} -> {trainer.warmup['sinr_accuracy_after']:.3f}, "
-          f"route gap cost {cost:g} (validation SR "
-          + ", ".join(f"{r['route_gap_cost']:g}: {r['sr']:.3f}" for r in sweep)
+          f"decision {decision_name(decision)} (validation SR "
+          + ", ".join(f"{decision_name(r['decision'])}: {r['sr']:.3f}" for r in sweep)
           + f"), {time.perf_counter() - started:.0f} s; model written to {path}")
-    from uav_harness.model_card import evaluate_and_write_card
-
     card = evaluate_and_write_card(path, cfg, args.evaluate, log=args.out / "train_log.csv")
     print(f"{PROG}: model card written to {card}")
     return 0
 
 
-def choose_route_gap_cost(trainer: Trainer) -> tuple[float, list[dict]]:
-    """The route gap cost of ``ROUTE_GAP_COSTS`` the trained model flies best
-    (``selection_score``) on the deployment's validation cases, as a node flies it (ORCA shield
-    on), and every cost's validation results."""
-    sweep = [{"route_gap_cost": cost,
-              **trainer.validate(RltcwPolicy(trainer.model, trainer.cfg.variant, route_gap_cost=cost,
-                                             shield=True))}
-             for cost in ROUTE_GAP_COSTS]
-    best = max(sweep, key=selection_score)   # the first of equals: the highest price
-    return best["route_gap_cost"], sweep
+def choose_decision(trainer: Trainer) -> tuple[dict, list[dict]]:
+    """The decision of ``DECISIONS`` the trained model flies best (``selection_score``) on the
+    deployment's validation cases, as a node flies it (ORCA shield on), and every decision's
+    validation results."""
+    sweep = [{"decision": decision,
+              **trainer.validate(RltcwPolicy(trainer.model, trainer.cfg.variant, shield=True, **decision))}
+             for decision in DECISIONS]
+    best = max(sweep, key=selection_score)   # the first of equals: the shipped decision
+    return best["decision"], sweep
 
 
 def adapt_to_bags(args: argparse.Namespace, base_path: Path) -> int:

@@ -18,6 +18,13 @@ PROG_HINT = "uav-eval --scenario FILE --policy rltcw-sp --model MODEL"
 """How a card with no test table says its model is measured."""
 
 
+def decision_name(decision: dict) -> str:
+    """A decision of ``uav-adapt``'s ``DECISIONS`` in a few words, for the log and the model card."""
+    if decision["planner"] == "routes":
+        return f"routes (gaps from P {decision['route_gap_probability']:g})"
+    return f"lookahead (gap cost {decision['route_gap_cost']:g})"
+
+
 def evaluate_model(model_path: Path, variant: str, scenario_name: str, agents: int, episodes: int,
                    seed: int = SPLITS["test"][0], connectivity: bool = True,
                    learned_value: bool = True) -> dict:
@@ -72,10 +79,10 @@ def evaluate_and_write_card(model_path: Path, cfg: TrainConfig, episodes: int, l
         f"- scenario assumptions: {json.dumps(model.assumptions)}",
         "",
     ]
-    sweep = training.get("route_gap_cost_validation")
+    sweep = training.get("decision_validation")
     if sweep:
-        lines.append(f"- route gap cost {model.decision['route_gap_cost']:g}, picked on the validation "
-                     "cases (SR " + ", ".join(f"{r['route_gap_cost']:g}: {r['sr']:.3f}" for r in sweep)
+        lines.append(f"- decision {decision_name(model.decision)}, picked on the validation cases (SR "
+                     + ", ".join(f"{decision_name(r['decision'])}: {r['sr']:.3f}" for r in sweep)
                      + "; `uav-adapt`)")
     lines += ["", "## Measured on held-out test cases", ""]
     if not rows:

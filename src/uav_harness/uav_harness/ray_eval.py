@@ -4,7 +4,8 @@ process and by N - 1 Ray tasks, each with its own copy of the policy, joined in 
 Every episode's world draws from its own case seed and the policies decide row by row, so a
 share flies exactly as it would inside one process: the per-episode arrays, and so the
 metrics, are the same bit for bit whatever N (``test_ray_eval``). The shares are handed out as
-the flyers come free, so the Ray workers' start-up (a few seconds) is spent flying here. Local
+the flyers come free: a thread hands the Ray workers theirs the moment one finishes, while this
+process flies its own (and the workers' start-up, a few seconds, is spent flying here). Local
 by default (a Ray instance of N - 1 CPUs for this run); ``address`` joins a running cluster
 (docs/scaling.md).
 """
@@ -14,6 +15,7 @@ from __future__ import annotations
 import logging
 import math
 import os
+import threading
 from collections import deque
 from dataclasses import dataclass
 
@@ -63,6 +65,51 @@ class Flyer:
         return run_policy(self.scenario, self.policy, self.cases[first:last], record=record, **self.options)
 
 
+class Shares:
+    """The shares not yet flown, taken under a lock by this process (from the back) and by the
+    thread that feeds the Ray flyers (from the front); ``error`` is the feeder's failure."""
+
+    def __init__(self, parts: list[tuple[int, int]]):
+        self._parts, self._lock = deque(parts), threading.Lock()
+        self.error: BaseException | None = None
+
+    def take(self, front: bool) -> tuple[int, int] | None:
+        with self._lock:
+            if not self._parts or self.error is not None:
+                return None
+            return self._parts.popleft() if front else self._parts.pop()
+
+
+def _kept(record: int, first: int, last: int) -> int:
+    """How many of the share [first, last) fall among the first ``record`` episodes kept."""
+    return max(0, min(record - first, last - first))
+
+
+def _feed_ray_flyers(flyers: list, queue: Shares, record: int, flown: dict[int, EvalResult], bar: tqdm) -> None:
+    """Hand each Ray flyer the next share the moment it comes free (in a thread, so a worker never
+    waits for this process to finish a share of its own), and file the results."""
+    import ray
+
+    remote: dict = {}
+
+    def hand(flyer) -> None:
+        if (share := queue.take(front=True)) is not None:
+            a, b = share
+            remote[flyer.fly.remote(a, b, _kept(record, a, b))] = (a, b, flyer)
+
+    try:
+        for flyer in flyers:
+            hand(flyer)
+        while remote:
+            (ref,), _ = ray.wait(list(remote), num_returns=1)
+            a, b, flyer = remote.pop(ref)
+            flown[a] = ray.get(ref)
+            bar.update(b - a)
+            hand(flyer)
+    except BaseException as error:  # noqa: BLE001  (re-raised by the caller's thread)
+        queue.error = error
+
+
 def run_policy_on_ray(scenario: Scenario, policy: Policy, spec: PolicySpec, cases: list[Case], workers: int,
                       address: str | None = None, batch_size: int = 256, record: int = 0,
                       progress: bool = False, disconnection_ends_flight: bool = True) -> EvalResult:
@@ -81,34 +128,22 @@ def run_policy_on_ray(scenario: Scenario, policy: Policy, spec: PolicySpec, case
     try:
         options = {"batch_size": batch_size, "disconnection_ends_flight": disconnection_ends_flight}
         cases_ref = ray.put(cases)
-        idle = [ray.remote(num_cpus=1)(Flyer).remote(scenario, spec, cases_ref, options)
-                for _ in range(workers - 1)]
-        queue = deque(shares(len(cases), workers, batch_size))
+        flyers = [ray.remote(num_cpus=1)(Flyer).remote(scenario, spec, cases_ref, options)
+                  for _ in range(workers - 1)]
+        queue = Shares(shares(len(cases), workers, batch_size))
         flown: dict[int, EvalResult] = {}
-        remote: dict = {}
-
-        def keep(a: int, b: int) -> int:
-            return max(0, min(record - a, b - a))
-
-        # one core per flyer: run_policy holds this process's BLAS to one thread
         with tqdm(total=len(cases), unit="episode", disable=not progress, desc=spec.name) as bar:
-            while queue or remote:
-                while queue and idle:                           # the Ray workers take from the front
-                    a, b = queue.popleft()
-                    flyer = idle.pop()
-                    remote[flyer.fly.remote(a, b, keep(a, b))] = (a, b, flyer)
-                if queue:                                       # this process flies from the back
-                    a, b = queue.pop()
-                    flown[a] = run_policy(scenario, policy, cases[a:b], record=keep(a, b), **options)
-                    bar.update(b - a)
-                if not remote:
-                    continue
-                ready, _ = ray.wait(list(remote), num_returns=1, timeout=None if not queue else 0)
-                for ref in ready:
-                    a, b, flyer = remote.pop(ref)
-                    flown[a] = ray.get(ref)
-                    idle.append(flyer)
-                    bar.update(b - a)
+            feeder = threading.Thread(target=_feed_ray_flyers, args=(flyers, queue, record, flown, bar),
+                                      name="ray-feeder", daemon=True)
+            feeder.start()
+            # one core per flyer: run_policy holds this process's BLAS to one thread
+            while (share := queue.take(front=False)) is not None:   # this process flies from the back
+                a, b = share
+                flown[a] = run_policy(scenario, policy, cases[a:b], record=_kept(record, a, b), **options)
+                bar.update(b - a)
+            feeder.join()
+        if queue.error is not None:
+            raise queue.error
         return join_results(cases, [flown[a] for a in sorted(flown)])
     finally:
         if started_here:

@@ -54,7 +54,8 @@ from uav_nav_policy.policies.orca_local import PerUavOrcaPolicy
 from uav_nav_policy.networks.features import FeatureLayout, present_slots, sinr_features, value_features
 from uav_nav_policy.networks.inference import INFERENCE, FrozenModel, forward, softmax
 from uav_nav_policy.policies.reward import RewardConfig, collision_reward, sinr_reward
-from uav_nav_policy.policies.routing import PREDICTED_GAP_COST, RouteFields, predicted_routes
+from uav_nav_policy.policies.route_follow import RouteFollower
+from uav_nav_policy.policies.routing import GAP_PROBABILITY, PREDICTED_GAP_COST, RouteFields, predicted_routes
 from uav_nav_policy.policies.value import state_value, straight_line_return
 from uav_nav_policy.policies.velocity_filter import BatchedVelocityFilter, FilterConfig, NeighbourTracker
 
@@ -62,6 +63,8 @@ if TYPE_CHECKING:
     from uav_nav_policy.networks.nets import RltcwModel
 
 VARIANTS = ("rltcw-sp", "rltcw-aw", "rltcw", "cadrl")
+PLANNERS = ("lookahead", "routes")
+"""How a UAV decides: Algorithm 2's scored actions, or ORCA along its predicted routes."""
 COLLISION_HORIZON_S = 1.0
 STALL_WINDOWS = 1.5
 """Connectivity windows without progress after which a UAV commits to its route (see ``Progress``)."""
@@ -208,14 +211,20 @@ class RltcwPolicy:
                  filter_config: FilterConfig = FilterConfig(), speeds: int = 5, headings: int = 9,
                  project_to_check: bool | None = None, learned_value: bool = True,
                  collision_horizon_s: float | None = None, route_guidance: bool | None = None,
-                 route_gap_cost: float | None = None, inference: str = "numpy", shield: bool = False):
+                 route_gap_cost: float | None = None, inference: str = "numpy", shield: bool = False,
+                 planner: str | None = None, route_gap_probability: float | None = None):
         """Reward terms, γ, the R_s projection and R_c's horizon default to the model's training;
         ``route_guidance`` (default: on for the SINR-aware variants) steers the value toward the
         point a route over the UAV's own predicted coverage leads to, pricing a predicted gap at
         ``route_gap_cost`` a metre (default: the model's, which ``uav-adapt`` picks for its
         deployment, else ``routing.PREDICTED_GAP_COST``); ``inference`` picks the
         backend that runs the networks (``networks.INFERENCE``); ``shield`` passes the chosen
-        velocity through ORCA over every neighbour the UAV observes (``ORCA shield`` above)."""
+        velocity through ORCA over every neighbour the UAV observes (``ORCA shield`` above).
+        ``planner`` (default: the model's, else ``lookahead``) is how a UAV decides: ``lookahead``
+        scores the action set (Algorithm 2); ``routes`` flies ORCA along the routes with the
+        oracle's timing rule (``route_follow``) over the coverage its SINR network predicts, with
+        gaps from P(disconnected) ``route_gap_probability`` on (default: the model's, else
+        ``routing.GAP_PROBABILITY``). ``uav-adapt`` picks both for its deployment."""
         if variant not in VARIANTS:
             raise ValueError(f"unknown variant {variant!r}; choose from {', '.join(VARIANTS)}")
         if model.layout.include_gbs != (variant != "cadrl"):
@@ -247,8 +256,18 @@ class RltcwPolicy:
                                     if route_gap_cost is None else route_gap_cost)
         if not self.route_gap_cost >= 1.0:
             raise ValueError(f"route_gap_cost must be >= 1 (a covered metre costs 1), got {self.route_gap_cost}")
-        self.shield = PerUavOrcaPolicy() if shield else None
+        self.planner = str(decision.get("planner", "lookahead") if planner is None else planner)
+        if self.planner not in PLANNERS:
+            raise ValueError(f"planner must be one of {', '.join(PLANNERS)}, got {self.planner!r}")
+        if self.planner == "routes" and not (self.route_guidance and variant in ("rltcw-sp", "rltcw-aw")):
+            raise ValueError("planner 'routes' needs route guidance over predicted coverage (rltcw-sp, rltcw-aw)")
+        self.route_gap_probability = float(decision.get("route_gap_probability", GAP_PROBABILITY)
+                                           if route_gap_probability is None else route_gap_probability)
+        if not 0.0 < self.route_gap_probability <= 1.0:
+            raise ValueError(f"route_gap_probability must be in (0, 1], got {self.route_gap_probability}")
+        self.shield = PerUavOrcaPolicy() if shield or self.planner == "routes" else None
         self._routes: RouteFields | None = None
+        self._follower: RouteFollower | None = None
         self._routes_key: tuple | None = None
 
     def reset(self, scenario: Scenario, batch: int, agents: int) -> None:
@@ -314,7 +333,8 @@ class RltcwPolicy:
         equal world (``SHARED_ROUTES``)."""
         sc, gbs = self.scenario, self.scenario.active_gbs_xy
         key = (self.variant, id(self.model.sinr_net), self.model.layout, sc.radio, sc.uav.altitude_m,
-               sc.area, sc.uav.max_speed_mps, sc.timing.connectivity_window_s, gbs.tobytes(), self.route_gap_cost)
+               sc.area, sc.uav.max_speed_mps, sc.timing.connectivity_window_s, gbs.tobytes(), self.route_gap_cost,
+               self.route_gap_probability)
         if key == self._routes_key:
             return self._routes
         frozen = isinstance(self.model, FrozenModel)
@@ -328,13 +348,28 @@ class RltcwPolicy:
                 return self.level_probabilities(xy, nearest_gbs(xy, gbs, count))[:, DISCONNECTED]
 
             self._routes = predicted_routes(sc.area, disconnected, float(sc.uav.max_speed_mps),
-                                            sc.timing.connectivity_window_s, self.route_gap_cost)
+                                            sc.timing.connectivity_window_s, self.route_gap_cost,
+                                            self.route_gap_probability)
             if frozen:
                 while len(SHARED_ROUTES) >= SHARED_ROUTES_MAX:
                     SHARED_ROUTES.pop(next(iter(SHARED_ROUTES)))
                 SHARED_ROUTES[key] = (self.model, self._routes)
         self._routes_key = key
+        self._follower = None
         return self._routes
+
+    def follower(self) -> RouteFollower:
+        """The oracle's route-following rule over this policy's predicted routes (``planner: routes``)."""
+        routes = self.routes()
+        if self._follower is None:
+            def route_length(xy: np.ndarray, goal: np.ndarray) -> np.ndarray:
+                return routes.field(goal)[routes.raster.cell_of(xy)]
+
+            def is_covered(xy: np.ndarray) -> np.ndarray:
+                return routes.covered[routes.raster.cell_of(xy)]
+
+            self._follower = RouteFollower(route_length, is_covered, self.check_every)
+        return self._follower
 
     def prepare(self, goal: np.ndarray) -> None:
         """Compute the route field of a destination now, as the goal arrives, so that the first
@@ -478,6 +513,9 @@ class RltcwPolicy:
         return np.where(obs.neighbour_mask[..., None, :live], gap, np.inf).min(axis=-1)
 
     def act(self, obs: Observation) -> np.ndarray:
+        if self.planner == "routes":
+            command = self.shield.avoid(obs, self.follower().preferred_velocity(obs, self.dt))
+            return np.where(obs.active[..., None], command, 0.0)
         seen = nearest_neighbours(obs, self.layout.neighbours)
         v_hat = self.filtered_velocity(seen)
         look = self.lookahead(seen, v_hat)

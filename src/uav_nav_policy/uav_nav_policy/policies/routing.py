@@ -315,8 +315,11 @@ class RouteFields:
 PREDICTED_CELLS = 40_000
 """Cells of the raster a navigator predicts coverage on (5 m cells on the paper's area)."""
 MIN_RESOLUTION_M = 5.0
+GAP_PROBABILITY = 0.5
+"""Cells whose predicted P(disconnected) reaches this are gaps (by default: where the network
+expects disconnection more than not; ``planner: routes`` may draw its holes wider)."""
 EDGE_PROBABILITY = 0.2
-"""Cells whose predicted P(disconnected) reaches this (but not 0.5) are coverage borders."""
+"""Cells whose predicted P(disconnected) reaches this (but not ``GAP_PROBABILITY``) are coverage borders."""
 PREDICTED_GAP_COST = 20.0
 """A navigator's gap cost: it crosses a gap it predicts only to save 20 times the gap's length.
 A crossing needs the check instants timed to a step and the prediction to be right; a detour
@@ -324,14 +327,15 @@ costs only time (the oracle, which knows the map and its timing, uses GAP_COST).
 
 
 def predicted_routes(area, disconnected: Callable[[np.ndarray], np.ndarray], max_speed_mps: float,
-                     window_s: float, gap_cost: float = PREDICTED_GAP_COST) -> RouteFields:
+                     window_s: float, gap_cost: float = PREDICTED_GAP_COST,
+                     gap_probability: float = GAP_PROBABILITY) -> RouteFields:
     """Route fields over the coverage a navigator predicts: ``disconnected`` maps positions
-    (N, 2) to P(SINR below the threshold) (N,); cells above 0.5 are gaps, crossable as the
-    case generator's are (``coverage.crossable``), at ``gap_cost`` a metre."""
+    (N, 2) to P(SINR below the threshold) (N,); cells from ``gap_probability`` on are gaps,
+    crossable as the case generator's are (``coverage.crossable``), at ``gap_cost`` a metre."""
     width, height = area.x_max - area.x_min, area.y_max - area.y_min
     res = max(MIN_RESOLUTION_M, float(np.sqrt(width * height / PREDICTED_CELLS)))
     raster = Raster.over(area.x_min, area.x_max, area.y_min, area.y_max, res)
     p_off = disconnected(raster.centres().reshape(-1, 2)).reshape(raster.rows, raster.cols)
-    covered = p_off < 0.5
+    covered = p_off < gap_probability
     cost = np.where(covered, np.where(p_off >= EDGE_PROBABILITY, EDGE_COST, 1.0), gap_cost)
     return RouteFields(raster, cost, crossable(covered, res, max_speed_mps, window_s), covered)
