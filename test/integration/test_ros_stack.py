@@ -148,6 +148,30 @@ def test_lockstep_ros_run_equals_the_core_run(policy, agents, seed_kind, extra, 
 
 
 @pytest.mark.skipif(not LEARNED_AGENTS, reason="no shipped learned model for a lockstep fleet")
+def test_a_model_that_plans_by_routes_flies_over_ros_as_in_the_core(tmp_path):
+    """A model whose decision ``uav-adapt`` set to ``planner: routes`` (ORCA along its predicted
+    routes) flies a lockstep ROS run step for step as the batched core does."""
+    from uav_nav_policy.networks.nets import RltcwModel
+    from uav_nav_policy.policies.registry import shipped_model
+
+    model = RltcwModel.load(shipped_model(LEARNED, LEARNED_AGENTS))
+    model.decision = {**model.decision, "planner": "routes", "route_gap_cost": 6.0, "route_gap_probability": 0.2}
+    path = model.save(tmp_path / "routes" / "model.pt")
+    run_dir = tmp_path / "run"
+    proc = launch(run_dir, "--uavs", str(LEARNED_AGENTS), "--scenario", SCENARIO, "--policy", LEARNED,
+                  "--model", str(path), "--seed", str(LEARNED_SEED), "--case", "random", "--lockstep", *CONTAINER)
+    assert proc.returncode == 0, _explain(proc, run_dir)
+    record = read_record(run_dir / "record.json")
+    scenario = load_scenario(SCENARIO)
+    case = CaseGenerator(scenario).make("random", LEARNED_AGENTS, LEARNED_SEED)
+    core = run_policy(scenario, make_policy(LEARNED, model=path, agents=LEARNED_AGENTS), [case], record=1)
+    ros_xy = np.array(record["positions"])
+    assert ros_xy.shape == core.trajectories[0].shape
+    assert np.abs(ros_xy - core.trajectories[0]).max() <= 1e-6
+    assert record["outcomes"] == [OUTCOME_NAMES[o] for o in core.outcome[0]]
+
+
+@pytest.mark.skipif(not LEARNED_AGENTS, reason="no shipped learned model for a lockstep fleet")
 def test_onnx_inference_flies_the_default_flight(lockstep_run):
     default = lockstep_run(LEARNED, LEARNED_SEED, CONTAINER, LEARNED_AGENTS)
     proc, record, run_dir = lockstep_run(LEARNED, LEARNED_SEED, (*CONTAINER, "--inference", "onnx"),
