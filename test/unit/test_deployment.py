@@ -340,6 +340,7 @@ def test_uav_adapt_bags_refits_the_sinr_network_and_keeps_the_value_network(tmp_
     # its routes price a predicted gap as chosen for bag-refitted models, and the node reads it
     assert adapted.decision["route_gap_cost"] == BAG_ROUTE_GAP_COST
     assert RltcwPolicy(adapted).route_gap_cost == BAG_ROUTE_GAP_COST
+    assert RltcwPolicy(adapted).planner == "lookahead"   # the kept value network decides
     assert "route gap cost: 10" in (out / "model.md").read_text()
 
 

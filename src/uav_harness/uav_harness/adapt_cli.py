@@ -176,7 +176,7 @@ def adapt_to_bags(args: argparse.Namespace, base_path: Path) -> int:
         return fail(PROG, "the bags hold no SINR measurements with odometry (/uav<i>/sinr, /uav<i>/odom)")
     report = refit_sinr_network(model, np.concatenate(xs), np.concatenate(ys), epochs=BAG_EPOCHS,
                                 seed=args.seed)
-    model.decision = {**model.decision, "route_gap_cost": BAG_ROUTE_GAP_COST}
+    model.decision = {**model.decision, "planner": "lookahead", "route_gap_cost": BAG_ROUTE_GAP_COST}
     model.training = {**model.training, "adapted_from": str(base_path),
                       "command": f"{PROG} " + " ".join(shlex.quote(a) for a in sys.argv[1:]),
                       "bags": [str(b) for b in args.bags], "sinr_refit": dataclasses.asdict(report)}
