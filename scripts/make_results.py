@@ -13,7 +13,6 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
 from matplotlib.figure import Figure
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -121,13 +120,13 @@ GENERALISATION_ROWS = [  # (row, label, paper's SR in % where it has one)
 def picked_decision(adapted_dir: Path) -> str:
     """How the model ``uav-adapt --scenario`` wrote to ``adapted_dir`` decides (its numpy form's
     ``decision``), in the model card's words; a dash where there is none."""
+    from uav_nav_policy.networks.inference import FrozenModel
     from uav_harness.model_card import decision_name
 
     frozen = adapted_dir / "model.npz"
     if not frozen.is_file():
         return "—"
-    with np.load(frozen, allow_pickle=False) as blob:
-        decision = json.loads(str(blob["meta"]))["decision"]
+    decision = FrozenModel.load(frozen).decision
     return decision_name(decision) if "planner" in decision else "—"
 
 
