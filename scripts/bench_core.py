@@ -21,6 +21,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
+from uav_msgs_py.heap import keep_freed_memory  # noqa: E402
 from uav_msgs_py.scenario import load_scenario  # noqa: E402
 from uav_cellular_model.radio import RadioModel  # noqa: E402
 from uav_nav_policy.policies.baselines import StraightPolicy  # noqa: E402
@@ -73,7 +74,11 @@ def main() -> None:
                         help="steps timed (24 steps = 12 s, before any UAV can arrive)")
     parser.add_argument("--json", type=Path)
     parser.add_argument("--profile", action="store_true", help="profile the simulator instead")
+    parser.add_argument("--default-heap", action="store_true",
+                        help="leave glibc's allocator as it is (uav-eval and uav-train keep freed memory)")
     args = parser.parse_args()
+    if not args.default_heap:
+        keep_freed_memory()
     scenario = load_scenario(args.scenario)
     if args.profile:
         profile = cProfile.Profile()

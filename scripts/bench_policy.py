@@ -25,6 +25,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 
+from uav_msgs_py.heap import keep_freed_memory  # noqa: E402
 from uav_msgs_py.scenario import load_scenario  # noqa: E402
 from uav_nav_policy.node.batch_decider import decide_together  # noqa: E402
 from uav_nav_policy.node.decider import Decider  # noqa: E402
@@ -80,7 +81,10 @@ def main() -> None:
     parser.add_argument("--spaced", type=int, default=50, help="decisions timed --gap-ms apart")
     parser.add_argument("--rounds", type=int, default=20, help="batched decisions timed")
     parser.add_argument("--json", type=Path)
+    parser.add_argument("--default-heap", action="store_true",
+                        help="leave glibc's allocator as it is (uav-eval and uav-train keep freed memory)")
     args = parser.parse_args()
+    heap_kept = not args.default_heap and keep_freed_memory()
     torch.set_num_threads(1)
     scenario = load_scenario("paper")
     model = RltcwModel.load(args.model or shipped_model("rltcw-sp", 5))
@@ -111,7 +115,7 @@ def main() -> None:
               "spaced_p50_ms": round(float(np.percentile(spaced, 50)), 3),
               "spaced_p99_ms": round(float(np.percentile(spaced, 99)), 3), "gap_ms": args.gap_ms,
               "decisions_per_s": round(float(per_s)), "fastest_decisions_per_s": round(float(fastest_per_s)),
-              "decisions_timed": len(lat), "threads": 1,
+              "decisions_timed": len(lat), "threads": 1, "freed_memory_kept": heap_kept,
               "actions": single.policy.actions.size, "neighbours": int(observations[0].neighbour_mask.sum())}
     print(f"single UAV decision ({result['actions']} actions, {result['neighbours']} neighbours, 8 GBSs, the node's path): "
           f"p50 {result['p50_ms']:.3f} ms, p99 {result['p99_ms']:.3f} ms over {len(lat)} decisions")
@@ -120,7 +124,8 @@ def main() -> None:
     print(f"  {args.gap_ms:g} ms apart (a live node's cold start): p50 {result['spaced_p50_ms']:.3f} ms, "
           f"p99 {result['spaced_p99_ms']:.3f} ms over {len(spaced)} decisions")
     print(f"batched (256 episodes x 2 UAVs): {result['decisions_per_s']:,} decisions/s over {args.rounds} rounds, "
-          f"{result['fastest_decisions_per_s']:,} in the fastest")
+          f"{result['fastest_decisions_per_s']:,} in the fastest"
+          + ("" if heap_kept else " (glibc's default heap)"))
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(result, indent=2) + "\n")

@@ -23,6 +23,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from uav_msgs_py.fleets import for_fleet, is_dense
+from uav_msgs_py.heap import keep_freed_memory
 from uav_msgs_py.scenario import Scenario, load_scenario
 from uav_nav_policy.policies.registry import make_policy
 from uav_sim_world.cases import SPLITS, CaseGenerator
@@ -77,6 +78,7 @@ def main() -> None:
     p.add_argument("--suspect-cases", type=int, default=30)
     p.add_argument("--no-write", action="store_true", help="print only; leave docs/results.md")
     args = p.parse_args()
+    keep_freed_memory()  # as uav-eval runs the core
     fleets = [int(x) for x in args.fleets.split(",")]
     counts = [int(x) for x in args.cases.split(",")]
     if len(counts) != len(fleets):

@@ -34,6 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from uav_msgs_py.cli import fail, parse_args
+from uav_msgs_py.heap import keep_freed_memory
 from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_nav_policy.networks.nets import ModelFileError, RltcwModel
 from uav_nav_policy.policies.registry import shipped_model
@@ -240,6 +241,7 @@ def main(argv: list[str] | None = None) -> int:
             or (args.warmup_cases is not None and args.warmup_cases < 1)):
         return fail(PROG, "--agents, --warmup-cases and --validation-cases must be >= 1, "
                     "--episodes, --evaluate and --survey-points >= 0")
+    keep_freed_memory()
     base_path = args.model or shipped_model("rltcw-sp", args.agents)
     args.out.mkdir(parents=True, exist_ok=True)
     if args.bags is not None:

@@ -11,6 +11,7 @@ import sys
 import time
 from pathlib import Path
 
+from uav_msgs_py.heap import keep_freed_memory
 from uav_msgs_py.fleets import for_fleet
 from uav_msgs_py.scenario import ScenarioError, load_scenario
 from uav_nav_policy.networks.nets import ModelFileError
@@ -79,6 +80,7 @@ def main(argv: list[str] | None = None) -> int:
         print("uav-eval: error: --agents, --episodes, --batch and --workers must be >= 1, "
               "--plot-episodes >= 0", file=sys.stderr)
         return 2
+    keep_freed_memory()
     on_ray = args.workers > 1
     if on_ray and args.online_sinr:
         print("uav-eval: error: --online-sinr learns batch after batch in one process; "

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 from tqdm import tqdm
 
+from uav_msgs_py.heap import keep_freed_memory
 from uav_msgs_py.scenario import Scenario
 from uav_nav_policy.policies.policy import Policy
 from uav_sim_world.cases import Case
@@ -59,6 +60,7 @@ class Flyer:
     as its route fields, that a fresh copy per share would rebuild)."""
 
     def __init__(self, scenario: Scenario, spec: PolicySpec, cases: list[Case], options: dict):
+        keep_freed_memory()
         self.scenario, self.policy, self.cases, self.options = scenario, spec.build(), cases, options
 
     def fly(self, first: int, last: int, record: int) -> EvalResult:

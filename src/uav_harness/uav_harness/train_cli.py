@@ -20,6 +20,7 @@ from typing import Callable, Iterator
 import numpy as np
 import yaml
 
+from uav_msgs_py.heap import keep_freed_memory
 from uav_msgs_py.scenario import Scenario, ScenarioError, load_scenario, scenario_from_mapping
 from uav_cellular_model.deployments import sample_deployment
 from uav_nav_policy.networks.nets import RltcwModel
@@ -151,6 +152,7 @@ def main(argv: list[str] | None = None) -> int:
     if (args.episodes is not None and args.episodes < 0) or args.evaluate < 0:
         print("uav-train: error: --episodes and --evaluate must be >= 0", file=sys.stderr)
         return 2
+    keep_freed_memory()
     try:
         cfg = load_config(args.config)
         if args.episodes is not None:
