@@ -84,7 +84,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "model's warm-up count)")
     p.add_argument("--survey-points", type=int, default=0, metavar="N",
                    help="survey measurements spread over the deployment, added to the refit "
-                        "(default 0: the warm-up flights alone; 30,000 measured no better on tilt15)")
+                        "(default 0: the warm-up flights alone; 30,000 flew held-out validation cases no better)")
     p.add_argument("--validation-cases", type=int, default=ADAPT_VALIDATION_CASES, metavar="N",
                    help=f"validation cases for model selection (default {ADAPT_VALIDATION_CASES})")
     p.add_argument("--evaluate", type=int, default=0, metavar="N",
