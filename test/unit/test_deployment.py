@@ -479,6 +479,8 @@ def test_the_routes_planner_flies_orca_along_the_predicted_routes():
     lookahead.reset(scenario, 1, 2)
     assert policy.shield is not None and policy.routes().covered.mean() < lookahead.routes().covered.mean()
     assert (result.outcome == 1).mean() >= 0.9 and not (result.outcome == 2).any()
+    # it times crossings to where coverage ends, on the oracle's 2 m cells; the lookahead's stay 5 m
+    assert policy.routes().raster.resolution_m == 2.0 and lookahead.routes().raster.resolution_m == 5.0
     for bad, match in (({"planner": "search"}, "planner"), ({"route_gap_probability": 0.0}, "route_gap_probability")):
         with pytest.raises(ValueError, match=match):
             make_policy("rltcw-sp", **bad)

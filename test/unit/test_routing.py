@@ -109,3 +109,14 @@ def test_policies_of_one_shipped_model_share_their_route_fields_and_a_goal_prepa
     torch_policy.reset(scenario, 1, 1)
     assert torch_policy.routes() is not fields
     assert all(model is not torch_policy.model for model, _ in rltcw.SHARED_ROUTES.values())
+
+
+def test_a_raster_keeps_its_minimum_cell_and_caps_its_cell_count():
+    from uav_msgs_py.scenario import Area
+
+    paper, city = Area(0.0, 400.0, 0.0, 300.0), Area(0.0, 3000.0, 0.0, 3000.0)
+    assert routing.raster_resolution(paper) == routing.MIN_RESOLUTION_M
+    follower = (routing.FOLLOWER_CELLS, routing.FOLLOWER_MIN_RESOLUTION_M)
+    assert routing.raster_resolution(paper, *follower) == 2.0
+    side = routing.raster_resolution(city, *follower)
+    assert side > 2.0 and (3000.0 / side) ** 2 == pytest.approx(routing.FOLLOWER_CELLS)

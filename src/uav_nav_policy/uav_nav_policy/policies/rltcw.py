@@ -55,7 +55,9 @@ from uav_nav_policy.networks.features import FeatureLayout, present_slots, sinr_
 from uav_nav_policy.networks.inference import INFERENCE, FrozenModel, forward, softmax
 from uav_nav_policy.policies.reward import RewardConfig, collision_reward, sinr_reward
 from uav_nav_policy.policies.route_follow import RouteFollower
-from uav_nav_policy.policies.routing import GAP_PROBABILITY, PREDICTED_GAP_COST, RouteFields, predicted_routes
+from uav_nav_policy.policies.routing import (FOLLOWER_CELLS, FOLLOWER_MIN_RESOLUTION_M, GAP_PROBABILITY,
+                                             PREDICTED_GAP_COST, RouteFields, predicted_routes,
+                                             raster_resolution)
 from uav_nav_policy.policies.value import state_value, straight_line_return
 from uav_nav_policy.policies.velocity_filter import BatchedVelocityFilter, FilterConfig, NeighbourTracker
 
@@ -334,7 +336,7 @@ class RltcwPolicy:
         sc, gbs = self.scenario, self.scenario.active_gbs_xy
         key = (self.variant, id(self.model.sinr_net), self.model.layout, sc.radio, sc.uav.altitude_m,
                sc.area, sc.uav.max_speed_mps, sc.timing.connectivity_window_s, gbs.tobytes(), self.route_gap_cost,
-               self.route_gap_probability)
+               self.route_gap_probability, self.planner)
         if key == self._routes_key:
             return self._routes
         frozen = isinstance(self.model, FrozenModel)
@@ -347,9 +349,11 @@ class RltcwPolicy:
             def disconnected(xy: np.ndarray) -> np.ndarray:
                 return self.level_probabilities(xy, nearest_gbs(xy, gbs, count))[:, DISCONNECTED]
 
+            resolution = (raster_resolution(sc.area, FOLLOWER_CELLS, FOLLOWER_MIN_RESOLUTION_M)
+                          if self.planner == "routes" else None)
             self._routes = predicted_routes(sc.area, disconnected, float(sc.uav.max_speed_mps),
                                             sc.timing.connectivity_window_s, self.route_gap_cost,
-                                            self.route_gap_probability)
+                                            self.route_gap_probability, resolution)
             if frozen:
                 while len(SHARED_ROUTES) >= SHARED_ROUTES_MAX:
                     SHARED_ROUTES.pop(next(iter(SHARED_ROUTES)))

@@ -315,6 +315,11 @@ class RouteFields:
 PREDICTED_CELLS = 40_000
 """Cells of the raster a navigator predicts coverage on (5 m cells on the paper's area)."""
 MIN_RESOLUTION_M = 5.0
+FOLLOWER_CELLS = 250_000
+FOLLOWER_MIN_RESOLUTION_M = 2.0
+"""The raster of ``planner: routes``, which times its crossings to where coverage ends: the
+oracle's 2 m cells up to this many (on the radio family's validation draws, flown over the true
+coverage, 5 m cells reached SR 0.41 where the oracle reaches 0.64; docs/results_notes.md)."""
 GAP_PROBABILITY = 0.5
 """Cells whose predicted P(disconnected) reaches this are gaps (by default: where the network
 expects disconnection more than not; ``planner: routes`` may draw its holes wider)."""
@@ -326,14 +331,20 @@ A crossing needs the check instants timed to a step and the prediction to be rig
 costs only time (the oracle, which knows the map and its timing, uses GAP_COST)."""
 
 
+def raster_resolution(area, cells: int = PREDICTED_CELLS, min_resolution_m: float = MIN_RESOLUTION_M) -> float:
+    """The cell side (m) of a raster over ``area`` with at most about ``cells`` cells."""
+    width, height = area.x_max - area.x_min, area.y_max - area.y_min
+    return max(min_resolution_m, float(np.sqrt(width * height / cells)))
+
+
 def predicted_routes(area, disconnected: Callable[[np.ndarray], np.ndarray], max_speed_mps: float,
                      window_s: float, gap_cost: float = PREDICTED_GAP_COST,
-                     gap_probability: float = GAP_PROBABILITY) -> RouteFields:
+                     gap_probability: float = GAP_PROBABILITY, resolution_m: float | None = None) -> RouteFields:
     """Route fields over the coverage a navigator predicts: ``disconnected`` maps positions
     (N, 2) to P(SINR below the threshold) (N,); cells from ``gap_probability`` on are gaps,
-    crossable as the case generator's are (``coverage.crossable``), at ``gap_cost`` a metre."""
-    width, height = area.x_max - area.x_min, area.y_max - area.y_min
-    res = max(MIN_RESOLUTION_M, float(np.sqrt(width * height / PREDICTED_CELLS)))
+    crossable as the case generator's are (``coverage.crossable``), at ``gap_cost`` a metre. The
+    raster's cells are ``resolution_m`` wide (default: ``raster_resolution(area)``)."""
+    res = raster_resolution(area) if resolution_m is None else resolution_m
     raster = Raster.over(area.x_min, area.x_max, area.y_min, area.y_max, res)
     p_off = disconnected(raster.centres().reshape(-1, 2)).reshape(raster.rows, raster.cols)
     covered = p_off < gap_probability
