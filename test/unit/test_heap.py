@@ -31,5 +31,5 @@ def faults_in_steps(keep: bool) -> int:
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's allocator")
 def test_kept_freed_memory_serves_repeated_temporaries_without_page_faults():
     default, kept = faults_in_steps(False), faults_in_steps(True)
-    assert kept < 100, kept  # 20 steps x 8 arrays of 4 MB: about 20,000 page faults each if unmapped
+    assert kept < 100, kept  # 20 steps x 8 arrays of 4 MB: about 156,000 page faults if each is mapped afresh
     assert kept < default, (kept, default)

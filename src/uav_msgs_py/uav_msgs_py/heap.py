@@ -3,7 +3,7 @@
 A batched decision (256 episodes x 2 UAVs x 46 candidates) allocates and frees about 50 MB of
 arrays of a few MB each. glibc maps each such block from the kernel on its own and returns it
 when freed (or trims the heap's top), so every decision touched fresh zeroed pages again:
-about 12,000 page faults a decision, a third of its time (docs/scaling.md). Raising the mmap
+about 12,000 page faults a decision, a third of its time (docs/performance.md). Raising the mmap
 threshold to glibc's maximum and the trim threshold above a step's temporaries keeps those pages
 mapped: 23 faults a decision. Results are unchanged (the same arithmetic on the same values).
 """

@@ -329,7 +329,8 @@ class RltcwPolicy:
         return self.level_probabilities(position, gbs_xy).argmax(axis=-1)
 
     def routes(self) -> RouteFields:
-        """Route fields over the coverage this policy predicts from the scenario's GBS positions,
+        """Route fields over the coverage this policy predicts from the scenario's GBS positions
+        (``planner: routes`` on the finer raster its crossing timing needs, ``routing.FOLLOWER_CELLS``),
         rebuilt when the GBSs or the SINR network (an online update swaps it) change. A frozen
         (numpy-form) model's fields are shared by every policy of the process that flies it in an
         equal world (``SHARED_ROUTES``)."""
