@@ -291,12 +291,17 @@ class SimWorldNode(Node):
         loaded machine): a stop then never falls between a case's outcome table (already in a
         bag) and the record that keeps it with the case in flight."""
         record = self.session.record()
-        self.episodes.append({k: record[k] for k in ("seed", "outcomes", "end_time_s", "straight_time_s",
-                                                     "min_separation_m", "held_steps", "steps")})
+        finished = {k: record[k] for k in ("seed", "outcomes", "end_time_s", "straight_time_s",
+                                           "min_separation_m", "held_steps", "steps")}
         case = self.upcoming
         self.t0 = self.now_s() + self.session.world.dt
+        session = SimSession(self.scenario, case, *self.session_options)
+        # the finished case joins the episodes as the next one takes its place, with nothing
+        # between: a stop while the session was being built recorded the finished case both as
+        # an episode and as the case in flight (test_launcher's loop test, once in CI)
+        self.episodes.append(finished)
+        self.session = session
         self.seed += 1
-        self.session = SimSession(self.scenario, case, *self.session_options)
         self.latency.new_case()
         self.write_record()  # the finished cases, and the one now in flight
         for j in range(self.session.agents):
