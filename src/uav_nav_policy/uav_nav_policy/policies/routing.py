@@ -38,24 +38,27 @@ MAX_FIELDS = 512
 FIELD_LISTS = 8
 """Arrays of destinations whose fields are kept listed (a batch's goals, and its flying UAVs')."""
 SIGHT_CHUNK = 4
-"""Route points a UAV's line of sight is tested on at once, farthest first (``_pursue``)."""
+"""Route points a UAV's line of sight is tested on at once, farthest first (``_pursue``)..."""
+SIGHT_LINES = 64
+"""...or more, up to the whole traced route, while this many lines are costed at once: a few
+UAVs (a node's one) settle their routes in one call instead of one a chunk."""
 NEIGHBOURS = np.array([(0, 1), (1, 0), (0, -1), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1)])
-STAY = len(NEIGHBOURS)
-"""The downhill code of a cell no neighbour of which is lower (a route's end)."""
 
 
-def downhill_codes(padded: np.ndarray) -> np.ndarray:
-    """Each cell's step down a padded field (rows, cols): the index into NEIGHBOURS of its lowest
-    neighbour (the first of equals), STAY where none is lower than the cell or on the outer ring
-    (which no traced route reaches). Computed once a field, so a trace is one gather a step."""
+def downhill_moves(padded: np.ndarray, side: int) -> np.ndarray:
+    """Each cell's step down a padded field (rows, cols) as a flat offset in a window ``side``
+    cells wide: to its lowest neighbour in NEIGHBOURS (the first of equals), 0 where none is lower
+    than the cell or on the outer ring (which no traced route reaches). Computed once a field, so
+    a trace is one gather a step."""
     rows, cols = padded.shape
     inner = padded[1:-1, 1:-1]
     around = np.stack([padded[1 + dr:rows - 1 + dr, 1 + dc:cols - 1 + dc] for dr, dc in NEIGHBOURS])
     best = around.argmin(axis=0)
     lower = np.take_along_axis(around, best[None], axis=0)[0] < inner
-    codes = np.full(padded.shape, STAY, dtype=np.int8)
-    codes[1:-1, 1:-1] = np.where(lower, best, STAY)
-    return codes
+    jump = (NEIGHBOURS[:, 0] * side + NEIGHBOURS[:, 1]).astype(np.int16)
+    moves = np.zeros(padded.shape, dtype=np.int16)
+    moves[1:-1, 1:-1] = np.where(lower, jump[best], 0)
+    return moves
 
 
 @dataclass(frozen=True)
@@ -139,7 +142,7 @@ class RouteFields:
         """Each field is kept inside a border of inf this wide: a route traced from any cell stays
         in the window around it, and never steps off the raster."""
         self._fields: dict[tuple[float, float], tuple[np.ndarray, np.ndarray]] = {}
-        """Padded fields by destination, each with its ``downhill_codes``."""
+        """Padded fields by destination, each with its ``downhill_moves``."""
         self._max_fields = MAX_FIELDS
         self._field_lists: dict[bytes, list[tuple[np.ndarray, np.ndarray]]] = {}
         """The fields of a whole array of destinations (a batch's goals, the same every step), so
@@ -153,7 +156,7 @@ class RouteFields:
         return self._route(goal)[0][w:-w, w:-w]
 
     def _route(self, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The padded field to ``goal`` (2,) and its downhill codes (cached)."""
+        """The padded field to ``goal`` (2,) and its downhill moves (cached)."""
         from scipy.sparse.csgraph import dijkstra
 
         key = (round(float(goal[0]), 2), round(float(goal[1]), 2))
@@ -172,11 +175,11 @@ class RouteFields:
             out[self.passable] = dijkstra(self.graph, indices=int(self.index[row, col])) + offset
         if len(self._fields) >= self._max_fields:
             self._fields.pop(next(iter(self._fields)))
-        self._fields[key] = padded, downhill_codes(padded)
+        self._fields[key] = padded, downhill_moves(padded, 2 * w + 1)
         return self._fields[key]
 
     def _fields_of(self, goal: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-        """The padded field and downhill codes of each destination in ``goal`` (M, 2)."""
+        """The padded field and downhill moves of each destination in ``goal`` (M, 2)."""
         key = np.asarray(goal, dtype=float).tobytes()
         fields = self._field_lists.get(key)
         if fields is None:
@@ -248,28 +251,25 @@ class RouteFields:
 
     def _trace(self, fields: list[tuple[np.ndarray, np.ndarray]], row: np.ndarray, col: np.ndarray
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Each UAV's route (its padded field and codes, and its cell) followed downhill for
+        """Each UAV's route (its padded field and moves, and its cell) followed downhill for
         ``TRACE_M``: the window cells (M, steps) of the path, in the window of the field round
         its UAV (window cell (w, w) is the UAV's), and which steps moved (all UAVs at once). A
         route stops where no neighbour is lower and stays stopped."""
         steps, w = self.trace_cells, self._pad
         side = 2 * w + 1
-        codes = np.stack([d[r:r + side, c:c + side] for (_, d), r, c in zip(fields, row, col)])
-        jump = np.append(NEIGHBOURS[:, 0] * side + NEIGHBOURS[:, 1], 0)
-        base = np.arange(len(fields)) * side * side
-        flat = codes.reshape(-1)
-        at = np.full(len(fields), w * side + w)
-        path = np.empty((len(fields), steps), dtype=np.int64)
+        moves = np.stack([d[r:r + side, c:c + side] for (_, d), r, c in zip(fields, row, col)]).reshape(-1)
+        base = np.arange(len(fields)) * (side * side)
+        path = np.empty((steps + 1, len(fields)), dtype=np.int64)   # flat cells of the stacked windows
+        path[0] = base + (w * side + w)
         for k in range(steps):
-            at = at + jump.take(flat.take(base + at))
-            path[:, k] = at
-        taken = path != np.concatenate([np.full((len(fields), 1), w * side + w), path[:, :-1]], axis=1)
-        path_r, path_c = np.divmod(path, side)
+            np.add(path[k], moves.take(path[k]), out=path[k + 1])
+        taken = (path[1:] != path[:-1]).T
+        path_r, path_c = np.divmod((path[1:] - base).T, side)
         return path_r, path_c, taken
 
     def _pursue(self, fields: list[tuple[np.ndarray, np.ndarray]], position: np.ndarray, row: np.ndarray, col: np.ndarray,
                 here: np.ndarray) -> np.ndarray:
-        """For each of M UAVs (its padded field and codes, position, cell and route cost): follow the field
+        """For each of M UAVs (its padded field and moves, position, cell and route cost): follow the field
         downhill for up to TRACE_M and aim at the farthest point in sight (all UAVs at once)."""
         w = self._pad
         m = np.arange(len(fields))
@@ -289,25 +289,26 @@ class RouteFields:
                            taken: np.ndarray, here: np.ndarray) -> np.ndarray:
         """The farthest step (M,) of each traced route (points (M, steps, 2), their remaining cost;
         ``taken`` a prefix of each row) that the UAV can fly straight to at the route's cost (0
-        where none). Lines are costed ``SIGHT_CHUNK`` steps at a time from each route's end, and
-        only for UAVs still without a point in sight: a route that runs straight is settled by its
-        first chunk (each line's cost is its own, so the answer is what costing every line gives)."""
+        where none). Lines are costed a chunk of steps at a time from each route's end
+        (``SIGHT_CHUNK``, more for a few UAVs: ``SIGHT_LINES``), and only for UAVs still without a
+        point in sight: a route that runs straight is settled by its first chunk (each line's cost is its own, so the answer is what costing every line gives)."""
         res = self.raster.resolution_m
         k = np.zeros(len(points), dtype=np.int64)
         open_ = np.flatnonzero(taken[:, 0])
         end = taken.sum(axis=1)
-        back = np.arange(SIGHT_CHUNK)
+        chunk = min(points.shape[1], max(SIGHT_CHUNK, SIGHT_LINES // max(len(open_), 1)))
+        back = np.arange(chunk)
         while len(open_):
             idx = end[open_, None] - 1 - back          # farthest first
             valid = idx >= 0
             idx = np.maximum(idx, 0)
             rows = open_[:, None]
-            direct = self.line_cost(np.repeat(position[open_], SIGHT_CHUNK, axis=0),
+            direct = self.line_cost(np.repeat(position[open_], chunk, axis=0),
                                     points[rows, idx].reshape(-1, 2)).reshape(idx.shape)
             in_sight = valid & (direct <= STRAIGHT_SLACK * (here[rows] - remaining[rows, idx]) + 2 * res)
             found = in_sight.any(axis=1)
             k[open_[found]] = idx[found, np.argmax(in_sight[found], axis=1)]
-            end[open_] -= SIGHT_CHUNK
+            end[open_] -= chunk
             open_ = open_[~found & (end[open_] > 0)]
         return k
 
