@@ -61,6 +61,23 @@ def downhill_moves(padded: np.ndarray, side: int) -> np.ndarray:
     return moves
 
 
+class RouteField:
+    """One destination's padded cost-to-go field (rows, cols), and its ``downhill_moves`` in
+    windows ``side`` cells wide, computed when a route is first traced on it: a follower that only
+    reads costs (``planner: routes``, on the finer raster) never pays for them."""
+
+    __slots__ = ("cost", "side", "_moves")
+
+    def __init__(self, cost: np.ndarray, side: int):
+        self.cost, self.side, self._moves = cost, side, None
+
+    @property
+    def moves(self) -> np.ndarray:
+        if self._moves is None:
+            self._moves = downhill_moves(self.cost, self.side)
+        return self._moves
+
+
 @dataclass(frozen=True)
 class Raster:
     """A grid over the area; cell (row, col) is centred at (x0 + col * res, y0 + row * res)."""
@@ -141,10 +158,10 @@ class RouteFields:
         self._pad = self.trace_cells + 1
         """Each field is kept inside a border of inf this wide: a route traced from any cell stays
         in the window around it, and never steps off the raster."""
-        self._fields: dict[tuple[float, float], tuple[np.ndarray, np.ndarray]] = {}
-        """Padded fields by destination, each with its ``downhill_moves``."""
+        self._fields: dict[tuple[float, float], RouteField] = {}
+        """Padded fields by destination."""
         self._max_fields = MAX_FIELDS
-        self._field_lists: dict[bytes, list[tuple[np.ndarray, np.ndarray]]] = {}
+        self._field_lists: dict[bytes, list[RouteField]] = {}
         """The fields of a whole array of destinations (a batch's goals, the same every step), so
         that a step looks them up once instead of once a UAV."""
 
@@ -153,10 +170,10 @@ class RouteFields:
 
         A destination outside the passable cells is reached from the passable cell nearest it."""
         w = self._pad
-        return self._route(goal)[0][w:-w, w:-w]
+        return self._route(goal).cost[w:-w, w:-w]
 
-    def _route(self, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The padded field to ``goal`` (2,) and its downhill moves (cached)."""
+    def _route(self, goal: np.ndarray) -> RouteField:
+        """The padded field to ``goal`` (2,) (cached)."""
         from scipy.sparse.csgraph import dijkstra
 
         key = (round(float(goal[0]), 2), round(float(goal[1]), 2))
@@ -175,11 +192,11 @@ class RouteFields:
             out[self.passable] = dijkstra(self.graph, indices=int(self.index[row, col])) + offset
         if len(self._fields) >= self._max_fields:
             self._fields.pop(next(iter(self._fields)))
-        self._fields[key] = padded, downhill_moves(padded, 2 * w + 1)
+        self._fields[key] = RouteField(padded, 2 * w + 1)
         return self._fields[key]
 
-    def _fields_of(self, goal: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-        """The padded field and downhill moves of each destination in ``goal`` (M, 2)."""
+    def _fields_of(self, goal: np.ndarray) -> list[RouteField]:
+        """The padded field of each destination in ``goal`` (M, 2)."""
         key = np.asarray(goal, dtype=float).tobytes()
         fields = self._field_lists.get(key)
         if fields is None:
@@ -218,7 +235,7 @@ class RouteFields:
         fields = self._fields_of(goal)
         row, col = self.raster.cell_of(position)
         w = self._pad
-        here = np.array([f[r + w, c + w] for (f, _), r, c in zip(fields, row, col)], dtype=float)
+        here = np.array([f.cost[r + w, c + w] for f, r, c in zip(fields, row, col)], dtype=float)
         straight = self.line_cost(position, goal)
         detour = np.flatnonzero(np.isfinite(here) & (straight > STRAIGHT_SLACK * here + 2 * res))
         if len(detour):
@@ -249,15 +266,15 @@ class RouteFields:
         length = np.where((k >= first[:, None]) & (k <= last[:, None]), hops, 0.0).sum(axis=1)
         return np.where(crossed[:, None], edge, position), np.where(crossed, length, 0.0)
 
-    def _trace(self, fields: list[tuple[np.ndarray, np.ndarray]], row: np.ndarray, col: np.ndarray
+    def _trace(self, fields: list[RouteField], row: np.ndarray, col: np.ndarray
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Each UAV's route (its padded field and moves, and its cell) followed downhill for
+        """Each UAV's route (its padded field, and its cell) followed downhill for
         ``TRACE_M``: the window cells (M, steps) of the path, in the window of the field round
         its UAV (window cell (w, w) is the UAV's), and which steps moved (all UAVs at once). A
         route stops where no neighbour is lower and stays stopped."""
         steps, w = self.trace_cells, self._pad
         side = 2 * w + 1
-        moves = np.stack([d[r:r + side, c:c + side] for (_, d), r, c in zip(fields, row, col)]).reshape(-1)
+        moves = np.stack([f.moves[r:r + side, c:c + side] for f, r, c in zip(fields, row, col)]).reshape(-1)
         base = np.arange(len(fields)) * (side * side)
         path = np.empty((steps + 1, len(fields)), dtype=np.int64)   # flat cells of the stacked windows
         path[0] = base + (w * side + w)
@@ -267,15 +284,15 @@ class RouteFields:
         path_r, path_c = np.divmod((path[1:] - base).T, side)
         return path_r, path_c, taken
 
-    def _pursue(self, fields: list[tuple[np.ndarray, np.ndarray]], position: np.ndarray, row: np.ndarray, col: np.ndarray,
+    def _pursue(self, fields: list[RouteField], position: np.ndarray, row: np.ndarray, col: np.ndarray,
                 here: np.ndarray) -> np.ndarray:
-        """For each of M UAVs (its padded field and moves, position, cell and route cost): follow the field
+        """For each of M UAVs (its padded field, position, cell and route cost): follow the field
         downhill for up to TRACE_M and aim at the farthest point in sight (all UAVs at once)."""
         w = self._pad
         m = np.arange(len(fields))
         path_r, path_c, taken = self._trace(fields, row, col)
         path_r, path_c = path_r + row[:, None], path_c + col[:, None]   # padded cells
-        remaining = np.stack([f[r, c] for (f, _), r, c in zip(fields, path_r, path_c)]).astype(float)
+        remaining = np.stack([f.cost[r, c] for f, r, c in zip(fields, path_r, path_c)]).astype(float)
         points = self.raster.centre_of(path_r - w, path_c - w)
         k = self._farthest_in_sight(position, points, remaining, taken, here)
         aim, rest = points[m, k], remaining[m, k]
