@@ -1,5 +1,6 @@
 """Route guidance: the batched route trace equals the one-UAV-at-a-time trace it replaced (edge
-cells, gaps and UAVs with no downhill step included), and a batch keeps its fields cached."""
+cells, gaps and UAVs with no downhill step included, on windows of int8 and int16 moves), a lone
+UAV is guided as in a batch, and a batch keeps its fields cached."""
 
 from __future__ import annotations
 
@@ -35,10 +36,10 @@ def pursue_one(fields: RouteFields, position, field, row, col, here):
     return points[k] if length < 1e-9 else position + step / length * (length + remaining[k])
 
 
-def world(seed: int) -> RouteFields:
+def world(seed: int, resolution_m: float = 5.0) -> RouteFields:
     """A 300 m x 200 m raster with random coverage holes (gaps cost more) and impassable walls."""
     rng = np.random.default_rng(seed)
-    raster = Raster.over(0.0, 300.0, 0.0, 200.0, 5.0)
+    raster = Raster.over(0.0, 300.0, 0.0, 200.0, resolution_m)
     centres = raster.centres()
     cost = np.ones((raster.rows, raster.cols))
     for _ in range(6):
@@ -48,9 +49,9 @@ def world(seed: int) -> RouteFields:
     return RouteFields(raster, cost, passable, cost == 1.0)
 
 
-@pytest.mark.parametrize("seed", range(4))
-def test_the_batched_trace_equals_the_one_uav_trace(seed):
-    fields = world(seed)
+@pytest.mark.parametrize("seed, resolution_m", [(0, 5.0), (1, 5.0), (2, 5.0), (3, 5.0), (4, 1.0)])
+def test_the_batched_trace_equals_the_one_uav_trace(seed, resolution_m):
+    fields = world(seed, resolution_m)
     rng = np.random.default_rng(100 + seed)
     position = rng.uniform([0, 0], [300, 200], size=(60, 2))
     position[:6] = [[0, 0], [300, 200], [0, 200], [300, 0], [150, 0], [0, 100]]   # edge cells
@@ -69,6 +70,30 @@ def test_the_batched_trace_equals_the_one_uav_trace(seed):
             expected = goal[m]
         assert np.array_equal(out[m], expected), m
     assert detoured > 5
+    assert fields._route(goal[0]).moves.dtype == (np.int8 if resolution_m == 5.0 else np.int16)
+
+
+def test_a_lone_uav_is_guided_as_in_a_batch():
+    """A node's one UAV costs its whole route's lines of sight in one call (``SIGHT_LINES``), a
+    batch four route points at a time: each line's cost is its own, so both aim alike."""
+    fields = world(5)
+    rng = np.random.default_rng(7)
+    position, goal = rng.uniform([0, 0], [300, 200], size=(2, 40, 2))
+    out, here = fields.guide(position, goal)
+    alone = [fields.guide(position[m:m + 1], goal[m:m + 1]) for m in range(len(goal))]
+    assert np.array_equal(np.concatenate([a[0] for a in alone]), out)
+    assert np.array_equal(np.concatenate([a[1] for a in alone]), here)
+    assert not np.array_equal(out, goal)   # some detoured
+
+
+def test_a_field_read_for_its_costs_computes_no_downhill_moves():
+    """A routes follower reads cost-to-go only: the moves a trace needs wait for a trace."""
+    fields = world(0)
+    goal = np.array([250.0, 150.0])
+    fields.field(goal)
+    assert fields._route(goal)._moves is None
+    fields.guide(np.array([[10.0, 10.0]]), goal[None])
+    assert fields._route(goal)._moves is not None
 
 
 def test_a_batch_with_more_destinations_than_the_cache_keeps_them_all(monkeypatch):

@@ -55,8 +55,8 @@ def downhill_moves(padded: np.ndarray, side: int) -> np.ndarray:
     around = np.stack([padded[1 + dr:rows - 1 + dr, 1 + dc:cols - 1 + dc] for dr, dc in NEIGHBOURS])
     best = around.argmin(axis=0)
     lower = np.take_along_axis(around, best[None], axis=0)[0] < inner
-    jump = (NEIGHBOURS[:, 0] * side + NEIGHBOURS[:, 1]).astype(np.int16)
-    moves = np.zeros(padded.shape, dtype=np.int16)
+    jump = (NEIGHBOURS[:, 0] * side + NEIGHBOURS[:, 1]).astype(np.min_scalar_type(-(side + 1)))
+    moves = np.zeros(padded.shape, dtype=jump.dtype)   # int8 while a window is under 126 cells
     moves[1:-1, 1:-1] = np.where(lower, jump[best], 0)
     return moves
 
