@@ -49,7 +49,12 @@ def world(seed: int, resolution_m: float = 5.0) -> RouteFields:
     return RouteFields(raster, cost, passable, cost == 1.0)
 
 
-@pytest.mark.parametrize("seed, resolution_m", [(0, 5.0), (1, 5.0), (2, 5.0), (3, 5.0), (4, 1.0)])
+MOVES = {5.0: np.int8, 1.3: np.int8, 1.28: np.int16, 1.0: np.int16}
+"""The moves' type by raster: trace windows of 35, 125, 127 and 163 cells (int8 holds offsets up
+to a 126-cell window's diagonal, 127)."""
+
+
+@pytest.mark.parametrize("seed, resolution_m", [(0, 5.0), (1, 5.0), (2, 5.0), (3, 5.0), (4, 1.3), (5, 1.28), (6, 1.0)])
 def test_the_batched_trace_equals_the_one_uav_trace(seed, resolution_m):
     fields = world(seed, resolution_m)
     rng = np.random.default_rng(100 + seed)
@@ -70,7 +75,19 @@ def test_the_batched_trace_equals_the_one_uav_trace(seed, resolution_m):
             expected = goal[m]
         assert np.array_equal(out[m], expected), m
     assert detoured > 5
-    assert fields._route(goal[0]).moves.dtype == (np.int8 if resolution_m == 5.0 else np.int16)
+    assert fields._route(goal[0]).moves.dtype == MOVES[resolution_m]
+
+
+def test_a_line_costs_the_same_alone_and_among_longer_lines():
+    """Cell costs that are not integers round by the order they are summed in: a line's samples
+    are summed in order whatever the other lines of the call."""
+    fields = world(0)
+    fields._line_costs = np.where(np.isfinite(fields._line_costs), fields._line_costs * 1.05, np.inf)
+    rng = np.random.default_rng(3)
+    start, end = rng.uniform([0, 0], [300, 200], size=(2, 200, 2))
+    together = fields.line_cost(start, end)
+    alone = np.concatenate([fields.line_cost(start[m:m + 1], end[m:m + 1]) for m in range(len(start))])
+    assert np.array_equal(together, alone)
 
 
 def test_a_lone_uav_is_guided_as_in_a_batch():

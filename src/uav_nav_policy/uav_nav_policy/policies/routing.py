@@ -55,8 +55,9 @@ def downhill_moves(padded: np.ndarray, side: int) -> np.ndarray:
     around = np.stack([padded[1 + dr:rows - 1 + dr, 1 + dc:cols - 1 + dc] for dr, dc in NEIGHBOURS])
     best = around.argmin(axis=0)
     lower = np.take_along_axis(around, best[None], axis=0)[0] < inner
-    jump = (NEIGHBOURS[:, 0] * side + NEIGHBOURS[:, 1]).astype(np.min_scalar_type(-(side + 1)))
-    moves = np.zeros(padded.shape, dtype=jump.dtype)   # int8 while a window is under 126 cells
+    offsets = NEIGHBOURS[:, 0] * side + NEIGHBOURS[:, 1]   # from -(side + 1) to side + 1
+    jump = offsets.astype(next(t for t in (np.int8, np.int16, np.int32) if side + 1 <= np.iinfo(t).max))
+    moves = np.zeros(padded.shape, dtype=jump.dtype)   # int8 while a window is at most 126 cells wide
     moves[1:-1, 1:-1] = np.where(lower, jump[best], 0)
     return moves
 
@@ -207,17 +208,18 @@ class RouteFields:
 
     def line_cost(self, start: np.ndarray, end: np.ndarray) -> np.ndarray:
         """Cost (M,) of flying straight from ``start`` to ``end`` (M, 2) over the cell costs
-        (inf through impassable cells), each line sampled every cell on its own (so a row's cost
-        does not depend on the rows it is computed with)."""
+        (inf through impassable cells), each line sampled every cell on its own and its samples
+        summed in order (an accumulation: numpy's pairwise sum would round by the array's width,
+        the longest line's), so a line's cost does not depend on the lines it is computed with."""
         length = np.hypot(*(end - start).T)
         count = np.ceil(length / self.raster.resolution_m).astype(np.int64) + 1   # samples a line
         k = np.arange(int(count.max(initial=1)))
-        t = np.minimum(k[None, :] / np.maximum(count[:, None] - 1, 1), 1.0)
-        points = start[:, None] + t[..., None] * (end - start)[:, None]
+        t = np.minimum(k[:, None] / np.maximum(count - 1, 1), 1.0)              # (samples, M)
+        points = start + t[..., None] * (end - start)
         row, col = self.raster.cell_of(points)
         cost = self._line_costs.take(row * self.raster.cols + col)
-        used = k[None, :] < count[:, None]
-        return np.where(used, cost, 0.0).sum(axis=1) / count * length
+        total = np.cumsum(cost, axis=0)[count - 1, np.arange(len(count))]
+        return total / count * length
 
     def guide(self, position: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The point (M, 2) each UAV's route leads to from ``position`` toward ``goal`` (M, 2),
@@ -308,7 +310,8 @@ class RouteFields:
         ``taken`` a prefix of each row) that the UAV can fly straight to at the route's cost (0
         where none). Lines are costed a chunk of steps at a time from each route's end
         (``SIGHT_CHUNK``, more for a few UAVs: ``SIGHT_LINES``), and only for UAVs still without a
-        point in sight: a route that runs straight is settled by its first chunk (each line's cost is its own, so the answer is what costing every line gives)."""
+        point in sight: a route that runs straight is settled by its first chunk (each line's cost
+        is its own, so the answer is what costing every line gives)."""
         res = self.raster.resolution_m
         k = np.zeros(len(points), dtype=np.int64)
         open_ = np.flatnonzero(taken[:, 0])
