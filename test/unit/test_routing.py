@@ -90,6 +90,18 @@ def test_a_line_costs_the_same_alone_and_among_longer_lines():
     assert np.array_equal(together, alone)
 
 
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the bad lines' NaNs
+def test_a_line_from_a_bad_position_costs_nan_and_leaves_the_others_alone():
+    """A UAV whose observation went bad (NaN or inf) gets a non-finite cost, not an exception
+    that would hold every UAV of its batch."""
+    fields = world(0)
+    start = np.array([[10.0, 10.0], [np.nan, 5.0], [np.inf, 0.0], [200.0, 150.0]])
+    end = np.array([[250.0, 180.0], [100.0, 100.0], [50.0, 50.0], [20.0, 30.0]])
+    cost = fields.line_cost(start, end)
+    assert not np.isfinite(cost[1:3]).any()
+    assert np.array_equal(cost[[0, 3]], fields.line_cost(start[[0, 3]], end[[0, 3]]))
+
+
 def test_a_lone_uav_is_guided_as_in_a_batch():
     """A node's one UAV costs its whole route's lines of sight in one call (``SIGHT_LINES``), a
     batch four route points at a time: each line's cost is its own, so both aim alike."""

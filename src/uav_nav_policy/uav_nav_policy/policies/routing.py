@@ -218,7 +218,8 @@ class RouteFields:
         points = start + t[..., None] * (end - start)
         row, col = self.raster.cell_of(points)
         cost = self._line_costs.take(row * self.raster.cols + col)
-        total = np.cumsum(cost, axis=0)[count - 1, np.arange(len(count))]
+        last = np.minimum(np.maximum(count - 1, 0), len(k) - 1)   # a NaN line's count is no index
+        total = np.cumsum(cost, axis=0)[last, np.arange(len(count))]
         return total / count * length
 
     def guide(self, position: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
