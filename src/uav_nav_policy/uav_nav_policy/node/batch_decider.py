@@ -44,19 +44,16 @@ def _batched(deciders: Sequence[Decider], observations: Sequence[Observation]) -
     """Commands (or exceptions) of several batchable deciders from one call of the first's policy."""
     engine = deciders[0].policy
     own, own_progress = engine.filter, engine.progress
-    alone = len(deciders) == 1  # its own progress rows are the call's: nothing to stack
     rows = [d.policy.progress for d in deciders]
     engine.filter = StackedTrackers([filter_row(d) for d in deciders], engine.filter_config)
-    if not alone:
-        engine.progress = Progress.stacked(rows)
+    engine.progress = Progress.stacked(rows)
     try:
-        stacked = observations[0] if alone else stack_rows(observations)
+        stacked = observations[0] if len(observations) == 1 else stack_rows(observations)
         commands = np.asarray(engine.act(stacked), dtype=float)[:, 0]
     except Exception as exc:  # noqa: BLE001 - every UAV of the call holds, as alone it would
         return [exc] * len(deciders)
     finally:
-        if not alone:
-            engine.progress.scatter(rows)
+        engine.progress.scatter(rows)
         engine.filter, engine.progress = own, own_progress
     out: list = []
     for decider, command in zip(deciders, commands):

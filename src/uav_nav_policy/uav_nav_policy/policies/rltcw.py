@@ -165,7 +165,10 @@ class Progress:
 
     @classmethod
     def stacked(cls, parts: list["Progress"]) -> "Progress":
-        """One Progress whose rows are those of ``parts`` in order (a policy container's call)."""
+        """One Progress whose rows are those of ``parts`` in order (a policy container's call);
+        a lone part is its own rows, not a copy (a node's call)."""
+        if len(parts) == 1:
+            return parts[0]
         out = cls(0, 1, parts[0].check_every)
         for name in cls.FIELDS:
             setattr(out, name, np.concatenate([getattr(p, name) for p in parts]))
@@ -173,6 +176,8 @@ class Progress:
 
     def scatter(self, parts: list["Progress"]) -> None:
         """Write the rows back to the ``parts`` they were stacked from."""
+        if len(parts) == 1 and parts[0] is self:
+            return
         first = 0
         for part in parts:
             rows = slice(first, first + len(part.mark))
